@@ -1,0 +1,57 @@
+"""`cosmos hold`: the arm holding a configuration under gravity compensation."""
+
+from __future__ import annotations
+
+import argparse
+
+import numpy as np
+from rich.table import Table
+
+from cosmos_lang.cli.common import add_model_options, console, load_params
+from cosmos_lang.errors import CosmosError
+
+
+def add_parser(commands) -> None:
+    parser = commands.add_parser(
+        "hold",
+        help="simulate the arm holding a configuration under gravity compensation",
+        description="Release the simulated arm at rest in a named configuration and command the "
+        "controller model's gravity torque every timestep; print how far each joint drifted. "
+        "If the model inside the controller matches the plant, the drift stays near zero.",
+    )
+    parser.add_argument("configuration", nargs="?", default="qn", help="named configuration (default: qn)")
+    parser.add_argument("--seconds", type=float, default=2.0, help="simulated time [s] (default: 2)")
+    parser.add_argument("--no-friction", action="store_true", help="build the plant without joint friction")
+    parser.add_argument("--timestep", type=float, metavar="S", help="plant timestep [s] (default: from the model)")
+    add_model_options(parser)
+    parser.set_defaults(run=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    from cosmos_lang.plant import Plant, Scene
+    from cosmos_lang.robot.puma560 import Puma560
+    from cosmos_lang.runtime.gravity_hold import hold_with_gravity_compensation
+
+    if not args.seconds > 0:
+        raise CosmosError(f"--seconds must be > 0, got {args.seconds}")
+    params = load_params(args)
+    q = params.configuration(args.configuration)
+    plant = Plant(Scene(params=params, tool=args.tool, friction=not args.no_friction, timestep_s=args.timestep))
+    arm = Puma560(tool=args.tool, params=params)
+    result = hold_with_gravity_compensation(plant, arm, q, args.seconds)
+
+    out = console()
+    friction = "off" if args.no_friction else "on"
+    out.print(
+        f"held {args.configuration} for {result.duration_s:g} s of simulated time "
+        f"(timestep {plant.timestep_s * 1e3:g} ms, friction {friction}, tool {args.tool})"
+    )
+    table = Table(title="Final joint error (q_final - q_start)", title_justify="left")
+    table.add_column("joint", justify="right")
+    table.add_column("q start [deg]", justify="right")
+    table.add_column("error [rad]", justify="right")
+    for i, (q0, e) in enumerate(zip(result.q_start_rad, result.final_error_rad), start=1):
+        table.add_row(str(i), f"{np.degrees(q0):g}", f"{e:+.3e}")
+    out.print(table)
+    out.print(f"max joint error over the run: {result.max_error_rad:.3e} rad")
+    return 0

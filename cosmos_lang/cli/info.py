@@ -1,0 +1,72 @@
+"""`cosmos info`: the arm model as tables."""
+
+from __future__ import annotations
+
+import argparse
+
+import numpy as np
+from rich.table import Table
+
+from cosmos_lang.cli.common import add_model_options, console, load_params
+
+
+def add_parser(commands) -> None:
+    parser = commands.add_parser(
+        "info",
+        help="print the arm model: joints, limits, timestep, configurations, tools",
+        description="Print the arm model as read from its parameter file: joints with their limits, "
+        "torque limits, rotor inertia and friction at the joint, the timestep, the named "
+        "configurations and the tools.",
+    )
+    add_model_options(parser)
+    parser.set_defaults(run=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    params = load_params(args)
+    tool = params.tool(args.tool)
+    out = console()
+    gravity = ", ".join(f"{g:g}" for g in params.gravity_m_s2)
+    out.print(f"{params.name}  ({params.dof} revolute joints, standard DH)", style="bold")
+    for label, value in (
+        ("model file", params.source),
+        ("timestep", f"{params.timestep_s * 1e3:g} ms, integrator {params.integrator}"),
+        ("gravity", f"({gravity}) m/s^2"),
+        ("tool", f"{tool.name}: {tool.description}"),
+    ):
+        out.print(f"{label:<12} {value}", soft_wrap=True)  # never break a path
+
+    joints = Table(title="Joints (friction and rotor inertia as seen at the joint)", title_justify="left")
+    for header in ("joint", "q min [deg]", "q max [deg]", "torque limit [N m]", "armature [kg m^2]",
+                   "viscous [N m s/rad]", "Coulomb [N m]", "link mass [kg]"):
+        joints.add_column(header, justify="right", no_wrap=True)
+    for i, link in enumerate(params.links, start=1):
+        joints.add_row(
+            str(i),
+            f"{np.degrees(link.q_min_rad):g}",
+            f"{np.degrees(link.q_max_rad):g}",
+            f"{link.torque_limit_Nm:g}",
+            f"{link.armature_kgm2:.4f}",
+            f"{link.viscous_Nms:.4f}",
+            f"{link.coulomb_Nm:.4f}",
+            f"{link.mass_kg:g}",
+        )
+    out.print(joints)
+
+    configs = Table(title="Named configurations [deg]", title_justify="left")
+    configs.add_column("name")
+    for i in range(params.dof):
+        configs.add_column(f"q{i + 1}", justify="right")
+    for name, q in params.configurations_rad.items():
+        configs.add_row(name, *(f"{v:g}" for v in np.round(np.degrees(q), 6)))
+    out.print(configs)
+
+    tools = Table(title="Tools (flange frame; the flange is the force/torque sensor)", title_justify="left")
+    for header, justify in (("tool", "left"), ("mass [kg]", "right"), ("tool point [m]", "right"), ("description", "left")):
+        tools.add_column(header, justify=justify)
+    for t in params.tools.values():
+        mass, _, _ = t.mass_properties()
+        point = ", ".join(f"{v:g}" for v in t.T_flange_tool_point.position_m)
+        tools.add_row(t.name, f"{mass:g}", f"({point})", t.description)
+    out.print(tools)
+    return 0

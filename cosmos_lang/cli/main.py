@@ -1,0 +1,57 @@
+"""`cosmos`: the command line. Each subcommand lives in its own module."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+from cosmos_lang import __version__
+from cosmos_lang.errors import CosmosError
+
+EXIT_OK, EXIT_TASK_FAILED, EXIT_USAGE = 0, 1, 2
+
+DESCRIPTION = """\
+COSMOS: Control in Operational Space of a Manipulator-with-Obstacles System.
+A task language and operational-space controller (Khatib 1987) driving a
+simulated PUMA 560 (MuJoCo plant, pinocchio model)."""
+
+EPILOG = """\
+examples:
+  cosmos info                      the arm: joints, limits, configurations, tools
+  cosmos info --tool peg           ... with the peg mounted
+  cosmos hold qn --seconds 2       hold qn under gravity compensation, print the error
+
+exit codes: 0 success, 1 the task failed, 2 bad input or misuse."""
+
+
+def build_parser() -> argparse.ArgumentParser:
+    from cosmos_lang.cli import hold, info
+
+    parser = argparse.ArgumentParser(
+        prog="cosmos", description=DESCRIPTION, epilog=EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
+    parser.add_argument("--version", action="version", version=f"cosmos {__version__}")
+    commands = parser.add_subparsers(dest="command", metavar="COMMAND")
+    for module in (info, hold):
+        module.add_parser(commands)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if args.command is None:
+        parser.print_help()
+        return EXIT_USAGE
+    try:
+        return args.run(args)
+    except CosmosError as exc:
+        print(f"cosmos {args.command}: error: {exc}", file=sys.stderr)
+        return EXIT_USAGE
+    except KeyboardInterrupt:
+        print(f"cosmos {args.command}: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,60 @@
+"""`Pose`: an immutable rigid transform (position [m], unit quaternion w-x-y-z)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from cosmos_lang.geometry.transforms import matrix_from_quat, quat_from_matrix
+
+
+@dataclass(frozen=True)
+class Pose:
+    """T_parent_child as a value: where the child frame is, seen from the parent."""
+
+    position_m: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    quat_wxyz: tuple[float, float, float, float] = (1.0, 0.0, 0.0, 0.0)
+
+    def __post_init__(self) -> None:
+        p = tuple(float(v) for v in self.position_m)
+        q = np.asarray(self.quat_wxyz, dtype=float)
+        if len(p) != 3 or q.shape != (4,):
+            raise ValueError("a Pose needs 3 position coordinates and 4 quaternion components")
+        norm = np.linalg.norm(q)
+        if not np.isfinite(norm) or norm < 1e-9:
+            raise ValueError(f"quaternion {tuple(q)} has no direction")
+        q = q / norm
+        if q[0] < 0:  # one representative per rotation, so equal poses compare equal
+            q = -q
+        object.__setattr__(self, "position_m", p)
+        object.__setattr__(self, "quat_wxyz", tuple(float(v) for v in q))
+
+    @classmethod
+    def from_matrix(cls, T: np.ndarray) -> Pose:
+        T = np.asarray(T, dtype=float)
+        return cls(tuple(T[:3, 3]), tuple(quat_from_matrix(T[:3, :3])))
+
+    @property
+    def rotation(self) -> np.ndarray:
+        """(3, 3) R_parent_child."""
+        return matrix_from_quat(self.quat_wxyz)
+
+    @property
+    def position(self) -> np.ndarray:
+        """(3,) p_parent_child [m]."""
+        return np.array(self.position_m)
+
+    def matrix(self) -> np.ndarray:
+        """(4, 4) homogeneous T_parent_child."""
+        T = np.eye(4)
+        T[:3, :3] = self.rotation
+        T[:3, 3] = self.position_m
+        return T
+
+    def __matmul__(self, other: Pose) -> Pose:
+        """T_a_c = T_a_b @ T_b_c."""
+        return Pose.from_matrix(self.matrix() @ other.matrix())
+
+    def inverse(self) -> Pose:
+        return Pose.from_matrix(np.linalg.inv(self.matrix()))

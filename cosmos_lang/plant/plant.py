@@ -1,0 +1,172 @@
+"""`Plant`: the simulated PUMA 560. The only code that mutates MuJoCo state.
+
+The plant takes joint torques and advances physics; it reports what a real
+arm's sensors would (joint angles and rates, the wrist wrench) and, for
+validation, what the simulator knows (poses, Jacobians, mass matrix, bias
+torques, energy) at the current state.
+"""
+
+from __future__ import annotations
+
+import mujoco
+import numpy as np
+
+from cosmos_lang.errors import ModelError, SimulationError
+from cosmos_lang.geometry.pose import Pose
+from cosmos_lang.plant.arm_spec import FORCE_SENSOR, SENSOR_SITE, TOOL_POINT_SITE, TORQUE_SENSOR
+from cosmos_lang.plant.scene import Scene, compile_scene
+
+
+class Plant:
+    """A MuJoCo simulation of `scene` (default: the bare arm, friction on, 1 ms step)."""
+
+    def __init__(self, scene: Scene | None = None):
+        self.scene = scene if scene is not None else Scene()
+        self.model = compile_scene(self.scene)
+        self._data = mujoco.MjData(self.model)
+        self.dof = len(self.scene.params.links)
+        if self.model.nv != self.dof or self.model.nu != self.dof:
+            raise ModelError(f"expected {self.dof} joints and motors, the model has {self.model.nv} and {self.model.nu}")
+        self._sensor_site = self._id(mujoco.mjtObj.mjOBJ_SITE, SENSOR_SITE)
+        self._force_adr = self.model.sensor_adr[self._id(mujoco.mjtObj.mjOBJ_SENSOR, FORCE_SENSOR)]
+        self._torque_adr = self.model.sensor_adr[self._id(mujoco.mjtObj.mjOBJ_SENSOR, TORQUE_SENSOR)]
+        self.reset()
+
+    def _id(self, kind: mujoco.mjtObj, name: str) -> int:
+        index = mujoco.mj_name2id(self.model, kind, name)
+        if index < 0:
+            raise ModelError(f"the model has no {kind.name[6:].lower()} called {name!r}")
+        return index
+
+    # -- state ---------------------------------------------------------------
+
+    @property
+    def timestep_s(self) -> float:
+        return float(self.model.opt.timestep)
+
+    @property
+    def time_s(self) -> float:
+        return float(self._data.time)
+
+    @property
+    def q(self) -> np.ndarray:
+        """(6,) joint angles [rad]."""
+        return self._data.qpos[: self.dof].copy()
+
+    @property
+    def qd(self) -> np.ndarray:
+        """(6,) joint rates [rad/s]."""
+        return self._data.qvel[: self.dof].copy()
+
+    @property
+    def applied_torque(self) -> np.ndarray:
+        """(6,) motor torques of the last step after clamping at the limits [N m]."""
+        return self._data.actuator_force[: self.dof].copy()
+
+    def reset(self, q=None, qd=None) -> None:
+        """Time 0, at rest at `q` (default: all joints 0), moving objects at their initial poses."""
+        mujoco.mj_resetData(self.model, self._data)
+        self.set_state(np.zeros(self.dof) if q is None else q, qd)
+
+    def set_state(self, q, qd=None) -> None:
+        """Put the arm at joint angles `q` [rad] and rates `qd` [rad/s], keeping the time."""
+        q = np.asarray(q, dtype=float)
+        qd = np.zeros(self.dof) if qd is None else np.asarray(qd, dtype=float)
+        if q.shape != (self.dof,) or qd.shape != (self.dof,):
+            raise SimulationError(f"expected {self.dof} joint angles and rates, got shapes {q.shape} and {qd.shape}")
+        self._data.qpos[: self.dof] = q
+        self._data.qvel[: self.dof] = qd
+        self._data.ctrl[:] = 0.0
+        mujoco.mj_forward(self.model, self._data)
+
+    def step(self, tau, n_steps: int = 1) -> None:
+        """Apply motor torques `tau` [N m] (clamped at the limits) for `n_steps` timesteps."""
+        tau = np.asarray(tau, dtype=float)
+        if tau.shape != (self.dof,) or not np.all(np.isfinite(tau)):
+            raise SimulationError(f"torque command must be {self.dof} finite numbers, got {tau}")
+        self._data.ctrl[: self.dof] = tau
+        for _ in range(n_steps):
+            mujoco.mj_step(self.model, self._data)
+        if not (np.all(np.isfinite(self._data.qpos)) and np.all(np.isfinite(self._data.qvel))):
+            raise SimulationError(f"the simulation diverged at t = {self.time_s:.4f} s (non-finite state)")
+
+    def set_object_pose(self, name: str, pose: Pose) -> None:
+        """Move the moving (mocap) object `name` to `pose` in the world."""
+        body = self._id(mujoco.mjtObj.mjOBJ_BODY, f"obj_{name}")
+        mocap = self.model.body_mocapid[body]
+        if mocap < 0:
+            raise SimulationError(f"object {name!r} is fixed; declare it moving to move it")
+        self._data.mocap_pos[mocap] = pose.position_m
+        self._data.mocap_quat[mocap] = pose.quat_wxyz
+        mujoco.mj_kinematics(self.model, self._data)
+
+    # -- sensing -------------------------------------------------------------
+
+    def wrench_on_tool(self) -> np.ndarray:
+        """(6,) [fx fy fz tx ty tz] [N, N m]: what the flange exerts on the tool, in the sensor frame.
+
+        The wrench is taken about the sensor origin (the flange centre). With
+        no contact and the arm at rest it holds the tool's weight up (the
+        force points against gravity); in contact it is what the robot
+        applies to the environment through the tool, plus that weight.
+        """
+        # MuJoCo's force and torque sensors give what the parent body (the
+        # flange) exerts on the child (the tool) in the site frame: this sign.
+        sensordata = self._data.sensordata
+        force = sensordata[self._force_adr : self._force_adr + 3]
+        torque = sensordata[self._torque_adr : self._torque_adr + 3]
+        return np.concatenate([force, torque])
+
+    def contacts(self) -> list[tuple[str, str, float]]:
+        """Active contacts as (geom, geom, signed distance [m], negative = penetration)."""
+        pairs = []
+        for contact in self._data.contact[: self._data.ncon]:
+            names = (mujoco.mj_id2name(self.model, mujoco.mjtObj.mjOBJ_GEOM, g) or f"geom{g}" for g in contact.geom)
+            pairs.append((*names, float(contact.dist)))
+        return pairs
+
+    def sensor_pose(self) -> np.ndarray:
+        """(4, 4) T_world_sensor: the force/torque sensor frame (the flange)."""
+        return self._site_pose(self._sensor_site)
+
+    # -- what the simulator knows (for validation) ---------------------------
+
+    def site_pose(self, name: str) -> np.ndarray:
+        """(4, 4) world pose of a site (`frame1`..`frame6`, `ft_sensor`, `tool_point`)."""
+        return self._site_pose(self._id(mujoco.mjtObj.mjOBJ_SITE, name))
+
+    def _site_pose(self, site: int) -> np.ndarray:
+        T = np.eye(4)
+        T[:3, :3] = self._data.site_xmat[site].reshape(3, 3)
+        T[:3, 3] = self._data.site_xpos[site]
+        return T
+
+    def frame6_pose(self) -> np.ndarray:
+        """(4, 4) T_world_6 from the simulator."""
+        return self.site_pose(f"frame{self.dof}")
+
+    def tool_pose(self) -> np.ndarray:
+        """(4, 4) T_world_tool from the simulator."""
+        return self.site_pose(TOOL_POINT_SITE)
+
+    def site_jacobian(self, name: str) -> np.ndarray:
+        """(6, 6) geometric Jacobian of a site's origin, world axes, rows [v; w]."""
+        jacp, jacr = np.zeros((3, self.model.nv)), np.zeros((3, self.model.nv))
+        mujoco.mj_jacSite(self.model, self._data, jacp, jacr, self._id(mujoco.mjtObj.mjOBJ_SITE, name))
+        return np.vstack([jacp, jacr])[:, : self.dof]
+
+    def mass_matrix(self) -> np.ndarray:
+        """(6, 6) joint-space inertia at the current state, armature included [kg m^2]."""
+        M = np.zeros((self.model.nv, self.model.nv))
+        mujoco.mj_fullM(self.model, self._data, M)
+        return M[: self.dof, : self.dof]
+
+    def bias_torque(self) -> np.ndarray:
+        """(6,) Coriolis + centrifugal + gravity torque at the current state [N m]."""
+        return self._data.qfrc_bias[: self.dof].copy()
+
+    def energy(self) -> tuple[float, float]:
+        """(potential, kinetic) energy of the current state [J]."""
+        mujoco.mj_energyPos(self.model, self._data)
+        mujoco.mj_energyVel(self.model, self._data)
+        return float(self._data.energy[0]), float(self._data.energy[1])

@@ -1,0 +1,240 @@
+"""The arm's parameters as typed values, loaded from the one parameter file.
+
+`load_arm_params()` reads `sim/puma560.toml` (or a file the user names) and
+checks it. Both the MuJoCo plant and the pinocchio model are built from the
+`ArmParams` it returns, so they cannot disagree on a number.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import lru_cache
+from pathlib import Path
+from types import MappingProxyType
+from typing import Mapping
+
+import numpy as np
+
+from cosmos_lang.errors import ModelError
+from cosmos_lang.geometry.pose import Pose
+from cosmos_lang.geometry.shapes import Box, Capsule, Cone, Cylinder, PlacedShape, Sphere, capsule_between, combined_inertia
+from cosmos_lang.geometry.transforms import dh_fixed
+from cosmos_lang.resources import sim_file
+from cosmos_lang.robot.toml_reader import Table, load_toml
+
+INTEGRATORS = ("Euler", "RK4", "implicit", "implicitfast")
+
+
+@dataclass(frozen=True)
+class Link:
+    """One link: its DH row, inertial data in DH frame {i}, motor, limits, shapes."""
+
+    name: str
+    d_m: float
+    a_m: float
+    alpha_rad: float
+    mass_kg: float
+    com_m: tuple[float, float, float]  # in frame {i}
+    inertia_kgm2: tuple[float, float, float]  # principal, about the COM, frame {i} axes
+    rotor_inertia_kgm2: float  # Jm, at the motor
+    gear_ratio: float  # G
+    viscous_motor_Nms: float  # B, at the motor [N m s/rad]
+    coulomb_motor_Nm: tuple[float, float]  # (Tc+, Tc-), at the motor
+    q_min_rad: float
+    q_max_rad: float
+    torque_limit_Nm: float
+    shapes: tuple[PlacedShape, ...]  # collision shapes in frame {i}
+
+    @property
+    def X_distal(self) -> np.ndarray:
+        """X_i = Tz(d_i) Tx(a_i) Rx(alpha_i): frame {i} seen from link i's joint frame."""
+        return dh_fixed(self.d_m, self.a_m, self.alpha_rad)
+
+    @property
+    def armature_kgm2(self) -> float:
+        """Rotor inertia reflected at the joint, Jm G^2."""
+        return self.rotor_inertia_kgm2 * self.gear_ratio**2
+
+    @property
+    def viscous_Nms(self) -> float:
+        """Viscous friction at the joint, B G^2 [N m s/rad]."""
+        return self.viscous_motor_Nms * self.gear_ratio**2
+
+    @property
+    def coulomb_Nm(self) -> float:
+        """Coulomb friction at the joint, mean(|Tc+|, |Tc-|) |G| [N m]."""
+        tc_pos, tc_neg = self.coulomb_motor_Nm
+        return 0.5 * (abs(tc_pos) + abs(tc_neg)) * abs(self.gear_ratio)
+
+
+@dataclass(frozen=True)
+class Tool:
+    """A tool on the flange: solid parts (flange frame) and the tool point."""
+
+    name: str
+    description: str
+    parts: tuple[PlacedShape, ...]
+    T_flange_tool_point: Pose
+
+    def mass_properties(self) -> tuple[float, np.ndarray, np.ndarray]:
+        """Mass [kg], COM (3,) [m] and inertia about the COM (3, 3) [kg m^2], flange frame."""
+        return combined_inertia(self.parts)
+
+
+@dataclass(frozen=True)
+class ArmParams:
+    name: str
+    source: Path
+    gravity_m_s2: tuple[float, float, float]
+    timestep_s: float
+    integrator: str
+    links: tuple[Link, ...]
+    base_shapes: tuple[PlacedShape, ...]  # in the world frame
+    T_6_flange: Pose
+    configurations_rad: Mapping[str, tuple[float, ...]]
+    tools: Mapping[str, Tool]
+
+    @property
+    def dof(self) -> int:
+        return len(self.links)
+
+    def tool(self, name: str | None) -> Tool:
+        """The tool called `name` (None means the bare flange)."""
+        key = "none" if name is None else name
+        if key not in self.tools:
+            raise ModelError(
+                f"unknown tool {key!r}",
+                path=self.source,
+                hint=f"the tools defined are: {', '.join(sorted(self.tools))}",
+            )
+        return self.tools[key]
+
+    def configuration(self, name: str) -> np.ndarray:
+        """(dof,) the named configuration [rad]."""
+        if name not in self.configurations_rad:
+            raise ModelError(
+                f"unknown configuration {name!r}",
+                path=self.source,
+                hint=f"the named configurations are: {', '.join(self.configurations_rad)}",
+            )
+        return np.array(self.configurations_rad[name])
+
+
+def default_params_path() -> Path:
+    return sim_file("puma560.toml")
+
+
+@lru_cache(maxsize=8)
+def _load_cached(path: Path) -> ArmParams:
+    return _parse(Table(load_toml(path), path))
+
+
+def load_arm_params(path: str | Path | None = None) -> ArmParams:
+    """Load and check an arm parameter file (default: the shipped PUMA 560)."""
+    resolved = default_params_path() if path is None else Path(path).resolve()
+    return _load_cached(resolved)
+
+
+def _parse(top: Table) -> ArmParams:
+    world, plant = top.table("world"), top.table("plant")
+    integrator = plant.string("integrator", "implicitfast")
+    if integrator not in INTEGRATORS:
+        raise plant.error(f"unknown integrator {integrator!r}", "integrator", hint=f"use one of {', '.join(INTEGRATORS)}")
+    links = tuple(_parse_link(t) for t in top.tables("link"))
+    if not links:
+        raise top.error("no [[link]] entries", hint="describe each link in a [[link]] table")
+    dof = len(links)
+    configurations = {}
+    config_table = top.table("configurations_deg", {})
+    for key in config_table.keys():
+        q = np.radians(config_table.vector(key, dof))
+        for link, q_i in zip(links, q):
+            if not link.q_min_rad - 1e-12 <= q_i <= link.q_max_rad + 1e-12:
+                raise config_table.error(f"{link.name} angle {np.degrees(q_i):.3f} deg is outside its limits", key)
+        configurations[key] = tuple(float(v) for v in q)
+    tools = {key: _parse_tool(key, top.table("tools").table(key)) for key in top.table("tools").keys()}
+    if "none" not in tools:
+        raise top.error("the tools must include [tools.none], the bare flange", "tools")
+    return ArmParams(
+        name=top.string("name"),
+        source=top.path,
+        gravity_m_s2=world.vector("gravity_m_s2", 3),
+        timestep_s=plant.number("timestep_s", positive=True),
+        integrator=integrator,
+        links=links,
+        base_shapes=tuple(_parse_shape(t) for t in top.table("base").tables("shapes")),
+        T_6_flange=Pose(top.table("flange").vector("position_m", 3)),
+        configurations_rad=MappingProxyType(configurations),
+        tools=MappingProxyType(tools),
+    )
+
+
+def _parse_link(t: Table) -> Link:
+    inertia = t.vector("inertia_kgm2", 3)
+    mass = t.number("mass_kg", positive=True)
+    if min(inertia) <= 0:
+        raise t.error("principal moments of inertia must be > 0", "inertia_kgm2")
+    a, b, c = sorted(inertia)
+    if a + b < c * (1 - 1e-12):
+        raise t.error(
+            f"principal moments {inertia} break the triangle inequality ({a} + {b} < {c}): no rigid body has them",
+            "inertia_kgm2",
+            hint="raise the smaller moments (docs/model.md explains the fix used for link 3)",
+        )
+    q_min, q_max = np.radians(t.vector("q_limits_deg", 2))
+    if not q_min < q_max:
+        raise t.error("the lower limit must be below the upper one", "q_limits_deg")
+    tc_pos, tc_neg = t.vector("coulomb_motor_Nm", 2)
+    return Link(
+        name=t.string("name"),
+        d_m=t.number("d_m"),
+        a_m=t.number("a_m"),
+        alpha_rad=float(np.radians(t.number("alpha_deg"))),
+        mass_kg=mass,
+        com_m=t.vector("com_m", 3),
+        inertia_kgm2=inertia,
+        rotor_inertia_kgm2=t.number("rotor_inertia_kgm2", nonnegative=True),
+        gear_ratio=t.number("gear_ratio"),
+        viscous_motor_Nms=t.number("viscous_motor_Nms", nonnegative=True),
+        coulomb_motor_Nm=(tc_pos, tc_neg),
+        q_min_rad=float(q_min),
+        q_max_rad=float(q_max),
+        torque_limit_Nm=t.number("torque_limit_Nm", positive=True),
+        shapes=tuple(_parse_shape(s) for s in t.tables("shapes")),
+    )
+
+
+def _parse_tool(name: str, t: Table) -> Tool:
+    parts = tuple(_parse_shape(p, with_mass=True) for p in t.tables("parts"))
+    return Tool(
+        name=name,
+        description=t.string("description", ""),
+        parts=parts,
+        T_flange_tool_point=Pose(t.vector("tool_point_m", 3)),
+    )
+
+
+def _parse_shape(t: Table, with_mass: bool = False) -> PlacedShape:
+    kind = t.string("kind")
+    mass = t.number("mass_kg", 0.0, nonnegative=True) if with_mass else 0.0
+    try:
+        if kind == "capsule" and "from_m" in t.data:
+            return capsule_between(t.vector("from_m", 3), t.vector("to_m", 3), t.number("radius_m"))
+        pose = Pose(t.vector("position_m", 3, [0.0, 0.0, 0.0]), t.vector("quat_wxyz", 4, [1.0, 0.0, 0.0, 0.0]))
+        if kind == "box":
+            shape = Box(t.vector("half_extents_m", 3))
+        elif kind == "cylinder":
+            shape = Cylinder(t.number("radius_m"), t.number("half_length_m"))
+        elif kind == "capsule":
+            shape = Capsule(t.number("radius_m"), t.number("half_length_m"))
+        elif kind == "sphere":
+            shape = Sphere(t.number("radius_m"))
+        elif kind == "cone":
+            shape = Cone(t.number("radius_m"), t.number("height_m"))
+        else:
+            raise t.error(f"unknown shape kind {kind!r}", "kind", hint="use box, cylinder, capsule, sphere or cone")
+    except ValueError as exc:
+        raise t.error(str(exc)) from None
+    if mass > 0 and not hasattr(shape, "inertia_about_centre"):
+        raise t.error(f"a {kind} cannot carry mass", "mass_kg", hint="give the mass to a box, cylinder or sphere part")
+    return PlacedShape(shape, pose, mass)

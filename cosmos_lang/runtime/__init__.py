@@ -1,0 +1,1 @@
+"""Executing things on the plant with the controller's model in the loop."""

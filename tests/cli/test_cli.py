@@ -1,0 +1,82 @@
+"""The `cosmos` command line: help, version, info, hold, and errors without tracebacks."""
+
+from __future__ import annotations
+
+import shutil
+import subprocess
+import sys
+
+import pytest
+
+from cosmos_lang import __version__
+from cosmos_lang.cli.main import main
+from cosmos_lang.robot.params import default_params_path
+
+
+def run(capsys, *argv: str) -> tuple[int, str, str]:
+    code = main(list(argv))
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+def test_help_lists_the_commands(capsys):
+    with pytest.raises(SystemExit) as info:
+        main(["--help"])
+    assert info.value.code == 0
+    out = capsys.readouterr().out
+    for word in ("info", "hold", "exit codes", "PUMA 560"):
+        assert word in out
+
+
+def test_no_command_prints_help_and_exits_2(capsys):
+    code, out, _ = run(capsys)
+    assert code == 2 and "usage: cosmos" in out
+
+
+def test_version(capsys):
+    with pytest.raises(SystemExit):
+        main(["--version"])
+    assert capsys.readouterr().out.strip() == f"cosmos {__version__}"
+
+
+def test_info_prints_joints_limits_timestep_configurations_and_tools(capsys):
+    code, out, _ = run(capsys, "info")
+    assert code == 0
+    for text in ("PUMA 560", "1 ms", "q min [deg]", "torque limit [N m]", "186.4", "-225", "qn", "-180", "peg", "probe"):
+        assert text in out, text
+    assert str(default_params_path()) in out
+
+
+def test_hold_prints_the_final_joint_error(capsys):
+    code, out, _ = run(capsys, "hold", "qn", "--seconds", "0.2", "--no-friction")
+    assert code == 0
+    assert "held qn for 0.2 s" in out and "max joint error over the run" in out
+
+
+@pytest.mark.parametrize(
+    "argv, message",
+    [
+        (["hold", "home"], "unknown configuration 'home'"),
+        (["info", "--tool", "gripper"], "unknown tool 'gripper'"),
+        (["hold", "--seconds", "-1"], "--seconds must be > 0"),
+    ],
+)
+def test_user_mistakes_exit_2_with_a_message(capsys, argv, message):
+    code, _, err = run(capsys, *argv)
+    assert code == 2
+    assert message in err and "Traceback" not in err
+
+
+def test_a_broken_parameter_file_is_reported_with_its_name(capsys, tmp_path):
+    path = tmp_path / "arm.toml"
+    path.write_text(default_params_path().read_text().replace("mass_kg = 17.4", "mass_kg = -1"))
+    code, _, err = run(capsys, "info", "--params", str(path))
+    assert code == 2
+    assert f"{path}: link[2].mass_kg: must be > 0" in err
+
+
+def test_the_console_script_is_installed():
+    exe = shutil.which("cosmos") or shutil.which("cosmos", path=str(__import__("pathlib").Path(sys.executable).parent))
+    assert exe, "the `cosmos` console script is not on PATH"
+    result = subprocess.run([exe, "--version"], capture_output=True, text=True, timeout=60)
+    assert result.returncode == 0 and __version__ in result.stdout

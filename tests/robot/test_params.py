@@ -1,0 +1,101 @@
+"""The parameter file: the published table, the two fixes, and errors for broken files."""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from cosmos_lang.errors import ModelError
+from cosmos_lang.robot.params import default_params_path, load_arm_params
+
+# Armstrong, Khatib and Burdick 1986 via Corke's Puma560: Jm, G, B, Tc+, Tc- per joint.
+MOTOR_TABLE = [
+    (200e-6, -62.6111, 1.48e-3, 0.395, -0.435),
+    (200e-6, 107.815, 0.817e-3, 0.126, -0.071),
+    (200e-6, -53.7063, 1.38e-3, 0.132, -0.105),
+    (33e-6, 76.0364, 71.2e-6, 11.2e-3, -16.9e-3),
+    (33e-6, 71.923, 82.6e-6, 9.26e-3, -14.5e-3),
+    (33e-6, 76.686, 36.7e-6, 3.96e-3, -10.5e-3),
+]
+
+
+@pytest.fixture(scope="module")
+def params():
+    return load_arm_params()
+
+
+def test_the_two_unrealisable_entries_are_fixed_as_documented(params):
+    link1, link3 = params.links[0], params.links[2]
+    assert link1.mass_kg == 1e-6 and link1.com_m == (0.0, 0.0, 0.0)
+    assert link1.inertia_kgm2 == (0.175, 0.35, 0.175)
+    assert link3.inertia_kgm2 == (0.066, 0.086, 0.020)
+
+
+@pytest.mark.parametrize("joint", range(6))
+def test_joint_side_rotor_inertia_and_friction_follow_from_the_motor_table(params, joint):
+    Jm, G, B, tc_pos, tc_neg = MOTOR_TABLE[joint]
+    link = params.links[joint]
+    assert link.armature_kgm2 == pytest.approx(Jm * G**2, rel=1e-12)
+    assert link.viscous_Nms == pytest.approx(B * G**2, rel=1e-12)
+    assert link.coulomb_Nm == pytest.approx(0.5 * (abs(tc_pos) + abs(tc_neg)) * abs(G), rel=1e-12)
+
+
+def test_named_configurations(params):
+    deg = {name: np.degrees(params.configuration(name)) for name in ("qz", "qr", "qs", "qn")}
+    np.testing.assert_allclose(deg["qz"], 0)
+    np.testing.assert_allclose(deg["qr"], [0, 90, -90, 0, 0, 0])
+    np.testing.assert_allclose(deg["qs"], [0, 0, -90, 0, 0, 0])
+    np.testing.assert_allclose(deg["qn"], [0, 45, -180, 0, 45, 0])
+
+
+def test_every_link_has_collision_shapes_and_tools_have_mass(params):
+    assert all(link.shapes for link in params.links)
+    assert params.tools["none"].mass_properties()[0] == 0.0
+    assert params.tools["peg"].mass_properties()[0] == pytest.approx(0.2)
+    assert params.tools["probe"].mass_properties()[0] == pytest.approx(0.12)
+
+
+def broken_copy(tmp_path: Path, old: str, new: str) -> Path:
+    text = default_params_path().read_text()
+    assert old in text, f"test set-up: {old!r} not in the parameter file"
+    path = tmp_path / "arm.toml"
+    path.write_text(text.replace(old, new, 1))
+    return path
+
+
+@pytest.mark.parametrize(
+    "old, new, expected",
+    [
+        ("inertia_kgm2 = [0.066, 0.086, 0.020]", "inertia_kgm2 = [0.066, 0.086, 0.0125]", r"link\[3\]\.inertia_kgm2: .*triangle inequality"),
+        ("mass_kg = 17.4", "mass_kg = 0", r"link\[2\]\.mass_kg: must be > 0"),
+        ("d_m = 0.67183", "", r"link\[1\]: missing key 'd_m'"),
+        ("torque_limit_Nm = 97.6", 'torque_limit_Nm = "a lot"', r"link\[1\]\.torque_limit_Nm: expected a finite number"),
+        ("com_m = [-0.3638, 0.006, 0.2275]", "com_m = [-0.3638, 0.006]", r"link\[2\]\.com_m: expected a list of 3"),
+        ("qn = [0.0, 45.0, -180.0, 0.0, 45.0, 0.0]", "qn = [0.0, 45.0, -230.0, 0.0, 45.0, 0.0]", r"configurations_deg\.qn: link3 angle -230\.000 deg is outside"),
+        ('integrator = "implicitfast"', 'integrator = "leapfrog"', r"plant\.integrator: unknown integrator 'leapfrog'"),
+        ('kind = "cylinder"', 'kind = "torus"', r"tools\.peg\.parts\[1\]\.kind: unknown shape kind 'torus'"),
+        ("name = \"PUMA 560\"", "name = PUMA 560", r"not valid TOML: .*line \d+"),
+    ],
+)
+def test_a_broken_parameter_file_names_the_file_and_the_key(tmp_path, old, new, expected):
+    path = broken_copy(tmp_path, old, new)
+    with pytest.raises(ModelError) as info:
+        load_arm_params(path)
+    message = str(info.value)
+    assert message.startswith(str(path)), message
+    assert re.search(expected, message), message
+
+
+def test_missing_file_is_a_model_error(tmp_path):
+    with pytest.raises(ModelError, match="cannot read the file"):
+        load_arm_params(tmp_path / "nowhere.toml")
+
+
+def test_unknown_tool_and_configuration_list_the_known_ones(params):
+    with pytest.raises(ModelError, match="peg, probe"):
+        params.tool("gripper")
+    with pytest.raises(ModelError, match="qz, qr, qs, qn"):
+        params.configuration("home")
