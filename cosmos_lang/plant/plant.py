@@ -8,6 +8,8 @@ torques, energy) at the current state.
 
 from __future__ import annotations
 
+import math
+
 import mujoco
 import numpy as np
 
@@ -15,6 +17,10 @@ from cosmos_lang.errors import ModelError, SimulationError
 from cosmos_lang.geometry.pose import Pose
 from cosmos_lang.plant.arm_spec import FORCE_SENSOR, SENSOR_SITE, TOOL_POINT_SITE, TORQUE_SENSOR
 from cosmos_lang.plant.scene import Scene, compile_scene
+
+_BAD_QPOS = int(mujoco.mjtWarning.mjWARN_BADQPOS)
+_BAD_QVEL = int(mujoco.mjtWarning.mjWARN_BADQVEL)
+_BAD_QACC = int(mujoco.mjtWarning.mjWARN_BADQACC)
 
 
 class Plant:
@@ -30,6 +36,10 @@ class Plant:
         self._sensor_site = self._id(mujoco.mjtObj.mjOBJ_SITE, SENSOR_SITE)
         self._force_adr = self.model.sensor_adr[self._id(mujoco.mjtObj.mjOBJ_SENSOR, FORCE_SENSOR)]
         self._torque_adr = self.model.sensor_adr[self._id(mujoco.mjtObj.mjOBJ_SENSOR, TORQUE_SENSOR)]
+        self._warnings = self._data.warning.number  # a live view of MuJoCo's warning counters
+        # Views of the arm's part of the state and controls: the per-tick accessors stay cheap.
+        self._qpos, self._qvel = self._data.qpos[: self.dof], self._data.qvel[: self.dof]
+        self._ctrl = self._data.ctrl[: self.dof]
         self.reset()
 
     def _id(self, kind: mujoco.mjtObj, name: str) -> int:
@@ -51,12 +61,12 @@ class Plant:
     @property
     def q(self) -> np.ndarray:
         """(6,) joint angles [rad]."""
-        return self._data.qpos[: self.dof].copy()
+        return self._qpos.copy()
 
     @property
     def qd(self) -> np.ndarray:
         """(6,) joint rates [rad/s]."""
-        return self._data.qvel[: self.dof].copy()
+        return self._qvel.copy()
 
     @property
     def applied_torque(self) -> np.ndarray:
@@ -66,6 +76,7 @@ class Plant:
     def reset(self, q=None, qd=None) -> None:
         """Time 0, at rest at `q` (default: all joints 0), moving objects at their initial poses."""
         mujoco.mj_resetData(self.model, self._data)
+        self._divergences = 0
         self.set_state(np.zeros(self.dof) if q is None else q, qd)
 
     def set_state(self, q, qd=None) -> None:
@@ -80,15 +91,29 @@ class Plant:
         mujoco.mj_forward(self.model, self._data)
 
     def step(self, tau, n_steps: int = 1) -> None:
-        """Apply motor torques `tau` [N m] (clamped at the limits) for `n_steps` timesteps."""
-        tau = np.asarray(tau, dtype=float)
-        if tau.shape != (self.dof,) or not np.all(np.isfinite(tau)):
+        """Apply motor torques `tau` [N m] (clamped at the limits) for `n_steps` timesteps.
+
+        Kept lean: it runs once per servo tick. A diverging state makes MuJoCo
+        reset the simulation, which turns time back; that is how it is caught.
+        """
+        data = self._data
+        if not math.isfinite(float(np.dot(tau, tau))):
             raise SimulationError(f"torque command must be {self.dof} finite numbers, got {tau}")
-        self._data.ctrl[: self.dof] = tau
-        for _ in range(n_steps):
-            mujoco.mj_step(self.model, self._data)
-        if not (np.all(np.isfinite(self._data.qpos)) and np.all(np.isfinite(self._data.qvel))):
-            raise SimulationError(f"the simulation diverged at t = {self.time_s:.4f} s (non-finite state)")
+        try:
+            self._ctrl[:] = tau
+        except ValueError:
+            raise SimulationError(f"torque command must be {self.dof} finite numbers, got shape {np.shape(tau)}") from None
+        t0 = data.time
+        if n_steps == 1:
+            mujoco.mj_step(self.model, data)
+        else:
+            mujoco.mj_step(self.model, data, n_steps)
+        warnings = self._warnings
+        if warnings[_BAD_QPOS] + warnings[_BAD_QVEL] + warnings[_BAD_QACC] != self._divergences:
+            self._divergences = int(warnings[_BAD_QPOS] + warnings[_BAD_QVEL] + warnings[_BAD_QACC])
+            raise SimulationError(
+                f"the simulation diverged after t = {t0:.4f} s (a non-finite or runaway state; MuJoCo reset it)"
+            )
 
     def set_object_pose(self, name: str, pose: Pose) -> None:
         """Move the moving (mocap) object `name` to `pose` in the world."""

@@ -1,0 +1,107 @@
+"""The two-rate control loop (Khatib 1987, section 10, figure 2) on the simulated arm.
+
+Each servo tick reads the joint state, evaluates the parameters if their
+period has come round (from that same measurement), computes the torque and
+holds it on the plant for one servo period. The plant steps at its own
+timestep (1 ms); the servo period must be a whole number of plant steps.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Callable, Union
+
+import numpy as np
+
+from cosmos_lang.control import servo_kernel as K
+from cosmos_lang.control.osc import OperationalSpaceController, setpoint_row, table_rows
+from cosmos_lang.errors import CosmosError
+from cosmos_lang.plant.plant import Plant
+from cosmos_lang.setpoints.motion import CartesianSample, CartesianTable, GoalAttraction
+
+Setpoint = Union[CartesianSample, GoalAttraction]
+SetpointSource = Union[Setpoint, CartesianTable, Callable[[float], Setpoint]]
+
+
+@dataclass(frozen=True, eq=False)
+class Trace:
+    """What happened at each servo tick (arrays indexed by tick)."""
+
+    time_s: np.ndarray  # (n,) since the start of the run
+    q_rad: np.ndarray  # (n, 6) measured
+    qd_rad_s: np.ndarray  # (n, 6)
+    tau_Nm: np.ndarray  # (n, 6) commanded, after saturation
+    tau_unsaturated_Nm: np.ndarray  # (n, 6)
+    saturated: np.ndarray  # (n,) bool
+    position_m: np.ndarray  # (n, 3) tool point
+    rotation: np.ndarray  # (n, 3, 3)
+    error: np.ndarray  # (n, 6) [x_d - x; rotation vector of R_d R^T]
+    parameter_ticks: np.ndarray  # (n,) bool: parameters were evaluated at this tick
+
+
+def servo_steps(plant: Plant, servo_rate_hz: float) -> int:
+    """Plant steps per servo period; the period must be a whole number of them."""
+    ratio = 1.0 / (servo_rate_hz * plant.timestep_s)
+    steps = int(round(ratio))
+    if steps < 1 or abs(ratio - steps) > 1e-9 * ratio:
+        raise CosmosError(
+            f"a servo rate of {servo_rate_hz:g} Hz is not a whole number of plant steps of {plant.timestep_s * 1e3:g} ms",
+            hint="choose a servo rate that divides the plant rate (e.g. 1000, 500, 250, 125 Hz at 1 ms)",
+        )
+    return steps
+
+
+def _tick_rows(setpoint: SetpointSource, tick_times_s: np.ndarray) -> Callable[[int, float], np.ndarray]:
+    """The kernel row for tick k at time t. Tables are looked up once, before the loop."""
+    if isinstance(setpoint, (CartesianSample, GoalAttraction)):
+        row = setpoint_row(setpoint)
+        return lambda k, t: row
+    if isinstance(setpoint, CartesianTable):
+        rows = table_rows(setpoint)
+        at_rest = rows[-1].copy()  # after the table ends: hold its last pose, at rest
+        at_rest[K.R_V : K.R_A + 6] = 0.0
+        rows = np.vstack([rows, at_rest])
+        index = np.searchsorted(setpoint.times_s, tick_times_s + 1e-12, side="right") - 1
+        index = np.where(tick_times_s > setpoint.times_s[-1] + 1e-12, len(rows) - 1, np.maximum(index, 0))
+        per_tick = rows[index]
+        return lambda k, t: per_tick[k]
+    return lambda k, t: setpoint_row(setpoint(t))
+
+
+def run_two_rate(plant: Plant, controller: OperationalSpaceController, setpoint: SetpointSource, duration_s: float) -> Trace:
+    """Run the controller on the plant for `duration_s` from the plant's current state and time."""
+    config = controller.config
+    steps = servo_steps(plant, config.servo_rate_hz)
+    servo_period_s = steps * plant.timestep_s
+    parameter_period_s = 1.0 / config.parameter_rate_hz
+    n = int(round(duration_s / servo_period_s))
+    time_s = np.arange(n) * servo_period_s
+    rows = _tick_rows(setpoint, time_s)
+    log = np.empty((n, K.OUT_SIZE))  # one complete line per tick, written by the servo kernel
+    saturated, parameter_ticks = np.zeros(n, dtype=bool), np.zeros(n, dtype=bool)
+    next_parameters_s, terms = 0.0, None
+    for k in range(n):
+        t = time_s[k]
+        q, qd = plant.q, plant.qd
+        # Parameters are due when their period has come round; ticks come only on the servo grid,
+        # so at 125/40 Hz they are evaluated at the first tick at or after each 25 ms mark.
+        if terms is None or t >= next_parameters_s - 1e-9:
+            terms = controller.evaluate_parameters(q)
+            while next_parameters_s <= t + 1e-9:
+                next_parameters_s += parameter_period_s
+            parameter_ticks[k] = True
+        line = log[k]
+        saturated[k] = controller.servo_row(terms, q, qd, rows(k, t), line)
+        plant.step(line[K.O_TAU : K.O_TAU + 6], n_steps=steps)
+    return Trace(
+        time_s=time_s,
+        q_rad=log[:, K.O_Q : K.O_Q + 6],
+        qd_rad_s=log[:, K.O_QD : K.O_QD + 6],
+        tau_Nm=log[:, K.O_TAU : K.O_TAU + 6],
+        tau_unsaturated_Nm=log[:, K.O_RAW : K.O_RAW + 6],
+        saturated=saturated,
+        position_m=log[:, K.O_POS : K.O_POS + 3],
+        rotation=log[:, K.O_ROT : K.O_ROT + 9].reshape(n, 3, 3),
+        error=log[:, K.O_ERR : K.O_ERR + 6],
+        parameter_ticks=parameter_ticks,
+    )

@@ -1,0 +1,62 @@
+"""Time scalings s(t) from 0 to 1 under velocity and acceleration limits.
+
+A straight-line move runs its path parameter s through one of these, so the
+whole move shares one timing: x(t) = x0 + s(t) (x1 - x0).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+PROFILES = ("trapezoidal", "minimum_jerk")
+
+
+@dataclass(frozen=True)
+class TimeScaling:
+    """s(t) on [0, duration_s]; `sd_max` [1/s] and `sdd_max` [1/s^2] are the limits it was built for."""
+
+    kind: str
+    duration_s: float
+    sd_max: float
+    sdd_max: float
+    t_accel_s: float = 0.0  # trapezoidal: length of the acceleration (and deceleration) phase
+
+    @classmethod
+    def fit(cls, kind: str, sd_max: float, sdd_max: float) -> TimeScaling:
+        """The fastest scaling of `kind` within |s'| <= sd_max and |s''| <= sdd_max."""
+        if kind not in PROFILES:
+            raise ValueError(f"unknown profile {kind!r}; use one of {', '.join(PROFILES)}")
+        if not (sd_max > 0 and sdd_max > 0):
+            raise ValueError("velocity and acceleration limits must be > 0")
+        if kind == "minimum_jerk":
+            # s = 10 u^3 - 15 u^4 + 6 u^5: peak s' = 15 / (8 T), peak s'' = 10 / (sqrt(3) T^2).
+            T = max(15.0 / (8.0 * sd_max), np.sqrt(10.0 / (np.sqrt(3.0) * sdd_max)))
+            return cls(kind, float(T), sd_max, sdd_max)
+        t_a = sd_max / sdd_max
+        if sdd_max * t_a * t_a >= 1.0:  # triangle: the cruise speed is never reached
+            t_a = float(np.sqrt(1.0 / sdd_max))
+            return cls(kind, 2.0 * t_a, sdd_max * t_a, sdd_max, t_a)
+        return cls(kind, t_a + 1.0 / sd_max, sd_max, sdd_max, t_a)
+
+    def evaluate(self, t_s) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(s, s', s'') at times `t_s` (scalar or array); held at the ends outside [0, duration]."""
+        t = np.clip(np.asarray(t_s, dtype=float), 0.0, self.duration_s)
+        if self.kind == "minimum_jerk":
+            T = self.duration_s
+            u = t / T
+            s = u**3 * (10.0 - 15.0 * u + 6.0 * u * u)
+            sd = 30.0 * u * u * (1.0 - u) ** 2 / T
+            sdd = 60.0 * u * (1.0 - u) * (1.0 - 2.0 * u) / T**2
+            return s, sd, sdd
+        a, t_a, T = self.sdd_max, self.t_accel_s, self.duration_s
+        v = a * t_a  # cruise rate
+        t_dec = T - t_a
+        accel, decel = t < t_a, t > t_dec
+        s = np.where(accel, 0.5 * a * t * t, np.where(decel, 1.0 - 0.5 * a * (T - t) ** 2, 0.5 * a * t_a * t_a + v * (t - t_a)))
+        sd = np.where(accel, a * t, np.where(decel, a * (T - t), v))
+        sdd = np.where(accel, a, np.where(decel, -a, 0.0))
+        # Outside the move nothing moves, even at the clipped end points.
+        outside = (np.asarray(t_s) < 0.0) | (np.asarray(t_s) > T)
+        return s, np.where(outside, 0.0, sd), np.where(outside, 0.0, sdd)

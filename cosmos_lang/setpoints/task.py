@@ -1,0 +1,97 @@
+"""What the controller is asked to do besides the setpoint: task space, gains, rates, limits.
+
+Gains are those of the decoupled end effector, a unit mass per axis
+(Khatib 1987, eq. 11): kp in 1/s^2, kv in 1/s, so kp = wn^2 and
+kv = 2 zeta wn whatever the arm's configuration.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from enum import Enum
+
+import numpy as np
+
+
+class TaskSpace(str, Enum):
+    """The operational coordinates the end effector is controlled in."""
+
+    POSE = "pose"  # position and orientation: 6 coordinates
+    POSITION = "position"  # position only: 3 coordinates, the arm is redundant (section 7)
+    POSITION_AXIS = "position_axis"  # position and the tool axis direction: 5 coordinates
+
+    @property
+    def dim(self) -> int:
+        return {"pose": 6, "position": 3, "position_axis": 5}[self.value]
+
+
+def _six(name: str, values) -> tuple[float, ...]:
+    array = np.broadcast_to(np.asarray(values, dtype=float), (6,))
+    if not np.all(np.isfinite(array)) or np.any(array < 0):
+        raise ValueError(f"{name} must be 6 finite non-negative numbers, got {values!r}")
+    return tuple(float(v) for v in array)
+
+
+@dataclass(frozen=True)
+class TaskGains:
+    """Per-axis gains [x y z rx ry rz] of the unit-mass end effector, world axes."""
+
+    kp_1_s2: tuple[float, ...] = (100.0,) * 6  # stiffness per unit mass [1/s^2]
+    kv_1_s: tuple[float, ...] = (20.0,) * 6  # damping per unit mass [1/s]
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "kp_1_s2", _six("kp", self.kp_1_s2))
+        object.__setattr__(self, "kv_1_s", _six("kv", self.kv_1_s))
+
+    @classmethod
+    def from_bandwidth(cls, wn_rad_s: float, zeta: float = 1.0, wn_rot_rad_s: float | None = None) -> TaskGains:
+        """kp = wn^2, kv = 2 zeta wn (critically damped for zeta = 1)."""
+        wr = wn_rad_s if wn_rot_rad_s is None else wn_rot_rad_s
+        wn = np.array([wn_rad_s] * 3 + [wr] * 3)
+        return cls(tuple(wn**2), tuple(2.0 * zeta * wn))
+
+
+@dataclass(frozen=True)
+class NullSpaceGains:
+    """What the redundant freedom does (Khatib 1987, section 7): damp joint motion, pull to a posture."""
+
+    kv_1_s: float = 10.0  # joint-velocity damping per unit joint inertia [1/s]
+    kp_1_s2: float = 0.0  # posture stiffness per unit joint inertia [1/s^2]; 0 = no posture
+    q_posture_rad: tuple[float, ...] | None = None
+
+    def __post_init__(self) -> None:
+        if self.kv_1_s < 0 or self.kp_1_s2 < 0:
+            raise ValueError("null-space gains must be >= 0")
+        if self.kp_1_s2 > 0 and self.q_posture_rad is None:
+            raise ValueError("a posture stiffness needs a posture (q_posture_rad)")
+
+
+@dataclass(frozen=True)
+class ControllerConfig:
+    """Everything the operational-space controller needs besides the arm model and the setpoint."""
+
+    task: TaskSpace = TaskSpace.POSE
+    gains: TaskGains = field(default_factory=TaskGains)
+    null_space: NullSpaceGains = field(default_factory=NullSpaceGains)
+    servo_rate_hz: float = 1000.0
+    parameter_rate_hz: float = 250.0
+    friction_compensation: bool = True
+    coulomb_smoothing_rad_s: float = 0.003  # v_s: tanh(u / v_s) replaces sign(u)
+    coulomb_horizon_s: float = 0.05  # h: Coulomb friction is compensated along u = qd + h qdd*
+    # Singularity treatment (section 8): directions of J A^-1 J^T whose eigenvalue (an inverse
+    # effective mass, rotations scaled by length_scale_m^2) falls below singular_high are
+    # blended out, fully at singular_low.
+    singular_low_1_kg: float = 0.0005
+    singular_high_1_kg: float = 0.002
+    length_scale_m: float = 0.3
+    joint_velocity_limit_rad_s: float = 3.0  # above this, extra damping pulls the joint rate back
+    joint_velocity_damping_1_s: float = 50.0
+
+    def __post_init__(self) -> None:
+        if not (self.servo_rate_hz > 0 and self.parameter_rate_hz > 0):
+            raise ValueError("servo and parameter rates must be > 0")
+        if self.parameter_rate_hz > self.servo_rate_hz:
+            raise ValueError("the parameter-evaluation rate cannot exceed the servo rate")
+        if not 0 < self.singular_low_1_kg < self.singular_high_1_kg:
+            raise ValueError("need 0 < singular_low < singular_high")
+        object.__setattr__(self, "task", TaskSpace(self.task))
