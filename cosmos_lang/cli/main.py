@@ -20,19 +20,21 @@ examples:
   cosmos info                      the arm: joints, limits, configurations, tools
   cosmos info --tool peg           ... with the peg mounted
   cosmos hold qn --seconds 2       hold qn under gravity compensation, print the error
+  cosmos validate --json v.json    measure the controller against the paper's claims
+  cosmos bench                     time the controller against a bare mj_step
 
 exit codes: 0 success, 1 the task failed, 2 bad input or misuse."""
 
 
 def build_parser() -> argparse.ArgumentParser:
-    from cosmos_lang.cli import hold, info
+    from cosmos_lang.cli import bench, hold, info, validate
 
     parser = argparse.ArgumentParser(
         prog="cosmos", description=DESCRIPTION, epilog=EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter
     )
     parser.add_argument("--version", action="version", version=f"cosmos {__version__}")
     commands = parser.add_subparsers(dest="command", metavar="COMMAND")
-    for module in (info, hold):
+    for module in (info, hold, validate, bench):
         module.add_parser(commands)
     return parser
 

@@ -18,9 +18,10 @@ under gravity. Together,
     Q [qd qd] = b(q, qd) - J^T Lambda J_dot(q, qd) qd,
 
 quadratic in qd with configuration-dependent coefficients: eq. (15)'s
-B~ [qd qd] + C~ [qd^2] as one (6, 36) matrix acting on qd (x) qd. Because b
-and J_dot are linear in the rate that multiplies them, the coefficients come
-exactly from one evaluation per unit joint rate.
+B~ [qd qd] + C~ [qd^2] as one (6, 36) matrix acting on qd (x) qd. The
+coefficients are exact: those of b from the Newton-Euler projection over
+pinocchio's tree (`velocity_products.py`), those of J_dot from J itself
+(`parameter_kernel.jacobian_rate_slices`).
 
 N^T A = A - J^T Lambda J maps a joint acceleration qdd_0 into torque that
 does not disturb the task (Gamma_0 = A qdd_0, section 7).
@@ -35,6 +36,7 @@ import pinocchio as pin
 
 from cosmos_lang.control import servo_kernel as K
 from cosmos_lang.control.parameter_kernel import assemble_terms
+from cosmos_lang.control.velocity_products import tree_arrays, velocity_product_tensor
 from cosmos_lang.robot.puma560 import Puma560
 from cosmos_lang.setpoints.task import ControllerConfig, TaskSpace
 
@@ -52,8 +54,20 @@ class ModelTerms(NamedTuple):
     task_dim: int  # m
     packed: np.ndarray  # (TERMS_SIZE,)
     Lambda: np.ndarray  # (m, m) end-effector kinetic energy matrix [kg, kg m^2], singular directions removed
-    sigma: np.ndarray  # (m,) eigenvalues of the scaled J A^-1 J^T [1/kg], ascending
-    singular_weights: np.ndarray  # (m,) 1 = direction controlled, 0 = released (section 8)
+    Phi_scaled: np.ndarray  # (m, m) J A^-1 J^T with the rotational rows scaled by the length scale
+    singular_low_1_kg: float
+    singular_high_1_kg: float
+
+    @property
+    def sigma(self) -> np.ndarray:
+        """(m,) eigenvalues of the scaled J A^-1 J^T [1/kg], ascending: inverse effective masses."""
+        return np.linalg.eigvalsh(self.Phi_scaled)
+
+    @property
+    def singular_weights(self) -> np.ndarray:
+        """(m,) per eigen-direction: 1 = controlled, 0 = released to the null space (section 8)."""
+        x = np.clip((self.sigma - self.singular_low_1_kg) / (self.singular_high_1_kg - self.singular_low_1_kg), 0.0, 1.0)
+        return x * x * (3.0 - 2.0 * x)
 
     def _block(self, offset: int, shape: tuple[int, ...]) -> np.ndarray:
         return self.packed[offset : offset + int(np.prod(shape))].reshape(shape)
@@ -105,26 +119,25 @@ class ParameterEvaluator:
         L = config.length_scale_m
         self.scale = np.array([1.0, 1.0, 1.0, L, L, L])[: self.task_dim].copy()
         self.low, self.high = config.singular_low_1_kg, config.singular_high_1_kg
-        self._unit = [np.eye(self.dof)[k].copy() for k in range(self.dof)]
-        self._coriolis = np.empty((self.dof, self.dof, self.dof))  # scratch, consumed by assemble_terms
-        self._no_axis = np.zeros(3)
+        self._tree = tree_arrays(self.model)
+        self._products = np.empty((self.dof, self.dof, self.dof))  # scratch, consumed by assemble_terms
 
     def evaluate(self, q_rad: np.ndarray) -> ModelTerms:
         model, data, m = self.model, self.data, self.task_dim
         q = np.array(q_rad, dtype=float)
         J_tool = pin.computeFrameJacobian(model, data, q, self.frame, _LWA)  # runs the kinematics too
-        z_tool = data.oMf[self.frame].rotation[:, 2].copy() if self.task == K.TASK_POSITION_AXIS else self._no_axis
+        tool = data.oMf[self.frame]  # the geometric model (eq. 1), for the servo's pose estimator
         A = pin.crba(model, data, q)
         A_inv = pin.computeMinverse(model, data, q)
         gravity = pin.computeGeneralizedGravity(model, data, q)
-        coriolis = self._coriolis
-        for k, e_k in enumerate(self._unit):  # C(q, e_k): b is linear in each rate, so these are exact
-            coriolis[k] = pin.computeCoriolisMatrix(model, data, q, e_k)
-        buffer = np.empty(K.TERMS_SIZE + 2 * m + m * m)
-        packed, sigma = buffer[: K.TERMS_SIZE], buffer[K.TERMS_SIZE : K.TERMS_SIZE + m]
-        weights = buffer[K.TERMS_SIZE + m : K.TERMS_SIZE + 2 * m]
-        Lambda = buffer[K.TERMS_SIZE + 2 * m :].reshape(m, m)
+        products = self._products
+        velocity_product_tensor(q, *self._tree, products)
+        buffer = np.empty(K.TERMS_SIZE + 2 * m * m)
+        packed = buffer[: K.TERMS_SIZE]
+        Phi = buffer[K.TERMS_SIZE : K.TERMS_SIZE + m * m].reshape(m, m)
+        Lambda = buffer[K.TERMS_SIZE + m * m :].reshape(m, m)
         assemble_terms(
-            J_tool, A, A_inv, gravity, coriolis, z_tool, self.task, self.scale, self.low, self.high, packed, sigma, weights, Lambda
-        )
-        return ModelTerms(q, m, packed, Lambda, sigma, weights)
+            q, J_tool, tool.translation, tool.rotation, A, A_inv, gravity, products,
+            self.task, self.scale, self.low, self.high, packed, Phi, Lambda,
+        )  # fmt: skip
+        return ModelTerms(q, m, packed, Lambda, Phi, self.low, self.high)

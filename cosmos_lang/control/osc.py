@@ -6,9 +6,10 @@
 (section 10, figure 2). Neither touches the plant: the runtime measures, calls
 them at their rates and applies the torque.
 
-Every tick the servo measures the tool pose from the fresh joint angles
-(geometric model, eq. 1), forms the command of the decoupled end effector, a
-unit mass per axis (eq. 11),
+Every tick the servo estimates the tool pose from the fresh joint angles and
+the cached geometric model (the operational position estimator of figure 2,
+second order in position), forms the command of the decoupled end effector,
+a unit mass per axis (eq. 11),
 
     F* = x_dd_d + kv (x_d_d - x_d) + kp (x_d - x)
 
@@ -27,7 +28,6 @@ from __future__ import annotations
 from typing import NamedTuple
 
 import numpy as np
-import pinocchio as pin
 
 from cosmos_lang.control import servo_kernel as K
 from cosmos_lang.control.model_terms import ModelTerms, ParameterEvaluator
@@ -83,8 +83,6 @@ class OperationalSpaceController:
         self.arm = arm
         self.config = cfg = config if config is not None else ControllerConfig()
         self._evaluator = ParameterEvaluator(arm, cfg)
-        self._model, self._data = arm.model, arm.model.createData()
-        self._frame = arm.frame_ids.tool_point
         gains, null = cfg.gains, cfg.null_space
         kp, kv = np.array(gains.kp_1_s2), np.array(gains.kv_1_s)
         links = arm.params.links
@@ -107,12 +105,6 @@ class OperationalSpaceController:
         """The low-rate level: J, Lambda, the mu and p terms, N, at the measured configuration."""
         return self._evaluator.evaluate(q_rad)
 
-    def measure_pose(self, q_rad) -> tuple[np.ndarray, np.ndarray]:
-        """(position (3,), rotation (3, 3)) of the tool point from the geometric model (eq. 1)."""
-        pin.forwardKinematics(self._model, self._data, q_rad)
-        placement = pin.updateFramePlacement(self._model, self._data, self._frame)
-        return placement.translation, placement.rotation
-
     def servo(
         self, terms: ModelTerms, q_rad: np.ndarray, qd_rad_s: np.ndarray, setpoint: CartesianSample | GoalAttraction
     ) -> ServoOutput:
@@ -134,6 +126,4 @@ class OperationalSpaceController:
 
         Returns the saturation flag.
         """
-        pin.forwardKinematics(self._model, self._data, q_rad)
-        tool = pin.updateFramePlacement(self._model, self._data, self._frame)  # the geometric model, eq. (1)
-        return K.servo_kernel(q_rad, qd_rad_s, tool.translation, tool.rotation, row, terms.packed, self._params, out)
+        return K.servo_kernel(q_rad, qd_rad_s, row, terms.packed, self._params, out)

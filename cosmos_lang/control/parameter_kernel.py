@@ -1,7 +1,7 @@
 """The arithmetic of the parameter-evaluation level, compiled (numba).
 
-pinocchio supplies the model quantities (Jacobian, A, A^-1, g, the Coriolis
-slices); this assembles what the servo needs
+pinocchio supplies the model quantities (Jacobian, A, A^-1, g; the velocity-
+product coefficients come from its tree, `velocity_products.py`); this assembles what the servo needs
 (`model_terms.py`'s docstring has the maths): the task rows, J_dot slices,
 Phi = J A^-1 J^T and its blended inverse Lambda (section 8), J^T Lambda,
 the velocity-product matrix Q and N^T A, written in the servo kernel's layout.
@@ -19,10 +19,14 @@ from cosmos_lang.control.servo_kernel import (
     T_AINV,
     T_BASIS,
     T_G,
+    T_H,
     T_J,
     T_JTL,
     T_NTA,
+    T_PC,
     T_Q,
+    T_QC,
+    T_RC,
     TASK_POSE,
     TASK_POSITION,
 )
@@ -73,6 +77,44 @@ def symmetric_eigen(S, values, vectors):
 
 
 @njit(cache=True)
+def _inverse_if_well_conditioned(S, floor, out):
+    """out = S^-1 via Cholesky if every eigenvalue of the symmetric S is >= floor; else False.
+
+    The common case, away from singularities: S - floor I has a Cholesky factor exactly when
+    its smallest eigenvalue is >= 0, and then no eigen-decomposition is needed.
+    """
+    m = S.shape[0]
+    L = np.zeros((m, m))
+    for shift in (floor, 0.0):  # first the test, then the factor of S itself
+        for i in range(m):
+            for j in range(i + 1):
+                acc = S[i, j] - (shift if i == j else 0.0)
+                for k in range(j):
+                    acc -= L[i, k] * L[j, k]
+                if i == j:
+                    if acc <= 0.0:
+                        return False
+                    L[i, i] = math.sqrt(acc)
+                else:
+                    L[i, j] = acc / L[j, j]
+    inv_L = np.zeros((m, m))  # L^-1, lower triangular
+    for i in range(m):
+        inv_L[i, i] = 1.0 / L[i, i]
+        for j in range(i):
+            acc = 0.0
+            for k in range(j, i):
+                acc -= L[i, k] * inv_L[k, j]
+            inv_L[i, j] = acc / L[i, i]
+    for i in range(m):  # S^-1 = L^-T L^-1
+        for j in range(m):
+            acc = 0.0
+            for k in range(max(i, j), m):
+                acc += inv_L[k, i] * inv_L[k, j]
+            out[i, j] = acc
+    return True
+
+
+@njit(cache=True)
 def _cross(a, b, out):
     out[0] = a[1] * b[2] - a[2] * b[1]
     out[1] = a[2] * b[0] - a[0] * b[2]
@@ -111,11 +153,14 @@ def jacobian_rate_slices(J, out):
 
 
 @njit(cache=True)
-def assemble_terms(J_tool, A, A_inv, gravity, coriolis, z_tool, task, scale, low, high, packed, sigma, weights, Lambda):
-    """Fill `packed` (servo layout), `sigma`, `weights` (length m) and `Lambda` (m x m) from the model.
+def assemble_terms(
+    q, J_tool, tool_position, tool_rotation, A, A_inv, gravity, products, task, scale, low, high, packed, Phi_out, Lambda
+):
+    """Fill `packed` (servo layout), `Phi_out` (the scaled J A^-1 J^T) and `Lambda` (m x m) from the model.
 
-    A and A_inv arrive with their upper triangles filled (pinocchio's convention); coriolis[k] is
-    C(q, e_k); task is TASK_POSE, TASK_POSITION or TASK_POSITION_AXIS.
+    A and A_inv arrive with their upper triangles filled (pinocchio's convention); products[i, j, k]
+    is the coefficient of qd_j qd_k in b_i (`velocity_products.py`); task is TASK_POSE,
+    TASK_POSITION or TASK_POSITION_AXIS.
     """
     n = 6
     A_full, Ai = np.empty((n, n)), np.empty((n, n))
@@ -129,6 +174,7 @@ def assemble_terms(J_tool, A, A_inv, gravity, coriolis, z_tool, task, scale, low
     # Task rows: all six, the position, or the position and the two rotations normal to the tool axis.
     m = 6 if task == TASK_POSE else (3 if task == TASK_POSITION else 5)
     basis = np.zeros((2, 3))
+    z_tool = tool_rotation[:, 2]
     if m == 5:
         best, pick = 2.0, 0
         for c in range(3):
@@ -185,20 +231,27 @@ def assemble_terms(J_tool, A, A_inv, gravity, coriolis, z_tool, task, scale, low
             avg = 0.5 * (Phi_s[r, c] + Phi_s[c, r])
             Phi_s[r, c] = avg
             Phi_s[c, r] = avg
-    U = np.empty((m, m))
-    symmetric_eigen(Phi_s, sigma, U)
-    gain = np.empty(m)
-    for i in range(m):
-        x = min(1.0, max(0.0, (sigma[i] - low) / (high - low)))
-        weights[i] = x * x * (3.0 - 2.0 * x)  # C1 smooth step
-        gain[i] = weights[i] / max(sigma[i], low)
-    Lam = np.empty((m, m))
     for r in range(m):
         for c in range(m):
-            acc = 0.0
-            for i in range(m):
-                acc += U[r, i] * gain[i] * U[c, i]
-            Lam[r, c] = acc * scale[r] * scale[c]
+            Phi_out[r, c] = Phi_s[r, c]
+    Lam = np.empty((m, m))
+    if not _inverse_if_well_conditioned(Phi_s, high, Lam):
+        # some eigenvalue is below `high`: the blended inverse U diag(w(sigma) / sigma) U^T
+        sigma, U = np.empty(m), np.empty((m, m))
+        symmetric_eigen(Phi_s, sigma, U)
+        gain = np.empty(m)
+        for i in range(m):
+            x = min(1.0, max(0.0, (sigma[i] - low) / (high - low)))
+            gain[i] = x * x * (3.0 - 2.0 * x) / max(sigma[i], low)  # C1 smooth step weight / sigma
+        for r in range(m):
+            for c in range(m):
+                acc = 0.0
+                for i in range(m):
+                    acc += U[r, i] * gain[i] * U[c, i]
+                Lam[r, c] = acc
+    for r in range(m):
+        for c in range(m):
+            Lam[r, c] *= scale[r] * scale[c]
             Lambda[r, c] = Lam[r, c]
 
     # J^T Lambda, Q = C - J^T Lambda J_dot, N^T A = A - J^T Lambda J.
@@ -224,8 +277,7 @@ def assemble_terms(J_tool, A, A_inv, gravity, coriolis, z_tool, task, scale, low
             acc = 0.0
             for c in range(m):
                 acc += JTL[i, c] * Jdot_t[c, jk]
-            # coriolis[k][i, j] multiplies qd_j qd_k, stored at n * j + k like the J_dot slices
-            packed[T_Q + n * n * i + jk] = coriolis[jk % n, i, jk // n] - acc
+            packed[T_Q + n * n * i + jk] = products[i, jk // n, jk % n] - acc  # qd_j qd_k at n * j + k
         packed[T_G + i] = gravity[i]
         packed[T_ADIAG + i] = A_full[i, i]
     for i in range(n):  # N^T A is symmetric in exact arithmetic; keep it so
@@ -236,3 +288,13 @@ def assemble_terms(J_tool, A, A_inv, gravity, coriolis, z_tool, task, scale, low
     for b in range(2):
         for c in range(3):
             packed[T_BASIS + 3 * b + c] = basis[b, c]
+    # for the servo's pose estimator: where we are, and the position Hessian d2p/dq_j dq_k
+    for i in range(n):
+        packed[T_QC + i] = q[i]
+    for r in range(3):
+        packed[T_PC + r] = tool_position[r]
+        for c in range(3):
+            packed[T_RC + 3 * r + c] = tool_rotation[r, c]
+        for j in range(n):
+            for k in range(n):
+                packed[T_H + 36 * r + 6 * j + k] = Jdot[r, j, k]

@@ -7,7 +7,9 @@ the arithmetic of `osc.py`'s docstring in compiled code.
 
 Buffers (float64, flat):
 - terms (TERMS_SIZE): J_tool (6x6), J^T Lambda padded to 6x6, Q (6x36),
-  g (6), N^T A (6x6), A^-1 (6x6), diag A (6), tool-axis basis (2x3);
+  g (6), N^T A (6x6), A^-1 (6x6), diag A (6), tool-axis basis (2x3), and
+  for the pose estimator: q, tool position (3) and rotation (3x3, row-major)
+  where the terms were evaluated, and the position Hessian (3x6x6);
 - params (PARAMS_SIZE): gains, null-space, friction model, limits, task mode;
 - setpoint row (ROW_SIZE): x_d (3), R_d (3x3, row-major), [v_d; w_d] (6),
   [a_d; alpha_d] (6), kind (0 track, 1 goal attraction), v_max, w_max;
@@ -24,7 +26,8 @@ import numpy as np
 from numba import njit
 
 # terms layout
-T_J, T_JTL, T_Q, T_G, T_NTA, T_AINV, T_ADIAG, T_BASIS, TERMS_SIZE = 0, 36, 72, 288, 294, 330, 366, 372, 378
+T_J, T_JTL, T_Q, T_G, T_NTA, T_AINV, T_ADIAG, T_BASIS = 0, 36, 72, 288, 294, 330, 366, 372
+T_QC, T_PC, T_RC, T_H, TERMS_SIZE = 378, 384, 387, 396, 504
 # params layout
 P_KP, P_KV, P_KPKV, P_KVNULL, P_KPPOST, P_QPOST = 0, 6, 12, 18, 19, 20
 P_B, P_TC, P_VS, P_H, P_TAULIM, P_QDLIM, P_QDDAMP, P_FRICTION, P_TASK, PARAMS_SIZE = 26, 32, 38, 39, 40, 46, 47, 48, 49, 50
@@ -95,8 +98,51 @@ def _matvec(buf, offset, rows, cols, x, out, accumulate):
 
 
 @njit(cache=True)
-def servo_kernel(q, qd, position, rotation, row, terms, params, out):
+def estimate_pose(q, terms, position, rotation):
+    """The operational position estimator of figure 2: the tool pose at q from the cached terms.
+
+    Position to second order, p = p_c + J_v dq + 1/2 dq^T H dq (H the position Hessian, exact
+    slices of J's derivative); orientation to first order, R = exp([J_w dq]) R_c. Exact at the
+    evaluation point; off by O(dq^3) in position and O(dq^2) in angle in between (micrometres
+    at 250 Hz).
+    """
+    dq = np.empty(6)
+    for i in range(6):
+        dq[i] = q[i] - terms[T_QC + i]
+    w = np.zeros(3)
+    for r in range(3):
+        acc, accw = 0.0, 0.0
+        for j in range(6):
+            acc += terms[T_J + 6 * r + j] * dq[j]
+            accw += terms[T_J + 6 * (r + 3) + j] * dq[j]
+            half = 0.0
+            for k in range(6):
+                half += terms[T_H + 36 * r + 6 * j + k] * dq[k]
+            acc += 0.5 * half * dq[j]
+        position[r] = terms[T_PC + r] + acc
+        w[r] = accw
+    theta = math.sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2])
+    if theta < 1e-9:
+        a, b = 1.0, 0.5
+    else:
+        a, b = math.sin(theta) / theta, (1.0 - math.cos(theta)) / (theta * theta)
+    E = np.empty((3, 3))  # exp([w]) by Rodrigues
+    E[0, 0] = 1.0 - b * (w[1] * w[1] + w[2] * w[2])
+    E[1, 1] = 1.0 - b * (w[0] * w[0] + w[2] * w[2])
+    E[2, 2] = 1.0 - b * (w[0] * w[0] + w[1] * w[1])
+    E[0, 1], E[1, 0] = -a * w[2] + b * w[0] * w[1], a * w[2] + b * w[0] * w[1]
+    E[0, 2], E[2, 0] = a * w[1] + b * w[0] * w[2], -a * w[1] + b * w[0] * w[2]
+    E[1, 2], E[2, 1] = -a * w[0] + b * w[1] * w[2], a * w[0] + b * w[1] * w[2]
+    for i in range(3):
+        for j in range(3):
+            rotation[i, j] = E[i, 0] * terms[T_RC + j] + E[i, 1] * terms[T_RC + 3 + j] + E[i, 2] * terms[T_RC + 6 + j]
+
+
+@njit(cache=True)
+def servo_kernel(q, qd, row, terms, params, out):
     """One servo tick. Writes `out`; returns True if a torque was clipped at its limit."""
+    position, rotation = np.empty(3), np.empty((3, 3))
+    estimate_pose(q, terms, position, rotation)
     tau, tau_raw, error, F = out[O_TAU : O_TAU + 6], out[O_RAW : O_RAW + 6], out[O_ERR : O_ERR + 6], out[O_F : O_F + 6]
     for i in range(6):
         out[O_Q + i], out[O_QD + i] = q[i], qd[i]

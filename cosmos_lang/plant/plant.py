@@ -8,8 +8,6 @@ torques, energy) at the current state.
 
 from __future__ import annotations
 
-import math
-
 import mujoco
 import numpy as np
 
@@ -18,6 +16,7 @@ from cosmos_lang.geometry.pose import Pose
 from cosmos_lang.plant.arm_spec import FORCE_SENSOR, SENSOR_SITE, TOOL_POINT_SITE, TORQUE_SENSOR
 from cosmos_lang.plant.scene import Scene, compile_scene
 
+_BAD_CTRL = int(mujoco.mjtWarning.mjWARN_BADCTRL)
 _BAD_QPOS = int(mujoco.mjtWarning.mjWARN_BADQPOS)
 _BAD_QVEL = int(mujoco.mjtWarning.mjWARN_BADQVEL)
 _BAD_QACC = int(mujoco.mjtWarning.mjWARN_BADQACC)
@@ -48,6 +47,11 @@ class Plant:
             raise ModelError(f"the model has no {kind.name[6:].lower()} called {name!r}")
         return index
 
+    @property
+    def mujoco_data(self) -> mujoco.MjData:
+        """MuJoCo's data, for reading only (benchmarks, viewers): only this class changes it."""
+        return self._data
+
     # -- state ---------------------------------------------------------------
 
     @property
@@ -75,8 +79,7 @@ class Plant:
 
     def reset(self, q=None, qd=None) -> None:
         """Time 0, at rest at `q` (default: all joints 0), moving objects at their initial poses."""
-        mujoco.mj_resetData(self.model, self._data)
-        self._divergences = 0
+        mujoco.mj_resetData(self.model, self._data)  # also clears MuJoCo's warning counters
         self.set_state(np.zeros(self.dof) if q is None else q, qd)
 
     def set_state(self, q, qd=None) -> None:
@@ -93,27 +96,31 @@ class Plant:
     def step(self, tau, n_steps: int = 1) -> None:
         """Apply motor torques `tau` [N m] (clamped at the limits) for `n_steps` timesteps.
 
-        Kept lean: it runs once per servo tick. A diverging state makes MuJoCo
-        reset the simulation, which turns time back; that is how it is caught.
+        Kept lean: it runs once per servo tick. MuJoCo counts a warning when a
+        control is not finite (it zeroes it) or the state diverges (it resets
+        the simulation); both are caught from those counters.
         """
         data = self._data
-        if not math.isfinite(float(np.dot(tau, tau))):
-            raise SimulationError(f"torque command must be {self.dof} finite numbers, got {tau}")
         try:
             self._ctrl[:] = tau
-        except ValueError:
-            raise SimulationError(f"torque command must be {self.dof} finite numbers, got shape {np.shape(tau)}") from None
+        except (ValueError, TypeError):
+            raise SimulationError(f"torque command must be {self.dof} finite numbers, got {tau!r}") from None
         t0 = data.time
         if n_steps == 1:
             mujoco.mj_step(self.model, data)
         else:
             mujoco.mj_step(self.model, data, n_steps)
         warnings = self._warnings
-        if warnings[_BAD_QPOS] + warnings[_BAD_QVEL] + warnings[_BAD_QACC] != self._divergences:
-            self._divergences = int(warnings[_BAD_QPOS] + warnings[_BAD_QVEL] + warnings[_BAD_QACC])
-            raise SimulationError(
-                f"the simulation diverged after t = {t0:.4f} s (a non-finite or runaway state; MuJoCo reset it)"
-            )
+        if warnings[_BAD_CTRL] or warnings[_BAD_QPOS] or warnings[_BAD_QVEL] or warnings[_BAD_QACC]:
+            self._raise_warning(t0, tau)
+
+    def _raise_warning(self, t0: float, tau) -> None:
+        warnings = self._warnings
+        bad_ctrl = bool(warnings[_BAD_CTRL])
+        warnings[[_BAD_CTRL, _BAD_QPOS, _BAD_QVEL, _BAD_QACC]] = 0  # handled: the next event counts afresh
+        if bad_ctrl:
+            raise SimulationError(f"torque command must be {self.dof} finite numbers, got {np.asarray(tau)} (at t = {t0:.4f} s)")
+        raise SimulationError(f"the simulation diverged after t = {t0:.4f} s (a non-finite or runaway state; MuJoCo reset it)")
 
     def set_object_pose(self, name: str, pose: Pose) -> None:
         """Move the moving (mocap) object `name` to `pose` in the world."""

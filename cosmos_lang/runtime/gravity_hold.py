@@ -13,6 +13,7 @@ import numpy as np
 
 from cosmos_lang.plant.plant import Plant
 from cosmos_lang.robot.puma560 import Puma560
+from cosmos_lang.runtime.torque_loop import run_torque_law
 
 
 @dataclass(frozen=True)
@@ -31,9 +32,7 @@ def hold_with_gravity_compensation(plant: Plant, arm: Puma560, q_rad, duration_s
     """Release the arm at rest at `q_rad` and command the model's gravity torque every step."""
     q_start = np.asarray(q_rad, dtype=float)
     plant.reset(q_start)
-    n_steps = int(round(duration_s / plant.timestep_s))
-    max_error = 0.0
-    for _ in range(n_steps):
-        plant.step(arm.gravity(plant.q))
-        max_error = max(max_error, float(np.max(np.abs(plant.q - q_start))))
-    return HoldResult(q_start, plant.q, max_error, n_steps * plant.timestep_s)
+    times, q_log, _ = run_torque_law(plant, lambda q, qd: arm.gravity(q), duration_s)
+    q_final = plant.q
+    max_error = float(max(np.abs(q_log - q_start).max(initial=0.0), np.abs(q_final - q_start).max()))
+    return HoldResult(q_start, q_final, max_error, plant.time_s)

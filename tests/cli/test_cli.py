@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import shutil
 import subprocess
 import sys
@@ -80,3 +81,22 @@ def test_the_console_script_is_installed():
     assert exe, "the `cosmos` console script is not on PATH"
     result = subprocess.run([exe, "--version"], capture_output=True, text=True, timeout=60)
     assert result.returncode == 0 and __version__ in result.stdout
+
+
+def test_validate_quick_prints_the_table_and_writes_json(capsys, tmp_path):
+    path = tmp_path / "validate.json"
+    code, out, _ = run(capsys, "validate", "--quick", "--json", str(path))
+    assert code == 0
+    for text in ("decoupling", "baselines", "two-rate", "redundant", "singularities", "15 of 15 rows hold"):
+        assert text in out, text
+    assert json.loads(path.read_text())["passed"] is True
+
+
+@pytest.mark.slow
+def test_bench_reports_ratios_to_mj_step(capsys, tmp_path):
+    path = tmp_path / "bench.json"
+    code, out, _ = run(capsys, "bench", "--repeats", "1", "--json", str(path))
+    assert code == 0 and "real-time factor" in out
+    rows = json.loads(path.read_text())["rows"]
+    assert rows[0]["ratio_to_mj_step"] == 1.0
+    assert all(r["value"] > 0 for r in rows)  # timings exist; their size is the benchmark's business, not a test's

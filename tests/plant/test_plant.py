@@ -87,3 +87,18 @@ def test_bad_commands_are_refused_not_simulated():
 def test_timestep_is_configurable():
     assert Plant().timestep_s == 0.001
     assert Plant(Scene(timestep_s=0.002)).timestep_s == 0.002
+
+
+def test_a_non_finite_torque_is_refused_and_the_plant_keeps_working():
+    plant = Plant()
+    with pytest.raises(SimulationError, match="finite"):
+        plant.step([np.nan, 0, 0, 0, 0, 0])
+    plant.step(np.zeros(6))  # the error was reported once; stepping on is fine
+
+
+def test_a_diverging_state_is_reported_every_time_it_happens():
+    plant = Plant()
+    for _ in range(2):
+        plant.set_state(np.zeros(6), np.full(6, 1e12))  # runaway rates: MuJoCo resets the state
+        with pytest.raises(SimulationError, match="diverged"):
+            plant.step(np.zeros(6))

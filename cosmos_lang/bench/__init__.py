@@ -1,0 +1,1 @@
+"""`cosmos bench`: how fast the controller runs, as ratios to a bare MuJoCo step."""

@@ -1,0 +1,130 @@
+"""Benchmarks: medians over repeats, each also as a ratio to one bare mj_step of the same model.
+
+The machines are shared and noisy, so every figure is measured in the same
+run as the bare step it is divided by.
+"""
+
+from __future__ import annotations
+
+import statistics
+import time
+from dataclasses import asdict, dataclass
+
+import mujoco
+import numpy as np
+
+from cosmos_lang.bench.peer import PeerOSC
+from cosmos_lang.control import servo_kernel as K
+from cosmos_lang.control.osc import OperationalSpaceController, setpoint_row
+from cosmos_lang.geometry.pose import Pose
+from cosmos_lang.plant import Plant, Scene
+from cosmos_lang.robot.puma560 import Puma560
+from cosmos_lang.runtime.two_rate import run_two_rate
+from cosmos_lang.setpoints import CartesianSample, CartesianTable, ControllerConfig, MotionLimits, StraightLine
+
+TOOL = "peg"
+Q_START = np.radians([0, 45, -160, 0, 45, 0])
+
+
+@dataclass(frozen=True)
+class BenchRow:
+    name: str
+    value: float  # median over repeats
+    unit: str
+    ratio_to_mj_step: float | None  # value / bare mj_step, both measured in this run
+    target: str = ""
+    met: bool | None = None
+
+
+def _median_us(fn, calls: int, repeats: int) -> float:
+    samples = []
+    for _ in range(repeats):
+        start = time.perf_counter()
+        for _ in range(calls):
+            fn()
+        samples.append((time.perf_counter() - start) / calls * 1e6)
+    return statistics.median(samples)
+
+
+def ten_second_task(arm: Puma560) -> CartesianTable:
+    """Five 2 s legs of straight-line moves between two poses 15 cm and 20 deg apart."""
+    start = Pose.from_matrix(arm.tool_pose(Q_START))
+    other = Pose((start.position_m[0] + 0.1, start.position_m[1] + 0.1, start.position_m[2] - 0.05), start.quat_wxyz) @ Pose(
+        (0, 0, 0), (np.cos(np.radians(10)), np.sin(np.radians(10)), 0.0, 0.0)
+    )
+    legs, t0 = [], 0.0
+    for k in range(5):
+        a, b = (start, other) if k % 2 == 0 else (other, start)
+        move = StraightLine(a, b, MotionLimits(0.15, 0.6, 0.5, 2.0))
+        times = np.arange(0.0, 2.0, 0.001)
+        table = move.tabulate(times)
+        legs.append((t0 + times, table))
+        t0 += 2.0
+    return CartesianTable(
+        np.concatenate([t for t, _ in legs]),
+        np.concatenate([tb.positions_m for _, tb in legs]),
+        np.concatenate([tb.rotations for _, tb in legs]),
+        np.concatenate([tb.velocities for _, tb in legs]),
+        np.concatenate([tb.accelerations for _, tb in legs]),
+    )
+
+
+def run_bench(repeats: int = 7, task_repeats: int = 3) -> list[BenchRow]:
+    arm = Puma560(TOOL)
+    plant = Plant(Scene(tool=TOOL))
+    controller = OperationalSpaceController(arm, ControllerConfig())
+    plant.reset(Q_START)
+    model, data = plant.model, plant.mujoco_data
+    T = arm.tool_pose(Q_START)
+    row = setpoint_row(CartesianSample(T[:3, 3], T[:3, :3], np.zeros(6), np.zeros(6)))
+    q, qd = plant.q, np.full(6, 0.1)
+    terms = controller.evaluate_parameters(q)
+    out = np.empty(K.OUT_SIZE)
+    run_two_rate(plant, controller, ten_second_task(arm), 0.05)  # compile and warm up
+
+    scratch = mujoco.MjData(model)  # the bare step runs on a copy: it is a measurement, not the plant
+    mujoco.mj_copyData(scratch, model, data)
+    step_us = _median_us(lambda: mujoco.mj_step(model, scratch), 2000, repeats)
+    servo_us = _median_us(lambda: controller.servo_row(terms, q, qd, row, out), 2000, repeats)
+    param_us = _median_us(lambda: controller.evaluate_parameters(q), 500, repeats)
+
+    task = ten_second_task(arm)
+    full_ms, rtf = [], []
+    for _ in range(task_repeats):
+        plant.reset(Q_START)
+        start = time.perf_counter()
+        run_two_rate(plant, controller, task, 10.0)
+        wall = time.perf_counter() - start
+        full_ms.append(wall / 10_000 * 1e6)
+        rtf.append(10.0 / wall)
+    full_us = statistics.median(full_ms)
+
+    peer = PeerOSC(plant, "tool_point")
+    goal_p, goal_R = T[:3, 3].copy(), T[:3, :3].copy()
+
+    def peer_millisecond() -> None:
+        plant.step(peer.torque(goal_p, goal_R))
+
+    plant.reset(Q_START)
+    peer_us = _median_us(peer_millisecond, 2000, repeats)
+    rtf_median = statistics.median(rtf)
+    return [
+        BenchRow("bare mj_step of the same model (the unit)", step_us, "us", 1.0),
+        BenchRow("one servo tick (pose estimator + compiled servo)", servo_us, "us", servo_us / step_us),
+        BenchRow("one parameter evaluation", param_us, "us", param_us / step_us),
+        BenchRow(
+            "one simulated ms (servo + parameters at 1/4 + physics), 10 s task",
+            full_us,
+            "us",
+            full_us / step_us,
+            "<= 5x mj_step and faster than the peer",
+            bool(full_us <= 5 * step_us and full_us < peer_us),
+        ),
+        BenchRow("peer: Python OSC recomputing with MuJoCo functions, one simulated ms", peer_us, "us", peer_us / step_us),
+        BenchRow("speed-up over the peer", peer_us / full_us, "x", None),
+        BenchRow("real-time factor of the 10 s task", rtf_median, "sim s / wall s", None, ">= 40", bool(rtf_median >= 40)),
+    ]
+
+
+def to_dict(rows: list[BenchRow]) -> list[dict]:
+    return [asdict(r) for r in rows]

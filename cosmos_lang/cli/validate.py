@@ -1,0 +1,56 @@
+"""`cosmos validate`: the paper's claims, measured on the simulated arm."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from rich.table import Table
+
+from cosmos_lang.cli.common import console
+
+VERDICT = {True: "pass", False: "FAIL", None: "info"}
+
+
+def add_parser(commands) -> None:
+    parser = commands.add_parser(
+        "validate",
+        help="measure the controller against the paper's claims (decoupling, redundancy, singularities, two rates)",
+        description="Run each claim of Khatib 1987 as an experiment on the simulated PUMA 560 and print a table "
+        "(claim, figure, threshold, pass/fail). Step responses are compared with the ideal unit-mass response; "
+        "baselines (J^T kp without Lambda, joint PD on an IK target) run the same steps for comparison. "
+        "Exit code 1 if a required figure fails.",
+    )
+    parser.add_argument("--json", metavar="FILE", help="also write the figures as JSON")
+    parser.add_argument("--quick", action="store_true", help="2 configurations and 3 singular cases instead of 8 and 9 (what pytest runs)")
+    parser.set_defaults(run=run)
+
+
+def render(report) -> Table:
+    table = Table(title=f"cosmos validate ({report.mode}) - {report.measured_at} - {report.machine}", title_justify="left")
+    for header in ("section", "claim", "figure", "threshold", "result"):
+        table.add_column(header, overflow="fold")
+    for row in report.rows:
+        table.add_row(
+            row.section,
+            row.claim + (f"\n({row.note})" if row.note else ""),
+            "\n".join(m.text() for m in row.measures),
+            "\n".join(m.bound() for m in row.measures),
+            VERDICT[row.passed],
+        )
+    return table
+
+
+def run(args: argparse.Namespace) -> int:
+    from cosmos_lang.validation.suite import run_validation
+
+    out = console()
+    out.print("compiling and running the experiments (the first run compiles the controller, ~15 s)...")
+    report = run_validation(quick=args.quick, progress=lambda name: out.print(f"  {name}"))
+    out.print(render(report))
+    failed = [row for row in report.rows if row.passed is False]
+    out.print(f"{len(report.rows) - len(failed)} of {len(report.rows)} rows hold; {report.wall_time_s:.1f} s wall time")
+    if args.json:
+        Path(args.json).write_text(report.to_json())
+        out.print(f"figures written to {args.json}")
+    return 1 if failed else 0

@@ -1,0 +1,1 @@
+"""`cosmos validate`: the paper's claims as measured experiments on the simulated arm."""

@@ -1,0 +1,77 @@
+"""Validation rows: a claim, its measured figures, their thresholds, pass or fail."""
+
+from __future__ import annotations
+
+import json
+import math
+import platform
+from dataclasses import asdict, dataclass, field
+from datetime import datetime, timezone
+
+
+@dataclass(frozen=True)
+class Measure:
+    """One measured figure and, if it is a requirement, its bound (`value <= limit`)."""
+
+    name: str
+    value: float
+    unit: str = ""
+    limit: float | None = None  # None: reported for comparison, not required
+
+    @property
+    def passed(self) -> bool | None:
+        if self.limit is None:
+            return None
+        return bool(math.isfinite(self.value) and self.value <= self.limit)
+
+    def text(self) -> str:
+        return f"{self.name} {_number(self.value)}{(' ' + self.unit) if self.unit else ''}".strip()
+
+    def bound(self) -> str:
+        if self.limit is None:
+            return "-"
+        return f"{self.name} <= {_number(self.limit)}{(' ' + self.unit) if self.unit else ''}".strip()
+
+
+@dataclass(frozen=True)
+class Row:
+    section: str
+    claim: str
+    measures: tuple[Measure, ...]
+    note: str = ""
+
+    @property
+    def passed(self) -> bool | None:
+        """True if every required figure holds, None if nothing here is required."""
+        verdicts = [m.passed for m in self.measures if m.passed is not None]
+        return None if not verdicts else all(verdicts)
+
+
+@dataclass(frozen=True)
+class Report:
+    rows: tuple[Row, ...]
+    mode: str  # "full" or "quick"
+    wall_time_s: float
+    measured_at: str = field(default_factory=lambda: datetime.now(timezone.utc).strftime("%Y-%m-%d %H:%M UTC"))
+    machine: str = field(default_factory=lambda: f"{platform.machine()}, {platform.processor() or 'cpu'}, Python {platform.python_version()}")
+
+    @property
+    def passed(self) -> bool:
+        return all(row.passed is not False for row in self.rows)
+
+    def to_json(self) -> str:
+        data = asdict(self)
+        for row, raw in zip(self.rows, data["rows"]):
+            raw["passed"] = row.passed
+            for measure, raw_measure in zip(row.measures, raw["measures"]):
+                raw_measure["passed"] = measure.passed
+        data["passed"] = self.passed
+        return json.dumps(data, indent=2)
+
+
+def _number(value: float) -> str:
+    if not math.isfinite(value):
+        return str(value)
+    if value == int(value) and abs(value) < 1e6:
+        return str(int(value))
+    return f"{value:.3g}" if abs(value) < 1000 else f"{value:.0f}"

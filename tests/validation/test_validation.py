@@ -1,0 +1,45 @@
+"""`cosmos validate`'s experiments against their thresholds: quick set always, full set when slow tests run."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from cosmos_lang.validation.suite import run_validation
+
+
+def assert_all_rows_hold(report):
+    failed = [(row.section, row.claim, [m.text() for m in row.measures]) for row in report.rows if row.passed is False]
+    assert not failed, failed
+
+
+@pytest.fixture(scope="module")
+def quick():
+    return run_validation(quick=True)
+
+
+def test_quick_validation_holds(quick):
+    assert_all_rows_hold(quick)
+    sections = {row.section for row in quick.rows}
+    assert sections == {"decoupling", "baselines", "two-rate", "redundant", "singularities"}
+
+
+def test_baselines_are_measured_on_the_same_steps_and_are_worse(quick):
+    decoupled = next(r for r in quick.rows if r.section == "decoupling")
+    baselines = [r for r in quick.rows if r.section == "baselines"]
+    assert len(baselines) == 2 and all(r.passed is None for r in baselines)
+    assert decoupled.note.split(" x ")[0] in ("2 configurations",)
+    for row in baselines:  # decoupling is what makes the difference: at least 5x the cross-coupling
+        assert row.measures[1].value > 5 * decoupled.measures[1].value
+
+
+def test_report_json_has_every_figure_and_verdict(quick):
+    data = json.loads(quick.to_json())
+    assert data["passed"] is True and data["mode"] == "quick"
+    assert all("passed" in m for row in data["rows"] for m in row["measures"])
+
+
+@pytest.mark.slow
+def test_full_validation_holds():
+    assert_all_rows_hold(run_validation(quick=False))
