@@ -69,7 +69,7 @@ def ten_second_task(arm: Puma560) -> CartesianTable:
     )
 
 
-def run_bench(repeats: int = 7, task_repeats: int = 3) -> list[BenchRow]:
+def run_bench(repeats: int = 7, task_repeats: int = 5) -> list[BenchRow]:
     arm = Puma560(TOOL)
     plant = Plant(Scene(tool=TOOL))
     controller = OperationalSpaceController(arm, ControllerConfig())

@@ -4,13 +4,13 @@ from __future__ import annotations
 
 import argparse
 import json
-import platform
 from datetime import datetime, timezone
 from pathlib import Path
 
 from rich.table import Table
 
 from cosmos_lang.cli.common import console
+from cosmos_lang.platform_info import describe_machine
 
 
 def add_parser(commands) -> None:
@@ -23,6 +23,7 @@ def add_parser(commands) -> None:
         "with MuJoCo's functions) runs side by side. Run it on an otherwise idle core.",
     )
     parser.add_argument("--json", metavar="FILE", help="also write the table as JSON")
+    parser.add_argument("--markdown", metavar="FILE", help="also write the table as Markdown (for docs/controller.md)")
     parser.add_argument("--repeats", type=int, default=7, help="repeats per micro-benchmark (default 7)")
     parser.set_defaults(run=run)
 
@@ -34,7 +35,7 @@ def run(args: argparse.Namespace) -> int:
     out.print("benchmarking (the first run compiles the controller, ~15 s)...")
     rows = run_bench(repeats=max(1, args.repeats))
     stamp = datetime.now(timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
-    machine = f"{platform.machine()}, Python {platform.python_version()}"
+    machine = describe_machine()
     table = Table(title=f"cosmos bench - {stamp} - {machine}", title_justify="left")
     for header, justify in (("measure", "left"), ("median", "right"), ("x mj_step", "right"), ("target", "left"), ("met", "left")):
         table.add_column(header, justify=justify)
@@ -50,4 +51,12 @@ def run(args: argparse.Namespace) -> int:
     if args.json:
         Path(args.json).write_text(json.dumps({"measured_at": stamp, "machine": machine, "rows": to_dict(rows)}, indent=2))
         out.print(f"figures written to {args.json}")
+    if args.markdown:
+        lines = [f"Measured {stamp} on {machine}.", "", "| measure | median | x mj_step | target | met |", "|---|---|---|---|---|"]
+        for row in rows:
+            ratio = "" if row.ratio_to_mj_step is None else f"{row.ratio_to_mj_step:.2f}"
+            met = {True: "yes", False: "**no**", None: ""}[row.met]
+            lines.append(f"| {row.name} | {row.value:.3g} {row.unit} | {ratio} | {row.target} | {met} |")
+        Path(args.markdown).write_text("\n".join(lines) + "\n")
+        out.print(f"table written to {args.markdown}")
     return 0

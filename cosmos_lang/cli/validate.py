@@ -22,6 +22,7 @@ def add_parser(commands) -> None:
         "Exit code 1 if a required figure fails.",
     )
     parser.add_argument("--json", metavar="FILE", help="also write the figures as JSON")
+    parser.add_argument("--markdown", metavar="FILE", help="also write the table as Markdown (for docs/controller.md)")
     parser.add_argument("--quick", action="store_true", help="2 configurations and 3 singular cases instead of 8 and 9 (what pytest runs)")
     parser.set_defaults(run=run)
 
@@ -53,4 +54,7 @@ def run(args: argparse.Namespace) -> int:
     if args.json:
         Path(args.json).write_text(report.to_json())
         out.print(f"figures written to {args.json}")
+    if args.markdown:
+        Path(args.markdown).write_text(report.to_markdown())
+        out.print(f"table written to {args.markdown}")
     return 1 if failed else 0

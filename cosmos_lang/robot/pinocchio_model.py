@@ -7,6 +7,7 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
+from cosmos_lang.geometry.pose import Pose
 from cosmos_lang.robot.kinematic_tree import T_last_body_flange, inertial_in_body, joint_placements
 from cosmos_lang.robot.params import ArmParams, Tool
 
@@ -20,8 +21,11 @@ class FrameIds:
     tool_point: int  # the tool's operational point
 
 
-def build_pinocchio_model(params: ArmParams, tool: Tool) -> tuple[pin.Model, FrameIds]:
-    """A pinocchio model of the arm carrying `tool`, rotor inertia in `model.armature`."""
+def build_pinocchio_model(params: ArmParams, tool: Tool, T_6_tool_point: Pose | None = None) -> tuple[pin.Model, FrameIds]:
+    """A pinocchio model of the arm carrying `tool`, rotor inertia in `model.armature`.
+
+    The operational point is the tool's tool point, or `T_6_tool_point` (a pose in DH frame {6}) if given.
+    """
     model = pin.Model()
     model.name = params.name
     model.gravity = pin.Motion(np.asarray(params.gravity_m_s2), np.zeros(3))
@@ -55,6 +59,11 @@ def build_pinocchio_model(params: ArmParams, tool: Tool) -> tuple[pin.Model, Fra
     ids = FrameIds(
         frame6=add_frame("frame6", links[-1].X_distal),
         flange=add_frame("flange", T_body_flange),
-        tool_point=add_frame("tool_point", T_body_flange @ tool.T_flange_tool_point.matrix()),
+        tool_point=add_frame(
+            "tool_point",
+            T_body_flange @ tool.T_flange_tool_point.matrix()
+            if T_6_tool_point is None
+            else links[-1].X_distal @ T_6_tool_point.matrix(),
+        ),
     )
     return model, ids

@@ -13,6 +13,7 @@ import numpy as np
 import pinocchio as pin
 
 from cosmos_lang.errors import CosmosError
+from cosmos_lang.geometry.pose import Pose
 from cosmos_lang.robot.params import ArmParams, Tool, load_arm_params
 from cosmos_lang.robot.pinocchio_model import build_pinocchio_model
 
@@ -20,14 +21,21 @@ from cosmos_lang.robot.pinocchio_model import build_pinocchio_model
 class Puma560:
     """The PUMA 560 with a tool, as a pinocchio model.
 
-    `tool` names a tool of the parameter file ("none", "peg", "probe");
-    `params` is a path to another parameter file or already loaded `ArmParams`.
+    `tool` names a tool of the parameter file ("none", "peg", "probe"); its mass
+    is part of the model and its tool point is the operational point, unless
+    `T_6_tool_point` (a pose in DH frame {6}) names another. `params` is a path
+    to another parameter file or already loaded `ArmParams`.
     """
 
-    def __init__(self, tool: str | None = None, params: ArmParams | str | Path | None = None):
+    def __init__(
+        self,
+        tool: str | None = None,
+        params: ArmParams | str | Path | None = None,
+        T_6_tool_point: Pose | None = None,
+    ):
         self.params = params if isinstance(params, ArmParams) else load_arm_params(params)
         self.tool: Tool = self.params.tool(tool)
-        self.model, self.frame_ids = build_pinocchio_model(self.params, self.tool)
+        self.model, self.frame_ids = build_pinocchio_model(self.params, self.tool, T_6_tool_point)
         self.data = self.model.createData()
 
     @property
@@ -61,7 +69,7 @@ class Puma560:
         return self._frame_pose(q, self.frame_ids.flange)
 
     def tool_pose(self, q) -> np.ndarray:
-        """(4, 4) T_world_tool: the tool point, axes of the flange."""
+        """(4, 4) T_world_tool: the operational point (the tool point unless chosen otherwise)."""
         return self._frame_pose(q, self.frame_ids.tool_point)
 
     def _frame_jacobian(self, q, frame_id: int) -> np.ndarray:

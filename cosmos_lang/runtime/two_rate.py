@@ -79,20 +79,21 @@ def run_two_rate(plant: Plant, controller: OperationalSpaceController, setpoint:
     rows = _tick_rows(setpoint, time_s)
     log = np.empty((n, K.OUT_SIZE))  # one complete line per tick, written by the servo kernel
     saturated, parameter_ticks = np.zeros(n, dtype=bool), np.zeros(n, dtype=bool)
+    servo, evaluate, step = controller.servo_row, controller.evaluate_parameters, plant.step  # hot loop: bind once
     next_parameters_s, terms = 0.0, None
     for k in range(n):
-        t = time_s[k]
+        t = k * servo_period_s
         q, qd = plant.q, plant.qd
         # Parameters are due when their period has come round; ticks come only on the servo grid,
         # so at 125/40 Hz they are evaluated at the first tick at or after each 25 ms mark.
-        if terms is None or t >= next_parameters_s - 1e-9:
-            terms = controller.evaluate_parameters(q)
+        if t >= next_parameters_s - 1e-9:
+            terms = evaluate(q)
             while next_parameters_s <= t + 1e-9:
                 next_parameters_s += parameter_period_s
             parameter_ticks[k] = True
         line = log[k]
-        saturated[k] = controller.servo_row(terms, q, qd, rows(k, t), line)
-        plant.step(line[K.O_TAU : K.O_TAU + 6], n_steps=steps)
+        saturated[k] = servo(terms, q, qd, rows(k, t), line)
+        step(line[:6], steps)  # K.O_TAU == 0
     return Trace(
         time_s=time_s,
         q_rad=log[:, K.O_Q : K.O_Q + 6],

@@ -4,9 +4,10 @@ from __future__ import annotations
 
 import json
 import math
-import platform
 from dataclasses import asdict, dataclass, field
 from datetime import datetime, timezone
+
+from cosmos_lang.platform_info import describe_machine
 
 
 @dataclass(frozen=True)
@@ -53,7 +54,7 @@ class Report:
     mode: str  # "full" or "quick"
     wall_time_s: float
     measured_at: str = field(default_factory=lambda: datetime.now(timezone.utc).strftime("%Y-%m-%d %H:%M UTC"))
-    machine: str = field(default_factory=lambda: f"{platform.machine()}, {platform.processor() or 'cpu'}, Python {platform.python_version()}")
+    machine: str = field(default_factory=describe_machine)
 
     @property
     def passed(self) -> bool:
@@ -67,6 +68,22 @@ class Report:
                 raw_measure["passed"] = measure.passed
         data["passed"] = self.passed
         return json.dumps(data, indent=2)
+
+
+    def to_markdown(self) -> str:
+        lines = [
+            f"Measured {self.measured_at} on {self.machine} ({self.mode} run, {self.wall_time_s:.0f} s).",
+            "",
+            "| section | claim | figure | threshold | result |",
+            "|---|---|---|---|---|",
+        ]
+        for row in self.rows:
+            claim = row.claim + (f" ({row.note})" if row.note else "")
+            figures = "<br>".join(m.text() for m in row.measures)
+            bounds = "<br>".join(m.bound() for m in row.measures)
+            verdict = {True: "pass", False: "**FAIL**", None: "info"}[row.passed]
+            lines.append(f"| {row.section} | {claim} | {figures} | {bounds} | {verdict} |")
+        return "\n".join(lines).replace("|G|", "\\|G\\|") + "\n"
 
 
 def _number(value: float) -> str:

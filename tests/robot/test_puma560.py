@@ -136,3 +136,14 @@ def test_tool_mass_adds_its_lever_times_weight_to_the_gravity_torque():
     weight = 0.2 * 9.81
     expected = [0.0, weight * x6, weight * (x6 - x_elbow), 0.0, 0.0, 0.0]
     np.testing.assert_allclose(peg.gravity(q) - bare.gravity(q), expected, atol=1e-12)
+
+
+def test_the_operational_point_can_be_any_pose_in_frame_6():
+    from cosmos_lang.geometry import Pose
+
+    T_6_point = Pose((0.01, -0.02, 0.2), (np.cos(0.2), 0.0, np.sin(0.2), 0.0))
+    arm = Puma560("probe", T_6_tool_point=T_6_point)
+    q = arm.named("qn")
+    np.testing.assert_allclose(arm.tool_pose(q), arm.fkine(q) @ T_6_point.matrix(), atol=1e-12)
+    # the probe's mass is still carried
+    np.testing.assert_allclose(arm.gravity(q), Puma560("probe").gravity(q), atol=1e-12)

@@ -41,3 +41,37 @@ def test_a_servo_rate_that_is_not_a_whole_number_of_plant_steps_is_refused():
     controller = OperationalSpaceController(arm, ControllerConfig(servo_rate_hz=300, parameter_rate_hz=100))
     with pytest.raises(CosmosError, match="300 Hz is not a whole number"):
         run_two_rate(Plant(), controller, hold(arm), 0.1)
+
+
+def test_a_straight_line_move_is_tracked_on_the_simulated_arm():
+    from cosmos_lang.setpoints import MotionLimits, StraightLine
+    from cosmos_lang.geometry.rotations import exp_so3
+
+    arm = Puma560("peg")
+    plant = Plant(Scene(tool="peg"))  # friction on, compensation on: the default
+    plant.reset(Q0)
+    T0 = arm.tool_pose(Q0)
+    T1 = T0.copy()
+    T1[:3, 3] += [0.10, -0.05, 0.08]
+    T1[:3, :3] = exp_so3([0.0, 0.0, 0.5]) @ T0[:3, :3]
+    move = StraightLine(Pose.from_matrix(T0), Pose.from_matrix(T1), MotionLimits(0.2, 1.0, 1.0, 4.0), "minimum_jerk")
+    table = move.tabulate(np.arange(0.0, move.duration_s, 0.001))
+    trace = run_two_rate(plant, OperationalSpaceController(arm), table, move.duration_s + 0.5)
+    assert np.abs(trace.error[:, :3]).max() < 2e-3  # [m] during the move
+    assert np.abs(trace.error[:, 3:]).max() < 1e-2  # [rad]
+    np.testing.assert_allclose(arm.tool_pose(plant.q)[:3, 3], T1[:3, 3], atol=5e-4)
+
+
+def test_goal_attraction_moves_at_most_at_v_max_and_arrives():
+    from cosmos_lang.setpoints import GoalAttraction
+
+    arm = Puma560("peg")
+    plant = Plant(Scene(tool="peg"))
+    plant.reset(Q0)
+    T0 = arm.tool_pose(Q0)
+    goal = Pose((T0[0, 3] - 0.1, T0[1, 3] + 0.15, T0[2, 3] - 0.15), Pose.from_matrix(T0).quat_wxyz)  # 23 cm away
+    trace = run_two_rate(plant, OperationalSpaceController(arm), GoalAttraction(goal, v_max_m_s=0.1), 4.0)
+    speed = np.linalg.norm(np.diff(trace.position_m, axis=0), axis=1) / np.diff(trace.time_s)
+    assert speed.max() < 0.1 * 1.05  # Khatib's saturation: the cruise speed is v_max
+    assert speed.max() > 0.1 * 0.9  # ... and it is reached, far from the goal
+    np.testing.assert_allclose(trace.position_m[-1], goal.position, atol=1e-3)
