@@ -14,12 +14,13 @@ import mujoco
 import numpy as np
 
 from cosmos_lang.bench.peer import PeerOSC
-from cosmos_lang.control import servo_kernel as K
+from cosmos_lang.control import kernel_layout as K
 from cosmos_lang.control.osc import OperationalSpaceController, setpoint_row
 from cosmos_lang.geometry.pose import Pose
 from cosmos_lang.plant import Plant, Scene
 from cosmos_lang.robot.puma560 import Puma560
 from cosmos_lang.runtime.two_rate import run_two_rate
+from cosmos_lang.setpoints.compliance import Compliance
 from cosmos_lang.setpoints import CartesianSample, CartesianTable, ControllerConfig, MotionLimits, StraightLine
 
 TOOL = "peg"
@@ -85,7 +86,8 @@ def run_bench(repeats: int = 7, task_repeats: int = 5) -> list[BenchRow]:
     scratch = mujoco.MjData(model)  # the bare step runs on a copy: it is a measurement, not the plant
     mujoco.mj_copyData(scratch, model, data)
     step_us = _median_us(lambda: mujoco.mj_step(model, scratch), 2000, repeats)
-    servo_us = _median_us(lambda: controller.servo_row(terms, q, qd, row, out), 2000, repeats)
+    wrench, compliance, state = np.zeros(6), controller.compliance_row(Compliance.position()), controller.new_state()
+    servo_us = _median_us(lambda: controller.servo_row(terms, q, qd, wrench, row, compliance, state, wrench, out), 2000, repeats)
     param_us = _median_us(lambda: controller.evaluate_parameters(q), 500, repeats)
 
     task = ten_second_task(arm)

@@ -34,7 +34,7 @@ from typing import NamedTuple
 import numpy as np
 import pinocchio as pin
 
-from cosmos_lang.control import servo_kernel as K
+from cosmos_lang.control import kernel_layout as K
 from cosmos_lang.control.parameter_kernel import assemble_terms
 from cosmos_lang.control.velocity_products import tree_arrays, velocity_product_tensor
 from cosmos_lang.robot.puma560 import Puma560

@@ -1,26 +1,26 @@
 """The operational-space controller (Khatib 1987): a pure object.
 
-    (cached model terms, measured joint state, setpoint) -> joint torques
+    (cached model terms, measured joint state and wrench, setpoint, explicit state) -> joint torques
 
 `evaluate_parameters` is the low-rate level, `servo` the high-rate one
 (section 10, figure 2). Neither touches the plant: the runtime measures, calls
-them at their rates and applies the torque.
+them at their rates and applies the torque. What the servo remembers between
+ticks (the force integrators, the selection blend, re-synchronised setpoint
+offsets, the sensor bias) is a `ServoState` buffer the caller owns and passes
+in; the controller object holds no state of its own.
 
 Every tick the servo estimates the tool pose from the fresh joint angles and
-the cached geometric model (the operational position estimator of figure 2,
-second order in position), forms the command of the decoupled end effector,
-a unit mass per axis (eq. 11),
+the cached geometric model (figure 2's operational position estimator), forms
+the unit-mass command of the decoupled end effector per axis of the
+compliance frame (eq. 11; world axes by default),
 
-    F* = x_dd_d + kv (x_d_d - x_d) + kp (x_d - x)
+    F* = x_dd_d + kv (x_d_d - x_dot) + kp (x_d - x)
 
 with the orientation error taken as the rotation vector of R_d R^T (exact up
-to 180 degrees), and turns it into torque through the cached terms
-(`model_terms.py`):
+to 180 degrees), blends it with the force axes' commands (section 9) and turns
+it into torque (`servo_kernel.py`):
 
-    Gamma = J^T Lambda F* + Q [qd qd] + g + N^T A qdd_0 + friction compensation,
-
-then limits the joint rates and saturates at the actuator limits. The
-arithmetic runs compiled (`servo_kernel.py`).
+    Gamma = J^T Lambda F* + J^T Fa + Q [qd qd] + g + N^T A qdd_0 + Gamma_obstacles (+ friction)
 """
 
 from __future__ import annotations
@@ -29,13 +29,16 @@ from typing import NamedTuple
 
 import numpy as np
 
-from cosmos_lang.control import servo_kernel as K
-from cosmos_lang.control.model_terms import ModelTerms, ParameterEvaluator
+from cosmos_lang.control import kernel_layout as K
+from cosmos_lang.control.model_terms import TASK_CODES, ModelTerms, ParameterEvaluator
+from cosmos_lang.control.servo_kernel import servo_kernel
 from cosmos_lang.robot.puma560 import Puma560
+from cosmos_lang.setpoints.compliance import Compliance
 from cosmos_lang.setpoints.motion import CartesianSample, CartesianTable, GoalAttraction
-from cosmos_lang.setpoints.task import ControllerConfig, TaskSpace
+from cosmos_lang.setpoints.task import ControllerConfig
 
-_TASK_CODES = {TaskSpace.POSE: K.TASK_POSE, TaskSpace.POSITION: K.TASK_POSITION, TaskSpace.POSITION_AXIS: K.TASK_POSITION_AXIS}
+VELOCITY_LIMIT_GAIN_1_S = 100.0  # damping per unit mass beyond a force axis's velocity limit [1/s]
+STATIC_RATE_RAD_S = 1e-3  # the arm counts as static (for taring the sensor) below this joint rate
 
 
 class ServoOutput(NamedTuple):
@@ -44,10 +47,12 @@ class ServoOutput(NamedTuple):
     tau: np.ndarray  # (6,) commanded torque after saturation [N m]
     tau_unsaturated: np.ndarray  # (6,) before saturation [N m]
     saturated: bool  # some joint hit its actuator limit this tick
-    position_m: np.ndarray  # (3,) tool point, measured
-    rotation: np.ndarray  # (3, 3) tool orientation, measured
+    position_m: np.ndarray  # (3,) tool point, estimated
+    rotation: np.ndarray  # (3, 3) tool orientation, estimated
     error: np.ndarray  # (6,) [x_d - x; rotation vector of R_d R^T] (tool-axis error for position_axis)
     F_star: np.ndarray  # (6,) unit-mass command in task coordinates (first m entries used)
+    wrench: np.ndarray  # (6,) sensed wrench, robot on environment, compliance frame [N, N m]
+    selection: np.ndarray  # (6,) per compliance axis: 1 position, 0 force (blending in between)
 
 
 def setpoint_row(setpoint: CartesianSample | GoalAttraction) -> np.ndarray:
@@ -83,6 +88,11 @@ class OperationalSpaceController:
         self.arm = arm
         self.config = cfg = config if config is not None else ControllerConfig()
         self._evaluator = ParameterEvaluator(arm, cfg)
+        self._params = self._pack_params()
+        self._position_row = self.compliance_row(Compliance.position())
+
+    def _pack_params(self) -> np.ndarray:
+        cfg, arm = self.config, self.arm
         gains, null = cfg.gains, cfg.null_space
         kp, kv = np.array(gains.kp_1_s2), np.array(gains.kv_1_s)
         links = arm.params.links
@@ -98,19 +108,54 @@ class OperationalSpaceController:
         p[K.P_TAULIM : K.P_TAULIM + 6] = arm.torque_limit
         p[K.P_QDLIM], p[K.P_QDDAMP] = cfg.joint_velocity_limit_rad_s, cfg.joint_velocity_damping_1_s
         p[K.P_FRICTION] = 1.0 if cfg.friction_compensation else 0.0
-        p[K.P_TASK] = _TASK_CODES[cfg.task]
-        self._params = p
+        p[K.P_TASK] = TASK_CODES[cfg.task]
+        p[K.P_DT] = 1.0 / cfg.servo_rate_hz
+        # the tool, for weight compensation of the wrist sensor (which sits at the flange)
+        mass, com_flange, _ = arm.tool.mass_properties()
+        T_tool_flange = np.linalg.inv(np.linalg.inv(arm.flange_pose(np.zeros(6))) @ arm.tool_pose(np.zeros(6)))
+        p[K.P_TOOLMASS], p[K.P_TOOLCOM : K.P_TOOLCOM + 3] = mass, com_flange
+        p[K.P_RTF : K.P_RTF + 9] = T_tool_flange[:3, :3].ravel()
+        p[K.P_PTF : K.P_PTF + 3] = T_tool_flange[:3, 3]
+        p[K.P_GRAVITY : K.P_GRAVITY + 3] = arm.params.gravity_m_s2
+        p[K.P_VLIMGAIN] = VELOCITY_LIMIT_GAIN_1_S
+        return p
+
+    # -- the two levels --------------------------------------------------------
 
     def evaluate_parameters(self, q_rad) -> ModelTerms:
         """The low-rate level: J, Lambda, the mu and p terms, N, at the measured configuration."""
         return self._evaluator.evaluate(q_rad)
 
     def servo(
-        self, terms: ModelTerms, q_rad: np.ndarray, qd_rad_s: np.ndarray, setpoint: CartesianSample | GoalAttraction
+        self,
+        terms: ModelTerms,
+        q_rad: np.ndarray,
+        qd_rad_s: np.ndarray,
+        setpoint: CartesianSample | GoalAttraction,
+        *,
+        wrench_raw: np.ndarray | None = None,
+        compliance: Compliance | None = None,
+        state: np.ndarray | None = None,
+        obstacle_torque: np.ndarray | None = None,
     ) -> ServoOutput:
-        """The high-rate level: torque from the cached `terms`, the fresh joint state and the setpoint."""
+        """The high-rate level: torque from the cached `terms`, the fresh joint state and the setpoint.
+
+        `wrench_raw` is the wrist sensor's reading (`Plant.wrench_on_tool`); `state` (from
+        `new_state`) is updated in place; `obstacle_torque` is added as it is.
+        """
         out = np.empty(K.OUT_SIZE)
-        saturated = self.servo_row(terms, q_rad, qd_rad_s, setpoint_row(setpoint), out)
+        row = self.compliance_row(compliance) if compliance is not None else self._position_row
+        saturated = self.servo_row(
+            terms,
+            q_rad,
+            qd_rad_s,
+            np.zeros(6) if wrench_raw is None else np.asarray(wrench_raw, dtype=float),
+            setpoint_row(setpoint),
+            row,
+            self.new_state(compliance) if state is None else state,
+            np.zeros(6) if obstacle_torque is None else obstacle_torque,
+            out,
+        )
         return ServoOutput(
             out[K.O_TAU : K.O_TAU + 6],
             out[K.O_RAW : K.O_RAW + 6],
@@ -119,11 +164,80 @@ class OperationalSpaceController:
             out[K.O_ROT : K.O_ROT + 9].reshape(3, 3),
             out[K.O_ERR : K.O_ERR + 6],
             out[K.O_F : K.O_F + 6],
+            out[K.O_WRENCH : K.O_WRENCH + 6],
+            out[K.O_SEL : K.O_SEL + 6],
         )
 
-    def servo_row(self, terms: ModelTerms, q_rad, qd_rad_s, row: np.ndarray, out: np.ndarray) -> bool:
-        """`servo` for a kernel row, writing the whole tick into `out` (OUT_SIZE): the runtime's fast path.
+    def servo_row(self, terms, q_rad, qd_rad_s, wrench_raw, row, compliance_row, state, obstacle_torque, out) -> bool:
+        """`servo` on kernel buffers, writing the whole tick into `out` (OUT_SIZE): the runtime's fast path."""
+        return servo_kernel(q_rad, qd_rad_s, wrench_raw, row, compliance_row, state, obstacle_torque, terms.packed, self._params, out)
 
-        Returns the saturation flag.
+    # -- compliance and state buffers ---------------------------------------------
+
+    def compliance_row(self, compliance: Compliance) -> np.ndarray:
+        """The kernel's compliance buffer; position axes without their own gains use the task gains."""
+        c = np.zeros(K.COMPLIANCE_SIZE)
+        c[K.C_P : K.C_P + 3] = compliance.frame.position
+        c[K.C_R : K.C_R + 9] = compliance.frame.rotation.ravel()
+        c[K.C_ATTACHED] = 1.0 if compliance.attached_to_tool else 0.0
+        c[K.C_SEL : K.C_SEL + 6] = [0.0 if force else 1.0 for force in compliance.force_axes]
+        gains = self.config.gains
+        c[K.C_KP : K.C_KP + 6] = gains.kp_1_s2 if compliance.stiffness_1_s2 is None else compliance.stiffness_1_s2
+        c[K.C_KV : K.C_KV + 6] = gains.kv_1_s if compliance.damping_1_s is None else compliance.damping_1_s
+        c[K.C_DEV : K.C_DEV + 6] = np.minimum(compliance.max_deviation, 1e30)
+        c[K.C_FD : K.C_FD + 6] = compliance.wrench_N
+        c[K.C_VLIM : K.C_VLIM + 6] = compliance.velocity_limit
+        fg = compliance.force_gains
+        c[K.C_FKP], c[K.C_FKI], c[K.C_FKV], c[K.C_FLIM] = fg.kp, fg.ki_1_s, fg.kv_1_s, fg.pi_limit_N
+        c[K.C_TSW] = compliance.switch_time_s
+        return c
+
+    @staticmethod
+    def new_state(compliance: Compliance | None = None, previous: np.ndarray | None = None) -> np.ndarray:
+        """A servo state for a segment run under `compliance`.
+
+        From `previous` (the last segment's state) the selection blends on from where it was and
+        the sensor bias is kept; setpoint offsets restart at zero (the new segment's setpoints
+        start from the actual pose).
         """
-        return K.servo_kernel(q_rad, qd_rad_s, row, terms.packed, self._params, out)
+        state = np.zeros(K.STATE_SIZE)
+        if previous is not None:
+            state[K.S_SEL : K.S_SEL + 6] = previous[K.S_SEL : K.S_SEL + 6]
+            state[K.S_INT : K.S_INT + 6] = previous[K.S_INT : K.S_INT + 6]
+            state[K.S_BIAS : K.S_BIAS + 6] = previous[K.S_BIAS : K.S_BIAS + 6]
+        else:
+            axes = (False,) * 6 if compliance is None else compliance.force_axes
+            state[K.S_SEL : K.S_SEL + 6] = [0.0 if force else 1.0 for force in axes]
+        return state
+
+    def tare(self, terms: ModelTerms, q_rad, qd_rad_s, wrench_raw, state: np.ndarray) -> None:
+        """Zero the wrist sensor: its bias is what it reads beyond the tool's weight, measured at rest.
+
+        Only when the arm is static (every joint rate below STATIC_RATE_RAD_S) and out of contact;
+        otherwise the arm's own motion would be taken for a bias. Updates `state` in place.
+        """
+        if np.max(np.abs(qd_rad_s)) > STATIC_RATE_RAD_S:
+            raise ValueError("the sensor is zeroed only when the arm is static")
+        out = np.empty(K.OUT_SIZE)
+        zero_state = state.copy()
+        zero_state[K.S_BIAS : K.S_BIAS + 6] = 0.0
+        sensor_frame = Compliance(frame=_tool_flange_pose(self._params), attached_to_tool=True)
+        self.servo_row(terms, q_rad, qd_rad_s, wrench_raw, self._hold_row(terms), self.compliance_row(sensor_frame), zero_state, np.zeros(6), out)
+        # with zero bias the sensed wrench (robot on environment, at the sensor, sensor axes) is the bias
+        state[K.S_BIAS : K.S_BIAS + 6] = out[K.O_WRENCH : K.O_WRENCH + 6]
+
+    @staticmethod
+    def _hold_row(terms: ModelTerms) -> np.ndarray:
+        row = np.zeros(K.ROW_SIZE)
+        row[K.R_P : K.R_P + 3] = terms.packed[K.T_PC : K.T_PC + 3]
+        row[K.R_R : K.R_R + 9] = terms.packed[K.T_RC : K.T_RC + 9]
+        return row
+
+
+def _tool_flange_pose(params: np.ndarray):
+    from cosmos_lang.geometry.pose import Pose
+
+    T = np.eye(4)
+    T[:3, :3] = params[K.P_RTF : K.P_RTF + 9].reshape(3, 3)
+    T[:3, 3] = params[K.P_PTF : K.P_PTF + 3]
+    return Pose.from_matrix(T)

@@ -14,7 +14,7 @@ import math
 import numpy as np
 from numba import njit
 
-from cosmos_lang.control.servo_kernel import (
+from cosmos_lang.control.kernel_layout import (
     T_ADIAG,
     T_AINV,
     T_BASIS,

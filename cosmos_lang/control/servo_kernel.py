@@ -1,21 +1,17 @@
 """The servo level as one compiled function (numba): the part that runs every tick.
 
 At 1 kHz the servo's arithmetic is small (a few 6x6 products) and the cost of
-calling numpy 30 times per tick would dominate it. So the servo takes packed
-float buffers (layouts below, built by `model_terms.py` and `osc.py`) and does
-the arithmetic of `osc.py`'s docstring in compiled code.
+calling numpy 30 times per tick would dominate it, so the servo works on the
+flat buffers of `kernel_layout.py` in compiled code. No np.dot / @ here:
+numba would need SciPy's BLAS for them.
 
-Buffers (float64, flat):
-- terms (TERMS_SIZE): J_tool (6x6), J^T Lambda padded to 6x6, Q (6x36),
-  g (6), N^T A (6x6), A^-1 (6x6), diag A (6), tool-axis basis (2x3), and
-  for the pose estimator: q, tool position (3) and rotation (3x3, row-major)
-  where the terms were evaluated, and the position Hessian (3x6x6);
-- params (PARAMS_SIZE): gains, null-space, friction model, limits, task mode;
-- setpoint row (ROW_SIZE): x_d (3), R_d (3x3, row-major), [v_d; w_d] (6),
-  [a_d; alpha_d] (6), kind (0 track, 1 goal attraction), v_max, w_max;
-- out (OUT_SIZE): tau (6), tau before saturation (6), error (6), F* (6), and
-  a copy of the inputs it used: q (6), qd (6), position (3), rotation (9),
-  so that a row of `out` is a complete log line of the tick.
+One tick, with the cached terms and the fresh q, qd:
+1. estimate the tool pose (figure 2's estimator) and x_dot = J qd;
+2. the unit-mass motion command per axis of the compliance frame (eq. 11),
+   with its stiffness, damping and maximum deviation;
+3. the force axes' commands and the selection blend (section 9);
+4. Gamma = J^T Lambda F* + J^T Fa + Q [qd qd] + g + N^T A qdd_0 + Gamma_obstacles,
+   then friction compensation, the joint-rate limit and saturation.
 """
 
 from __future__ import annotations
@@ -25,50 +21,85 @@ import math
 import numpy as np
 from numba import njit
 
-# terms layout
-T_J, T_JTL, T_Q, T_G, T_NTA, T_AINV, T_ADIAG, T_BASIS = 0, 36, 72, 288, 294, 330, 366, 372
-T_QC, T_PC, T_RC, T_H, TERMS_SIZE = 378, 384, 387, 396, 504
-# params layout
-P_KP, P_KV, P_KPKV, P_KVNULL, P_KPPOST, P_QPOST = 0, 6, 12, 18, 19, 20
-P_B, P_TC, P_VS, P_H, P_TAULIM, P_QDLIM, P_QDDAMP, P_FRICTION, P_TASK, PARAMS_SIZE = 26, 32, 38, 39, 40, 46, 47, 48, 49, 50
-# setpoint row layout
-R_P, R_R, R_V, R_A, R_KIND, R_VMAX, R_WMAX, ROW_SIZE = 0, 3, 12, 18, 24, 25, 26, 27
-O_TAU, O_RAW, O_ERR, O_F, O_Q, O_QD, O_POS, O_ROT, OUT_SIZE = 0, 6, 12, 18, 24, 30, 36, 39, 48
-TASK_POSE, TASK_POSITION, TASK_POSITION_AXIS = 0, 1, 2
-KIND_TRACK, KIND_ATTRACT = 0, 1
+from cosmos_lang.control.compliance_kernel import force_commands, frame_pose, sense_wrench, update_selection
+from cosmos_lang.control.kernel_layout import (
+    C_DEV,
+    C_KP,
+    C_KV,
+    C_SEL,
+    KIND_ATTRACT,
+    O_ERR,
+    O_F,
+    O_OBST,
+    O_POS,
+    O_Q,
+    O_QD,
+    O_RAW,
+    O_ROT,
+    O_SEL,
+    O_TAU,
+    O_WRENCH,
+    P_B,
+    P_FRICTION,
+    P_H,
+    P_KPKV,
+    P_KPPOST,
+    P_KV,
+    P_KVNULL,
+    P_QDDAMP,
+    P_QDLIM,
+    P_QPOST,
+    P_TASK,
+    P_TAULIM,
+    P_TC,
+    P_VS,
+    R_A,
+    R_KIND,
+    R_P,
+    R_R,
+    R_V,
+    R_VMAX,
+    R_WMAX,
+    S_OFF,
+    S_SEL,
+    T_ADIAG,
+    T_AINV,
+    T_BASIS,
+    T_G,
+    T_J,
+    T_JTL,
+    T_NTA,
+    T_Q,
+    TASK_POSE,
+    TASK_POSITION_AXIS,
+)
+from cosmos_lang.control.so3_kernel import estimate_pose, log3
 
 
-@njit(cache=True, fastmath=False)
-def log3(R, out):
-    """Rotation vector of the 3x3 rotation R into out[0:3], exact up to pi."""
-    c = 0.5 * (R[0, 0] + R[1, 1] + R[2, 2] - 1.0)
-    c = min(1.0, max(-1.0, c))
-    ax = 0.5 * (R[2, 1] - R[1, 2])
-    ay = 0.5 * (R[0, 2] - R[2, 0])
-    az = 0.5 * (R[1, 0] - R[0, 1])
-    s = math.sqrt(ax * ax + ay * ay + az * az)
-    theta = math.atan2(s, c)
-    if theta < 1e-8:
-        out[0], out[1], out[2] = ax, ay, az
-        return
-    if theta < math.pi - 1e-4:
-        k = theta / s
-        out[0], out[1], out[2] = ax * k, ay * k, az * k
-        return
-    # near pi: the axis from the symmetric part (1 - cos) a a^T, its sign from the antisymmetric one
-    best, col = -1.0, 0
-    for i in range(3):
-        d = R[i, i] - c
-        if d > best:
-            best, col = d, i
-    bx = 0.5 * (R[0, col] + R[col, 0]) - (c if col == 0 else 0.0)
-    by = 0.5 * (R[1, col] + R[col, 1]) - (c if col == 1 else 0.0)
-    bz = 0.5 * (R[2, col] + R[col, 2]) - (c if col == 2 else 0.0)
-    norm = math.sqrt(bx * bx + by * by + bz * bz)
-    bx, by, bz = bx / norm, by / norm, bz / norm
-    if bx * ax + by * ay + bz * az < 0.0:
-        bx, by, bz = -bx, -by, -bz
-    out[0], out[1], out[2] = bx * theta, by * theta, bz * theta
+@njit(cache=True)
+def _matvec(buf, offset, rows, cols, x, out, accumulate):
+    """out (+)= M x, M stored row-major in buf[offset:offset + rows * cols]."""
+    for i in range(rows):
+        acc = 0.0
+        base = offset + i * cols
+        for j in range(cols):
+            acc += buf[base + j] * x[j]
+        out[i] = out[i] + acc if accumulate else acc
+
+
+@njit(cache=True)
+def _to_frame(Rc, world, frame):
+    """Both 3-blocks of a 6-vector from world axes to frame axes (R^T v)."""
+    for b in range(0, 6, 3):
+        for i in range(3):
+            frame[b + i] = Rc[0, i] * world[b] + Rc[1, i] * world[b + 1] + Rc[2, i] * world[b + 2]
+
+
+@njit(cache=True)
+def _to_world(Rc, frame, world):
+    for b in range(0, 6, 3):
+        for i in range(3):
+            world[b + i] = Rc[i, 0] * frame[b] + Rc[i, 1] * frame[b + 1] + Rc[i, 2] * frame[b + 2]
 
 
 @njit(cache=True)
@@ -87,128 +118,132 @@ def _attract(error, velocity, start, ratio, kv, v_max, out):
 
 
 @njit(cache=True)
-def _matvec(buf, offset, rows, cols, x, out, accumulate):
-    """out (+)= M x, M stored row-major in buf[offset:offset + rows * cols] (no BLAS in numba without SciPy)."""
-    for i in range(rows):
-        acc = 0.0
-        base = offset + i * cols
-        for j in range(cols):
-            acc += buf[base + j] * x[j]
-        out[i] = out[i] + acc if accumulate else acc
+def _axis_error(rotation, row, terms, error):
+    """error[3:6] = the rotation taking the tool axis z to the desired z_d (exact up to 180 degrees)."""
+    zx, zy, zz = rotation[0, 2], rotation[1, 2], rotation[2, 2]
+    dx, dy, dz = row[R_R + 2], row[R_R + 5], row[R_R + 8]
+    cx, cy, cz = zy * dz - zz * dy, zz * dx - zx * dz, zx * dy - zy * dx
+    s = math.sqrt(cx * cx + cy * cy + cz * cz)
+    angle = math.atan2(s, zx * dx + zy * dy + zz * dz)
+    if s > 1e-12:
+        k = angle / s
+        error[3], error[4], error[5] = cx * k, cy * k, cz * k
+    else:  # aligned (no error) or opposite (any normal axis will do)
+        error[3], error[4], error[5] = terms[T_BASIS] * angle, terms[T_BASIS + 1] * angle, terms[T_BASIS + 2] * angle
 
 
 @njit(cache=True)
-def estimate_pose(q, terms, position, rotation):
-    """The operational position estimator of figure 2: the tool pose at q from the cached terms.
-
-    Position to second order, p = p_c + J_v dq + 1/2 dq^T H dq (H the position Hessian, exact
-    slices of J's derivative); orientation to first order, R = exp([J_w dq]) R_c. Exact at the
-    evaluation point; off by O(dq^3) in position and O(dq^2) in angle in between (micrometres
-    at 250 Hz).
-    """
-    dq = np.empty(6)
+def _task_rows(task, terms, world6, out):
+    """The task coordinates of a world 6-vector: all, the position, or position and the 2 axis rotations."""
     for i in range(6):
-        dq[i] = q[i] - terms[T_QC + i]
-    w = np.zeros(3)
-    for r in range(3):
-        acc, accw = 0.0, 0.0
-        for j in range(6):
-            acc += terms[T_J + 6 * r + j] * dq[j]
-            accw += terms[T_J + 6 * (r + 3) + j] * dq[j]
-            half = 0.0
-            for k in range(6):
-                half += terms[T_H + 36 * r + 6 * j + k] * dq[k]
-            acc += 0.5 * half * dq[j]
-        position[r] = terms[T_PC + r] + acc
-        w[r] = accw
-    theta = math.sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2])
-    if theta < 1e-9:
-        a, b = 1.0, 0.5
-    else:
-        a, b = math.sin(theta) / theta, (1.0 - math.cos(theta)) / (theta * theta)
-    E = np.empty((3, 3))  # exp([w]) by Rodrigues
-    E[0, 0] = 1.0 - b * (w[1] * w[1] + w[2] * w[2])
-    E[1, 1] = 1.0 - b * (w[0] * w[0] + w[2] * w[2])
-    E[2, 2] = 1.0 - b * (w[0] * w[0] + w[1] * w[1])
-    E[0, 1], E[1, 0] = -a * w[2] + b * w[0] * w[1], a * w[2] + b * w[0] * w[1]
-    E[0, 2], E[2, 0] = a * w[1] + b * w[0] * w[2], -a * w[1] + b * w[0] * w[2]
-    E[1, 2], E[2, 1] = -a * w[0] + b * w[1] * w[2], a * w[0] + b * w[1] * w[2]
+        out[i] = 0.0
     for i in range(3):
-        for j in range(3):
-            rotation[i, j] = E[i, 0] * terms[T_RC + j] + E[i, 1] * terms[T_RC + 3 + j] + E[i, 2] * terms[T_RC + 6 + j]
+        out[i] = world6[i]
+    if task == TASK_POSE:
+        for i in range(3, 6):
+            out[i] = world6[i]
+    elif task == TASK_POSITION_AXIS:
+        for r in range(2):
+            b = T_BASIS + 3 * r
+            out[3 + r] = terms[b] * world6[3] + terms[b + 1] * world6[4] + terms[b + 2] * world6[5]
 
 
 @njit(cache=True)
-def servo_kernel(q, qd, row, terms, params, out):
-    """One servo tick. Writes `out`; returns True if a torque was clipped at its limit."""
+def servo_kernel(q, qd, wrench_raw, row, compliance, state, obstacle_torque, terms, params, out):
+    """One servo tick. Updates `state`, writes `out`; returns True if a torque was clipped at its limit."""
+    tau, tau_raw, error, F = out[O_TAU : O_TAU + 6], out[O_RAW : O_RAW + 6], out[O_ERR : O_ERR + 6], out[O_F : O_F + 6]
+    kp, kv, ratio = compliance[C_KP : C_KP + 6], compliance[C_KV : C_KV + 6], params[P_KPKV : P_KPKV + 6]
+    task = int(params[P_TASK])
     position, rotation = np.empty(3), np.empty((3, 3))
     estimate_pose(q, terms, position, rotation)
-    tau, tau_raw, error, F = out[O_TAU : O_TAU + 6], out[O_RAW : O_RAW + 6], out[O_ERR : O_ERR + 6], out[O_F : O_F + 6]
     for i in range(6):
         out[O_Q + i], out[O_QD + i] = q[i], qd[i]
     for i in range(3):
         out[O_POS + i] = position[i]
         for j in range(3):
             out[O_ROT + 3 * i + j] = rotation[i, j]
-    kp, kv, ratio = params[P_KP : P_KP + 6], params[P_KV : P_KV + 6], params[P_KPKV : P_KPKV + 6]
-
     velocity = np.empty(6)  # [v; w] of the tool point: fresh rates, cached Jacobian
     _matvec(terms, T_J, 6, 6, qd, velocity, False)
+
+    # 1. pose error (world), R_d R^T's rotation vector exact up to 180 degrees
     for i in range(3):
         error[i] = row[R_P + i] - position[i]
-    R_e = np.empty((3, 3))  # R_d R^T
+    R_e = np.empty((3, 3))
     for i in range(3):
         for j in range(3):
             R_e[i, j] = row[R_R + 3 * i] * rotation[j, 0] + row[R_R + 3 * i + 1] * rotation[j, 1] + row[R_R + 3 * i + 2] * rotation[j, 2]
     log3(R_e, error[3:6])
-    task = int(params[P_TASK])
     if task == TASK_POSITION_AXIS:
-        # the rotation taking the tool axis z to the desired z_d, exact up to 180 degrees
-        zx, zy, zz = rotation[0, 2], rotation[1, 2], rotation[2, 2]
-        dx, dy, dz = row[R_R + 2], row[R_R + 5], row[R_R + 8]
-        cx, cy, cz = zy * dz - zz * dy, zz * dx - zx * dz, zx * dy - zy * dx
-        s = math.sqrt(cx * cx + cy * cy + cz * cz)
-        angle = math.atan2(s, zx * dx + zy * dy + zz * dz)
-        if s > 1e-12:
-            k = angle / s
-            error[3], error[4], error[5] = cx * k, cy * k, cz * k
-        else:  # aligned (no error) or opposite (any normal axis will do)
-            error[3], error[4], error[5] = terms[T_BASIS] * angle, terms[T_BASIS + 1] * angle, terms[T_BASIS + 2] * angle
+        _axis_error(rotation, row, terms, error)
 
-    # Khatib 1987, eq. (11): the unit-mass command per axis, F* = x_dd_d + kv (x_d_d - x_d) + kp (x_d - x)
-    F6 = np.empty(6)
-    if row[R_KIND] == KIND_ATTRACT:
-        _attract(error, velocity, 0, ratio, kv, row[R_VMAX], F6)
-        _attract(error, velocity, 3, ratio, kv, row[R_WMAX], F6)
-    else:
-        for i in range(6):
-            F6[i] = row[R_A + i] + kv[i] * (row[R_V + i] - velocity[i]) + kp[i] * error[i]
+    # 2. the unit-mass motion command in the compliance frame's axes (eq. 11, per-axis gains there)
+    origin, Rc = np.empty(3), np.empty((3, 3))
+    frame_pose(position, rotation, compliance, origin, Rc)
+    e_f, v_f, F_m = np.empty(6), np.empty(6), np.empty(6)
+    _to_frame(Rc, error, e_f)
+    _to_frame(Rc, velocity, v_f)
     for i in range(6):
-        F[i] = 0.0
-    for i in range(3):
-        F[i] = F6[i]
-    if task == TASK_POSE:
-        for i in range(3, 6):
-            F[i] = F6[i]
-    elif task == TASK_POSITION_AXIS:
-        for r in range(2):
-            b = T_BASIS + 3 * r
-            F[3 + r] = terms[b] * F6[3] + terms[b + 1] * F6[4] + terms[b + 2] * F6[5]
+        e_f[i] += state[S_OFF + i]  # a setpoint re-synchronised when the axis left force control
+        if state[S_SEL + i] <= 0.0 and compliance[C_SEL + i] <= 0.0:
+            state[S_OFF + i] -= e_f[i]  # fully force-controlled: the position setpoint follows the pose
+            e_f[i] = 0.0
+        limit = compliance[C_DEV + i]
+        e_f[i] = min(limit, max(-limit, e_f[i]))
+    if row[R_KIND] == KIND_ATTRACT:
+        e_clip, F_w = np.empty(6), np.empty(6)
+        _to_world(Rc, e_f, e_clip)
+        _attract(e_clip, velocity, 0, ratio, params[P_KV : P_KV + 6], row[R_VMAX], F_w)
+        _attract(e_clip, velocity, 3, ratio, params[P_KV : P_KV + 6], row[R_WMAX], F_w)
+        _to_frame(Rc, F_w, F_m)
+    else:
+        feedforward, v_d = np.empty(6), np.empty(6)
+        _to_frame(Rc, row[R_A : R_A + 6], feedforward)
+        _to_frame(Rc, row[R_V : R_V + 6], v_d)
+        for i in range(6):
+            F_m[i] = feedforward[i] + kv[i] * (v_d[i] - v_f[i]) + kp[i] * e_f[i]
 
-    # Section 7: the remaining freedom damps joint motion and pulls to the posture.
+    # 3. force axes and the selection blend (section 9)
+    sensed, weights, F_force = out[O_WRENCH : O_WRENCH + 6], out[O_SEL : O_SEL + 6], np.empty(6)
+    sense_wrench(wrench_raw, position, rotation, origin, Rc, state, params, sensed)
+    update_selection(compliance, state, params, weights)
+    force_commands(v_f, sensed, weights, compliance, state, params, F_m, F_force)
+    F_star_w, F_force_w, F_force_task = np.empty(6), np.empty(6), np.empty(6)
+    _to_world(Rc, F_m, F_star_w)
+    _to_world(Rc, F_force, F_force_w)
+    _task_rows(task, terms, F_star_w, F)
+    _task_rows(task, terms, F_force_w, F_force_task)
+
+    # 4. torques. Section 7: the remaining freedom damps joint motion and pulls to the posture.
     qdd_0 = np.empty(6)
     for i in range(6):
         qdd_0[i] = -params[P_KVNULL] * qd[i] + params[P_KPPOST] * (params[P_QPOST + i] - q[i])
     tau_motion = np.empty(6)
-    _matvec(terms, T_JTL, 6, 6, F, tau_motion, False)  # J^T Lambda F*   (eqs. 10, 11)
-    _matvec(terms, T_NTA, 6, 6, qdd_0, tau_motion, True)  # + N^T Gamma_0 (section 7)
+    _matvec(terms, T_JTL, 6, 6, F, tau_motion, False)  # J^T Lambda F*            (eqs. 10, 11)
+    _matvec(terms, T_NTA, 6, 6, qdd_0, tau_motion, True)  # + N^T Gamma_0          (section 7)
+    # + J^T Fa: J_task^T F = J_tool^T [F_lin; B^T F_B] for the axis task, J_tool rows otherwise
+    force_world = np.zeros(6)
+    for i in range(3):
+        force_world[i] = F_force_task[i]
+    if task == TASK_POSE:
+        for i in range(3, 6):
+            force_world[i] = F_force_task[i]
+    elif task == TASK_POSITION_AXIS:
+        for c in range(3):
+            force_world[3 + c] = terms[T_BASIS + c] * F_force_task[3] + terms[T_BASIS + 3 + c] * F_force_task[4]
+    tau_applied = np.empty(6)  # torques that need not move the arm: contact forces, repulsion
+    for j in range(6):
+        acc = 0.0
+        for r in range(6):
+            acc += terms[T_J + 6 * r + j] * force_world[r]
+        tau_applied[j] = acc + obstacle_torque[j]
+        out[O_OBST + j] = obstacle_torque[j]
     products = np.empty(36)
     for j in range(6):
         for k in range(6):
             products[6 * j + k] = qd[j] * qd[k]
     _matvec(terms, T_Q, 6, 36, products, tau_raw, False)  # J^T mu + N^T b  (eqs. 7, 13, 15)
     for i in range(6):
-        tau_raw[i] += tau_motion[i] + terms[T_G + i]  # + J^T p + N^T g
+        tau_raw[i] += tau_motion[i] + tau_applied[i] + terms[T_G + i]  # + J^T p + N^T g
 
     if params[P_FRICTION] != 0.0:
         # Model-based friction compensation: viscous B G^2 qd plus Coulomb Tc tanh(u / v_s). Dry
@@ -216,8 +251,9 @@ def servo_kernel(q, qd, row, terms, params, out):
         # its torque exceeds Tc. So the Coulomb term acts along the rate predicted a short horizon
         # ahead under the commanded motion, u = qd + h qdd* with qdd* = A^-1 (motion torque): along
         # qd for a joint in steady motion, along qdd* for a joint being started, ~0 for a joint
-        # meant to stay where it is (stiction then helps) and fading as a commanded stop nears
-        # (no push past the stop).
+        # meant to stay where it is (stiction then helps) and fading as a commanded stop nears.
+        # Forces on the environment and repulsion are not motion: pressing on a table moves nothing,
+        # and a Coulomb term along them would add a +-Tc push to the contact force.
         qdd_intended = np.empty(6)
         _matvec(terms, T_AINV, 6, 6, tau_motion, qdd_intended, False)
         vs = params[P_VS]

@@ -99,6 +99,8 @@ def compile_scene(scene: Scene) -> mujoco.MjModel:
             raise ModelError(f"two objects are called {obj.name!r}", element="scene", hint="give each object its own name")
         seen.add(obj.name)
         _add_object(spec, obj)
+    for geom in spec.geoms:  # one contact law for the whole scene (sim/puma560.toml, [plant])
+        geom.solimp = list(params.contact_solimp)
     try:
         return spec.compile()
     except Exception as exc:

@@ -88,6 +88,7 @@ class ArmParams:
     gravity_m_s2: tuple[float, float, float]
     timestep_s: float
     integrator: str
+    contact_solimp: tuple[float, float, float, float, float]
     links: tuple[Link, ...]
     base_shapes: tuple[PlacedShape, ...]  # in the world frame
     T_6_flange: Pose
@@ -161,12 +162,23 @@ def _parse(top: Table) -> ArmParams:
         gravity_m_s2=world.vector("gravity_m_s2", 3),
         timestep_s=plant.number("timestep_s", positive=True),
         integrator=integrator,
+        contact_solimp=_solimp(plant),
         links=links,
         base_shapes=tuple(_parse_shape(t) for t in top.table("base").tables("shapes")),
         T_6_flange=Pose(top.table("flange").vector("position_m", 3)),
         configurations_rad=MappingProxyType(configurations),
         tools=MappingProxyType(tools),
     )
+
+
+def _solimp(plant: Table) -> tuple[float, ...]:
+    dmin, dmax, width, midpoint, power = plant.vector("contact_solimp", 5, [0.9, 0.95, 0.001, 0.5, 2.0])
+    if not (0.0 <= dmin <= dmax < 1.0 and width > 0 and 0 < midpoint < 1 and power >= 1):
+        raise plant.error(
+            "contact_solimp must be [dmin, dmax, width, midpoint, power] with 0 <= dmin <= dmax < 1, width > 0",
+            "contact_solimp",
+        )
+    return (dmin, dmax, width, midpoint, power)
 
 
 def _parse_link(t: Table) -> Link:

@@ -13,10 +13,11 @@ from typing import Callable, Union
 
 import numpy as np
 
-from cosmos_lang.control import servo_kernel as K
+from cosmos_lang.control import kernel_layout as K
 from cosmos_lang.control.osc import OperationalSpaceController, setpoint_row, table_rows
 from cosmos_lang.errors import CosmosError
 from cosmos_lang.plant.plant import Plant
+from cosmos_lang.setpoints.compliance import Compliance
 from cosmos_lang.setpoints.motion import CartesianSample, CartesianTable, GoalAttraction
 
 Setpoint = Union[CartesianSample, GoalAttraction]
@@ -36,7 +37,11 @@ class Trace:
     position_m: np.ndarray  # (n, 3) tool point
     rotation: np.ndarray  # (n, 3, 3)
     error: np.ndarray  # (n, 6) [x_d - x; rotation vector of R_d R^T]
+    wrench: np.ndarray  # (n, 6) sensed, robot on environment, compliance frame [N, N m]
+    selection: np.ndarray  # (n, 6) per compliance axis: 1 position, 0 force
+    obstacle_torque_Nm: np.ndarray  # (n, 6) the avoidance torques applied
     parameter_ticks: np.ndarray  # (n,) bool: parameters were evaluated at this tick
+    state: np.ndarray  # the servo state after the last tick (to carry into the next segment)
 
 
 def servo_steps(plant: Plant, servo_rate_hz: float) -> int:
@@ -68,8 +73,22 @@ def _tick_rows(setpoint: SetpointSource, tick_times_s: np.ndarray) -> Callable[[
     return lambda k, t: setpoint_row(setpoint(t))
 
 
-def run_two_rate(plant: Plant, controller: OperationalSpaceController, setpoint: SetpointSource, duration_s: float) -> Trace:
-    """Run the controller on the plant for `duration_s` from the plant's current state and time."""
+def run_two_rate(
+    plant: Plant,
+    controller: OperationalSpaceController,
+    setpoint: SetpointSource,
+    duration_s: float,
+    *,
+    compliance: Compliance | None = None,
+    state: np.ndarray | None = None,
+    before_step: Callable[[int, float], None] | None = None,
+) -> Trace:
+    """Run the controller on the plant for `duration_s` from the plant's current state and time.
+
+    `compliance` selects force or position per axis (default: position everywhere); `state`
+    carries the servo state of a previous segment; `before_step(k, t)` is called before each
+    plant step (the simulation's own doings: moving obstacles, disturbances).
+    """
     config = controller.config
     steps = servo_steps(plant, config.servo_rate_hz)
     servo_period_s = steps * plant.timestep_s
@@ -77,9 +96,13 @@ def run_two_rate(plant: Plant, controller: OperationalSpaceController, setpoint:
     n = int(round(duration_s / servo_period_s))
     time_s = np.arange(n) * servo_period_s
     rows = _tick_rows(setpoint, time_s)
+    compliance_row = controller.compliance_row(compliance or Compliance.position())
+    state = controller.new_state(compliance) if state is None else state
+    no_obstacles = np.zeros(6)
     log = np.empty((n, K.OUT_SIZE))  # one complete line per tick, written by the servo kernel
     saturated, parameter_ticks = np.zeros(n, dtype=bool), np.zeros(n, dtype=bool)
     servo, evaluate, step = controller.servo_row, controller.evaluate_parameters, plant.step  # hot loop: bind once
+    wrench = plant.wrench_on_tool
     next_parameters_s, terms = 0.0, None
     for k in range(n):
         t = k * servo_period_s
@@ -92,7 +115,9 @@ def run_two_rate(plant: Plant, controller: OperationalSpaceController, setpoint:
                 next_parameters_s += parameter_period_s
             parameter_ticks[k] = True
         line = log[k]
-        saturated[k] = servo(terms, q, qd, rows(k, t), line)
+        saturated[k] = servo(terms, q, qd, wrench(), rows(k, t), compliance_row, state, no_obstacles, line)
+        if before_step is not None:
+            before_step(k, t)
         step(line[:6], steps)  # K.O_TAU == 0
     return Trace(
         time_s=time_s,
@@ -104,5 +129,9 @@ def run_two_rate(plant: Plant, controller: OperationalSpaceController, setpoint:
         position_m=log[:, K.O_POS : K.O_POS + 3],
         rotation=log[:, K.O_ROT : K.O_ROT + 9].reshape(n, 3, 3),
         error=log[:, K.O_ERR : K.O_ERR + 6],
+        wrench=log[:, K.O_WRENCH : K.O_WRENCH + 6],
+        selection=log[:, K.O_SEL : K.O_SEL + 6],
+        obstacle_torque_Nm=log[:, K.O_OBST : K.O_OBST + 6],
         parameter_ticks=parameter_ticks,
+        state=state,
     )

@@ -7,7 +7,7 @@ import pinocchio as pin
 import pytest
 
 from cosmos_lang.control.osc import OperationalSpaceController
-from cosmos_lang.control.servo_kernel import log3
+from cosmos_lang.control.so3_kernel import log3
 from cosmos_lang.geometry import Pose
 from cosmos_lang.geometry.rotations import exp_so3, log_so3
 from cosmos_lang.setpoints import CartesianSample, ControllerConfig, GoalAttraction, NullSpaceGains, TaskGains, TaskSpace

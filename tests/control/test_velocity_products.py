@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from cosmos_lang.control import servo_kernel as K
+from cosmos_lang.control import so3_kernel as K
 from cosmos_lang.control.model_terms import ParameterEvaluator
 from cosmos_lang.control.velocity_products import tree_arrays, velocity_product_tensor
 from cosmos_lang.geometry.rotations import log_so3

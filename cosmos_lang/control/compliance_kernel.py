@@ -1,0 +1,147 @@
+"""Active force control in a compliance frame (Khatib 1987, section 9), compiled.
+
+Per axis i of the compliance frame (x y z rx ry rz), with w_i in [0, 1] the
+selection weight (1 = position, 0 = force; it blends over the switch time
+when the selection changes, so a switch is bumpless):
+
+    F*_i  = w_i (motion command)_i + (1 - w_i) (-kvf v_i - k_lim (v_i - clip(v_i, +-v_lim)))
+    Fa_i  = (1 - w_i) (F_d,i + sat(kp (F_d,i - F_s,i) + I_i))
+
+F* is a unit-mass command (it goes through Lambda: "motion commands do not
+leak into force-controlled directions"), Fa a force added to the operational
+force. Applying the weights in the frame's own axes is Omega = R S R^T.
+
+Sensing: the plant's sensor gives the wrench the flange exerts on the tool, in
+the sensor frame. The robot's own estimate of the sensor's pose rotates it to
+the world; the tool's weight is added back (what the robot applies to the
+environment = flange-on-tool + m g, quasi-statically); the moment moves from
+the sensor origin to the frame origin; the result is expressed in the frame.
+A constant sensor bias, measured when the arm is static, is subtracted first.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from cosmos_lang.control.kernel_layout import (
+    C_ATTACHED,
+    C_FD,
+    C_FKI,
+    C_FKP,
+    C_FKV,
+    C_FLIM,
+    C_P,
+    C_R,
+    C_SEL,
+    C_TSW,
+    C_VLIM,
+    P_DT,
+    P_GRAVITY,
+    P_PTF,
+    P_RTF,
+    P_TOOLCOM,
+    P_TOOLMASS,
+    P_VLIMGAIN,
+    S_BIAS,
+    S_INT,
+    S_SEL,
+)
+
+
+INTEGRATION_BAND = 0.3  # integrate only within 30 % of the desired force (+ 1 N)
+
+
+@njit(cache=True)
+def frame_pose(position, rotation, compliance, origin, Rc):
+    """The compliance frame in the world: fixed, or attached to the tool (pose relative to the tool point)."""
+    if compliance[C_ATTACHED] != 0.0:
+        for i in range(3):
+            origin[i] = position[i]
+            for j in range(3):
+                origin[i] += rotation[i, j] * compliance[C_P + j]
+                acc = 0.0
+                for k in range(3):
+                    acc += rotation[i, k] * compliance[C_R + 3 * k + j]
+                Rc[i, j] = acc
+    else:
+        for i in range(3):
+            origin[i] = compliance[C_P + i]
+            for j in range(3):
+                Rc[i, j] = compliance[C_R + 3 * i + j]
+
+
+@njit(cache=True)
+def sense_wrench(wrench_raw, position, rotation, origin, Rc, state, params, out):
+    """The wrench the robot applies to the environment, in the compliance frame, moments about its origin."""
+    # the sensor (flange) frame in the world from the estimated tool pose: R_s = R R_tf, p_s = p + R p_tf
+    Rs = np.empty((3, 3))
+    for i in range(3):
+        for j in range(3):
+            Rs[i, j] = rotation[i, 0] * params[P_RTF + j] + rotation[i, 1] * params[P_RTF + 3 + j] + rotation[i, 2] * params[P_RTF + 6 + j]
+    m = params[P_TOOLMASS]
+    force, moment, c_world, d, weight = np.empty(3), np.empty(3), np.empty(3), np.empty(3), np.empty(3)
+    for i in range(3):
+        f_acc, t_acc, c_acc, p_acc = 0.0, 0.0, 0.0, 0.0
+        for j in range(3):
+            f_acc += Rs[i, j] * (wrench_raw[j] - state[S_BIAS + j])
+            t_acc += Rs[i, j] * (wrench_raw[3 + j] - state[S_BIAS + 3 + j])
+            c_acc += Rs[i, j] * params[P_TOOLCOM + j]
+            p_acc += rotation[i, j] * params[P_PTF + j]
+        weight[i] = m * params[P_GRAVITY + i]
+        force[i] = f_acc + weight[i]  # robot on environment = flange on tool + the tool's weight
+        moment[i] = t_acc
+        c_world[i] = c_acc
+        d[i] = position[i] + p_acc - origin[i]  # from the frame origin to the sensor origin
+    # + the weight's moment about the sensor origin, then move to the frame origin: tau_o = tau_s + d x F
+    moment[0] += c_world[1] * weight[2] - c_world[2] * weight[1] + d[1] * force[2] - d[2] * force[1]
+    moment[1] += c_world[2] * weight[0] - c_world[0] * weight[2] + d[2] * force[0] - d[0] * force[2]
+    moment[2] += c_world[0] * weight[1] - c_world[1] * weight[0] + d[0] * force[1] - d[1] * force[0]
+    for i in range(3):
+        out[i] = Rc[0, i] * force[0] + Rc[1, i] * force[1] + Rc[2, i] * force[2]
+        out[3 + i] = Rc[0, i] * moment[0] + Rc[1, i] * moment[1] + Rc[2, i] * moment[2]
+
+
+@njit(cache=True)
+def update_selection(compliance, state, params, weights):
+    """Move each axis's blend toward its target selection (at 1 / switch time per second); C1 weights."""
+    rate = params[P_DT] / compliance[C_TSW]
+    for i in range(6):
+        s = state[S_SEL + i]
+        target = compliance[C_SEL + i]
+        s = min(target, s + rate) if target > s else max(target, s - rate)
+        state[S_SEL + i] = s
+        weights[i] = s * s * (3.0 - 2.0 * s)
+
+
+@njit(cache=True)
+def force_commands(velocity_frame, sensed, weights, compliance, state, params, F_star_frame, F_force_frame):
+    """Blend the motion command (in F_star_frame on entry) with the force axes' commands, in frame axes."""
+    kp, ki, kvf, limit = compliance[C_FKP], compliance[C_FKI], compliance[C_FKV], compliance[C_FLIM]
+    k_lim, dt = params[P_VLIMGAIN], params[P_DT]
+    for i in range(6):
+        w = weights[i]
+        v = velocity_frame[i]
+        v_lim = compliance[C_VLIM + i]
+        excess = 0.0
+        if v_lim > 0.0:
+            if v > v_lim:
+                excess = v - v_lim
+            elif v < -v_lim:
+                excess = v + v_lim
+        damping = -kvf * v - k_lim * excess  # unit mass: through Lambda, like the motion command
+        F_star_frame[i] = w * F_star_frame[i] + (1.0 - w) * damping
+        if w >= 1.0:
+            F_force_frame[i] = 0.0
+            state[S_INT + i] = 0.0
+            continue
+        desired = compliance[C_FD + i]
+        error = desired - sensed[i]
+        integral = state[S_INT + i]
+        # anti-windup: no integration while the axis runs away (contact lost) or while the force is
+        # still far from the goal (the approach, where the feed-forward does the work)
+        if excess == 0.0 and abs(error) <= INTEGRATION_BAND * abs(desired) + 1.0:
+            integral = min(limit, max(-limit, integral + ki * error * dt))
+        state[S_INT + i] = integral
+        correction = min(limit, max(-limit, kp * error + integral))
+        F_force_frame[i] = (1.0 - w) * (desired + correction)
