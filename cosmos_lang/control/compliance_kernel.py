@@ -31,6 +31,7 @@ from cosmos_lang.control.kernel_layout import (
     C_FKP,
     C_FKV,
     C_FLIM,
+    C_KP,
     C_P,
     C_R,
     C_SEL,
@@ -44,8 +45,10 @@ from cosmos_lang.control.kernel_layout import (
     P_TOOLMASS,
     P_VLIMGAIN,
     S_BIAS,
+    S_FD,
     S_INT,
     S_SEL,
+    T_LAM,
 )
 
 
@@ -72,8 +75,12 @@ def frame_pose(position, rotation, compliance, origin, Rc):
 
 
 @njit(cache=True)
-def sense_wrench(wrench_raw, position, rotation, origin, Rc, state, params, out):
-    """The wrench the robot applies to the environment, in the compliance frame, moments about its origin."""
+def sense_wrench(wrench_raw, position, rotation, origin, Rc, state, params, frame_out, world_out):
+    """The wrench the robot applies to the environment.
+
+    frame_out: in the compliance frame's axes, moment about its origin; world_out: world axes,
+    moment about the tool point.
+    """
     # the sensor (flange) frame in the world from the estimated tool pose: R_s = R R_tf, p_s = p + R p_tf
     Rs = np.empty((3, 3))
     for i in range(3):
@@ -92,14 +99,83 @@ def sense_wrench(wrench_raw, position, rotation, origin, Rc, state, params, out)
         force[i] = f_acc + weight[i]  # robot on environment = flange on tool + the tool's weight
         moment[i] = t_acc
         c_world[i] = c_acc
-        d[i] = position[i] + p_acc - origin[i]  # from the frame origin to the sensor origin
-    # + the weight's moment about the sensor origin, then move to the frame origin: tau_o = tau_s + d x F
+        d[i] = p_acc  # from the tool point to the sensor origin
+    # + the weight's moment about the sensor origin, then move to the tool point: tau_p = tau_s + d x F
     moment[0] += c_world[1] * weight[2] - c_world[2] * weight[1] + d[1] * force[2] - d[2] * force[1]
     moment[1] += c_world[2] * weight[0] - c_world[0] * weight[2] + d[2] * force[0] - d[0] * force[2]
     moment[2] += c_world[0] * weight[1] - c_world[1] * weight[0] + d[0] * force[1] - d[1] * force[0]
     for i in range(3):
-        out[i] = Rc[0, i] * force[0] + Rc[1, i] * force[1] + Rc[2, i] * force[2]
-        out[3 + i] = Rc[0, i] * moment[0] + Rc[1, i] * moment[1] + Rc[2, i] * moment[2]
+        world_out[i], world_out[3 + i] = force[i], moment[i]
+        d[i] = position[i] - origin[i]  # and from the frame origin to the tool point
+    moment[0] += d[1] * force[2] - d[2] * force[1]
+    moment[1] += d[2] * force[0] - d[0] * force[2]
+    moment[2] += d[0] * force[1] - d[1] * force[0]
+    for i in range(3):
+        frame_out[i] = Rc[0, i] * force[0] + Rc[1, i] * force[1] + Rc[2, i] * force[2]
+        frame_out[3 + i] = Rc[0, i] * moment[0] + Rc[1, i] * moment[1] + Rc[2, i] * moment[2]
+
+
+@njit(cache=True)
+def external_force_decoupling(tool_wrench_world, weights, Rc, compliance, terms, task_dim, enabled, out, expected):
+    """Make external forces on position axes act as on independent masses (no cross-coupling).
+
+    An external wrench F_ext at the tool point accelerates the end effector by Lambda^-1 F_ext:
+    a lateral push also moves the stiff axes. Adding C = (Lambda M^-1 - I) W F_ext to the
+    operational force, with W the position axes' weights and M = diag(Lambda) in the
+    compliance frame, makes it M^-1 W F_ext: each position axis yields to its own component
+    only, with the inertia it had. F_ext = -(the sensed wrench) (the environment on the robot).
+    Writes C (world axes, task rows of Lambda) into out.
+    """
+    m = task_dim
+    g, h, u = np.empty(6), np.empty(6), np.zeros(6)
+    for b in range(0, 6, 3):  # into the frame: g = -R^T F
+        for i in range(3):
+            g[b + i] = -(Rc[0, i] * tool_wrench_world[b] + Rc[1, i] * tool_wrench_world[b + 1] + Rc[2, i] * tool_wrench_world[b + 2])
+    n_axes = 6 if m == 6 else 3  # rotations only in the full pose task
+    Lf = np.zeros((6, 6))  # Lambda in frame axes (per 3-block rotation), for its diagonal
+    for a in range(n_axes):
+        ba = 3 * (a // 3)
+        ia = a - ba
+        for c in range(n_axes):
+            bc = 3 * (c // 3)
+            ic = c - bc
+            acc = 0.0
+            for r in range(3):
+                for s in range(3):
+                    acc += Rc[r, ia] * terms[T_LAM + 6 * (ba + r) + bc + s] * Rc[s, ic]
+            Lf[a, c] = acc
+    for a in range(6):
+        h[a] = weights[a] * g[a] if a < n_axes else 0.0
+        if a < n_axes:
+            u[a] = h[a] / max(Lf[a, a], 1e-6)
+    Bu, Bh = np.empty(6), np.empty(6)
+    for b in range(0, 6, 3):  # back to the world
+        for i in range(3):
+            Bu[b + i] = Rc[i, 0] * u[b] + Rc[i, 1] * u[b + 1] + Rc[i, 2] * u[b + 2]
+            Bh[b + i] = Rc[i, 0] * h[b] + Rc[i, 1] * h[b + 1] + Rc[i, 2] * h[b + 2]
+    for r in range(6):
+        acc = 0.0
+        if r < n_axes and enabled:
+            for c in range(n_axes):
+                acc += terms[T_LAM + 6 * r + c] * Bu[c]
+            out[r] = acc - Bh[r]
+        else:
+            out[r] = 0.0
+    for a in range(6):  # only the zero-stiffness axes
+        if compliance[C_KP + a] > 0.0:
+            u[a], h[a] = 0.0, 0.0
+    for b in range(0, 6, 3):
+        for i in range(3):
+            Bu[b + i] = Rc[i, 0] * u[b] + Rc[i, 1] * u[b + 1] + Rc[i, 2] * u[b + 2]
+            Bh[b + i] = Rc[i, 0] * h[b] + Rc[i, 1] * h[b + 1] + Rc[i, 2] * h[b + 2]
+    for r in range(6):
+        acc = 0.0
+        if r < n_axes and enabled:
+            for c in range(n_axes):
+                acc += terms[T_LAM + 6 * r + c] * Bu[c]
+            expected[r] = acc
+        else:
+            expected[r] = Bh[r] if r < n_axes else 0.0
 
 
 @njit(cache=True)
@@ -131,11 +207,14 @@ def force_commands(velocity_frame, sensed, weights, compliance, state, params, F
                 excess = v + v_lim
         damping = -kvf * v - k_lim * excess  # unit mass: through Lambda, like the motion command
         F_star_frame[i] = w * F_star_frame[i] + (1.0 - w) * damping
+        if compliance[C_SEL + i] <= 0.0:  # a force axis: its desired wrench is in effect
+            state[S_FD + i] = compliance[C_FD + i]
         if w >= 1.0:
             F_force_frame[i] = 0.0
             state[S_INT + i] = 0.0
             continue
-        desired = compliance[C_FD + i]
+        # a force axis, or one blending back to position: the last desired wrench fades with (1 - w)
+        desired = state[S_FD + i]
         error = desired - sensed[i]
         integral = state[S_INT + i]
         # anti-windup: no integration while the axis runs away (contact lost) or while the force is

@@ -118,6 +118,7 @@ class OperationalSpaceController:
         p[K.P_PTF : K.P_PTF + 3] = T_tool_flange[:3, 3]
         p[K.P_GRAVITY : K.P_GRAVITY + 3] = arm.params.gravity_m_s2
         p[K.P_VLIMGAIN] = VELOCITY_LIMIT_GAIN_1_S
+        p[K.P_DECOUPLE] = 1.0 if cfg.external_force_decoupling else 0.0
         return p
 
     # -- the two levels --------------------------------------------------------
@@ -140,8 +141,9 @@ class OperationalSpaceController:
     ) -> ServoOutput:
         """The high-rate level: torque from the cached `terms`, the fresh joint state and the setpoint.
 
-        `wrench_raw` is the wrist sensor's reading (`Plant.wrench_on_tool`); `state` (from
-        `new_state`) is updated in place; `obstacle_torque` is added as it is.
+        `wrench_raw` is the wrist sensor's reading (`Plant.wrench_on_tool`; None: what it reads
+        at rest out of contact); `state` (from `new_state`) is updated in place;
+        `obstacle_torque` is added as it is.
         """
         out = np.empty(K.OUT_SIZE)
         row = self.compliance_row(compliance) if compliance is not None else self._position_row
@@ -149,7 +151,7 @@ class OperationalSpaceController:
             terms,
             q_rad,
             qd_rad_s,
-            np.zeros(6) if wrench_raw is None else np.asarray(wrench_raw, dtype=float),
+            self.static_wrench(terms) if wrench_raw is None else np.asarray(wrench_raw, dtype=float),
             setpoint_row(setpoint),
             row,
             self.new_state(compliance) if state is None else state,
@@ -190,21 +192,23 @@ class OperationalSpaceController:
         fg = compliance.force_gains
         c[K.C_FKP], c[K.C_FKI], c[K.C_FKV], c[K.C_FLIM] = fg.kp, fg.ki_1_s, fg.kv_1_s, fg.pi_limit_N
         c[K.C_TSW] = compliance.switch_time_s
+        c[K.C_DECOUPLE] = 1.0 if compliance.decouple_external else 0.0
         return c
 
     @staticmethod
     def new_state(compliance: Compliance | None = None, previous: np.ndarray | None = None) -> np.ndarray:
         """A servo state for a segment run under `compliance`.
 
-        From `previous` (the last segment's state) the selection blends on from where it was and
-        the sensor bias is kept; setpoint offsets restart at zero (the new segment's setpoints
-        start from the actual pose).
+        From `previous` (the last segment's state) the selection blends on from where it was, a
+        force axis returning to position fades its last desired wrench, and the sensor bias is
+        kept; setpoint offsets restart at zero (the new segment's setpoints start from the
+        actual pose). The blend is per axis of the compliance frame: a selection change keeps
+        the frame (end a compliance block with all axes position in the same frame).
         """
         state = np.zeros(K.STATE_SIZE)
         if previous is not None:
-            state[K.S_SEL : K.S_SEL + 6] = previous[K.S_SEL : K.S_SEL + 6]
-            state[K.S_INT : K.S_INT + 6] = previous[K.S_INT : K.S_INT + 6]
-            state[K.S_BIAS : K.S_BIAS + 6] = previous[K.S_BIAS : K.S_BIAS + 6]
+            for start in (K.S_SEL, K.S_INT, K.S_BIAS, K.S_FD):
+                state[start : start + 6] = previous[start : start + 6]
         else:
             axes = (False,) * 6 if compliance is None else compliance.force_axes
             state[K.S_SEL : K.S_SEL + 6] = [0.0 if force else 1.0 for force in axes]
@@ -225,6 +229,15 @@ class OperationalSpaceController:
         self.servo_row(terms, q_rad, qd_rad_s, wrench_raw, self._hold_row(terms), self.compliance_row(sensor_frame), zero_state, np.zeros(6), out)
         # with zero bias the sensed wrench (robot on environment, at the sensor, sensor axes) is the bias
         state[K.S_BIAS : K.S_BIAS + 6] = out[K.O_WRENCH : K.O_WRENCH + 6]
+
+    def static_wrench(self, terms: ModelTerms) -> np.ndarray:
+        """(6,) what the wrist sensor reads at rest, out of contact, at the terms' configuration."""
+        p = self._params
+        R_tool = terms.packed[K.T_RC : K.T_RC + 9].reshape(3, 3)
+        R_sensor = R_tool @ p[K.P_RTF : K.P_RTF + 9].reshape(3, 3)
+        weight_sensor = R_sensor.T @ (p[K.P_TOOLMASS] * p[K.P_GRAVITY : K.P_GRAVITY + 3])
+        com = p[K.P_TOOLCOM : K.P_TOOLCOM + 3]
+        return np.concatenate([-weight_sensor, -np.cross(com, weight_sensor)])  # the flange holds the tool
 
     @staticmethod
     def _hold_row(terms: ModelTerms) -> np.ndarray:

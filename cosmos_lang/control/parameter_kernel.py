@@ -22,6 +22,7 @@ from cosmos_lang.control.kernel_layout import (
     T_H,
     T_J,
     T_JTL,
+    T_LAM,
     T_NTA,
     T_PC,
     T_Q,
@@ -263,6 +264,9 @@ def assemble_terms(
                 acc += Jt[r, i] * Lam[r, c]
             JTL[i, c] = acc
     packed[:] = 0.0
+    for r in range(m):
+        for c in range(m):
+            packed[T_LAM + 6 * r + c] = Lam[r, c]
     for i in range(n):
         for j in range(n):
             packed[T_J + n * i + j] = J_tool[i, j]

@@ -21,8 +21,15 @@ import math
 import numpy as np
 from numba import njit
 
-from cosmos_lang.control.compliance_kernel import force_commands, frame_pose, sense_wrench, update_selection
+from cosmos_lang.control.compliance_kernel import (
+    external_force_decoupling,
+    force_commands,
+    frame_pose,
+    sense_wrench,
+    update_selection,
+)
 from cosmos_lang.control.kernel_layout import (
+    C_DECOUPLE,
     C_DEV,
     C_KP,
     C_KV,
@@ -40,6 +47,7 @@ from cosmos_lang.control.kernel_layout import (
     O_TAU,
     O_WRENCH,
     P_B,
+    P_DECOUPLE,
     P_FRICTION,
     P_H,
     P_KPKV,
@@ -71,6 +79,7 @@ from cosmos_lang.control.kernel_layout import (
     T_NTA,
     T_Q,
     TASK_POSE,
+    TASK_POSITION,
     TASK_POSITION_AXIS,
 )
 from cosmos_lang.control.so3_kernel import estimate_pose, log3
@@ -204,13 +213,21 @@ def servo_kernel(q, qd, wrench_raw, row, compliance, state, obstacle_torque, ter
 
     # 3. force axes and the selection blend (section 9)
     sensed, weights, F_force = out[O_WRENCH : O_WRENCH + 6], out[O_SEL : O_SEL + 6], np.empty(6)
-    sense_wrench(wrench_raw, position, rotation, origin, Rc, state, params, sensed)
+    tool_wrench = np.empty(6)
+    sense_wrench(wrench_raw, position, rotation, origin, Rc, state, params, sensed, tool_wrench)
     update_selection(compliance, state, params, weights)
     force_commands(v_f, sensed, weights, compliance, state, params, F_m, F_force)
     F_star_w, F_force_w, F_force_task = np.empty(6), np.empty(6), np.empty(6)
     _to_world(Rc, F_m, F_star_w)
     _to_world(Rc, F_force, F_force_w)
+    # external forces on position axes act on each axis alone (and are what position axes yield to)
+    decoupling, yielding = np.empty(6), np.empty(6)
+    task_dim = 6 if task == TASK_POSE else (3 if task == TASK_POSITION else 5)
+    enabled = params[P_DECOUPLE] != 0.0 and compliance[C_DECOUPLE] != 0.0
+    external_force_decoupling(tool_wrench, weights, Rc, compliance, terms, task_dim, enabled, decoupling, yielding)
     _task_rows(task, terms, F_star_w, F)
+    for i in range(6):
+        F_force_w[i] += decoupling[i]
     _task_rows(task, terms, F_force_w, F_force_task)
 
     # 4. torques. Section 7: the remaining freedom damps joint motion and pulls to the posture.
@@ -249,13 +266,19 @@ def servo_kernel(q, qd, wrench_raw, row, compliance, state, obstacle_torque, ter
         # Model-based friction compensation: viscous B G^2 qd plus Coulomb Tc tanh(u / v_s). Dry
         # friction opposes the motion about to happen: a joint at rest is held by stiction until
         # its torque exceeds Tc. So the Coulomb term acts along the rate predicted a short horizon
-        # ahead under the commanded motion, u = qd + h qdd* with qdd* = A^-1 (motion torque): along
-        # qd for a joint in steady motion, along qdd* for a joint being started, ~0 for a joint
-        # meant to stay where it is (stiction then helps) and fading as a commanded stop nears.
-        # Forces on the environment and repulsion are not motion: pressing on a table moves nothing,
-        # and a Coulomb term along them would add a +-Tc push to the contact force.
+        # ahead, u = qd + h qdd*, with qdd* = A^-1 (the motion torque, the repulsion, and the sensed
+        # external wrench on the position axes, which they are to yield to): along qd for a joint
+        # in steady motion, along qdd* for one being started (by the task or by a push), ~0 for a
+        # joint meant to stay (stiction then helps). Force axes are left out: pressing on a table
+        # moves nothing, and a Coulomb term along the force command would add a +-Tc push to it.
+        expected = np.empty(6)
+        for j in range(6):
+            acc = 0.0
+            for r in range(6):
+                acc += terms[T_J + 6 * r + j] * yielding[r]
+            expected[j] = tau_motion[j] + obstacle_torque[j] + acc
         qdd_intended = np.empty(6)
-        _matvec(terms, T_AINV, 6, 6, tau_motion, qdd_intended, False)
+        _matvec(terms, T_AINV, 6, 6, expected, qdd_intended, False)
         vs = params[P_VS]
         for i in range(6):
             u = qd[i] + params[P_H] * qdd_intended[i]

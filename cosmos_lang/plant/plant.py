@@ -157,6 +157,34 @@ class Plant:
             pairs.append((*names, float(contact.dist)))
         return pairs
 
+    def contact_force_on(self, object_name: str) -> np.ndarray:
+        """(3,) total contact force the arm and its tool exert on the object `object_name`, world [N].
+
+        The simulator's own account of the contact (not a sensor): for validating force control.
+        """
+        body = self._id(mujoco.mjtObj.mjOBJ_BODY, f"obj_{object_name}")
+        total, local = np.zeros(3), np.zeros(6)
+        for i, contact in enumerate(self._data.contact[: self._data.ncon]):
+            bodies = self.model.geom_bodyid[contact.geom]
+            if body not in bodies:
+                continue
+            mujoco.mj_contactForce(self.model, self._data, i, local)
+            # local[:3] is in the contact frame (rows of contact.frame), the force geom1 exerts on geom2
+            force = contact.frame.reshape(3, 3).T @ local[:3]
+            total += force if bodies[1] == body else -force
+        return total
+
+    def apply_force(self, force_world_N, point_world_m, body: str = "tool") -> None:
+        """Push body `body` with a force [N] at a world point [m] until changed (a disturbance)."""
+        index = self._id(mujoco.mjtObj.mjOBJ_BODY, body)
+        force = np.asarray(force_world_N, dtype=float)
+        lever = np.asarray(point_world_m, dtype=float) - self._data.xipos[index]  # xfrc acts at the COM
+        self._data.xfrc_applied[index, :3] = force
+        self._data.xfrc_applied[index, 3:] = np.cross(lever, force)
+
+    def clear_applied_forces(self) -> None:
+        self._data.xfrc_applied[:] = 0.0
+
     def sensor_pose(self) -> np.ndarray:
         """(4, 4) T_world_sensor: the force/torque sensor frame (the flange)."""
         return self._site_pose(self._sensor_site)

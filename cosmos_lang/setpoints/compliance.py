@@ -67,6 +67,9 @@ class Compliance:
     velocity_limit: tuple[float, ...] = (0.05, 0.05, 0.05, 0.5, 0.5, 0.5)  # [m/s, rad/s] along force axes
     force_gains: ForceGains = field(default_factory=ForceGains)
     switch_time_s: float = 0.05  # a changed selection blends over this long (bumpless)
+    # Sensed external forces on position axes act on each axis alone (no inertial cross-coupling:
+    # a push along x does not move z). Off for plain motion, where nothing external is expected.
+    decouple_external: bool = True
 
     def __post_init__(self) -> None:
         axes = tuple(bool(v) for v in self.force_axes)
@@ -89,7 +92,7 @@ class Compliance:
     @classmethod
     def position(cls) -> Compliance:
         """No force axis: plain motion control in the world frame."""
-        return cls()
+        return cls(decouple_external=False)
 
     def describe(self) -> str:
         return " ".join(f"{a}:{'force' if f else 'pos'}" for a, f in zip(AXES, self.force_axes))

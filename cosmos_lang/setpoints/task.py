@@ -85,6 +85,9 @@ class ControllerConfig:
     singular_high_1_kg: float = 0.002
     length_scale_m: float = 0.3
     joint_velocity_limit_rad_s: float = 3.0  # above this, extra damping pulls the joint rate back
+    # With the wrist sensor, external wrenches on position axes are made to act on each axis alone
+    # (a push along x does not move z through the arm's inertia coupling); see docs/controller.md.
+    external_force_decoupling: bool = True
     joint_velocity_damping_1_s: float = 50.0
 
     def __post_init__(self) -> None:

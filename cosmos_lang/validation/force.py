@@ -1,0 +1,186 @@
+"""Force-control experiments (Khatib 1987, section 9) measured on the simulated arm.
+
+The arm stands with the tool pointing straight down over a table. Forces are
+measured by the simulator itself (the contact force on the table), not by the
+controller's sensor, so the experiments check the physics, not the
+controller's belief. The compliance frame's z points down into the table, so
+pressing is a positive z force.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from cosmos_lang.control.osc import OperationalSpaceController
+from cosmos_lang.geometry import Box, PlacedShape, Pose
+from cosmos_lang.geometry.rotations import log_so3
+from cosmos_lang.plant import Plant, Scene, SceneObject
+from cosmos_lang.robot.puma560 import Puma560
+from cosmos_lang.runtime.two_rate import run_two_rate
+from cosmos_lang.setpoints import CartesianSample, ControllerConfig, MotionLimits, StraightLine
+from cosmos_lang.setpoints.compliance import Compliance
+
+Q_DOWN = np.radians([0, 45, -180, 0, -45, 0])  # tool axis pointing straight down
+FORCE_N = 10.0
+Z_FORCE = (False, False, True, False, False, False)
+DOWN = (0.0, 1.0, 0.0, 0.0)  # Rx(pi): the frame's z points down
+
+
+def table_scene(tool: str, gap_m: float = 0.0) -> tuple[Puma560, Plant, np.ndarray]:
+    """The arm at Q_DOWN over a table whose top is `gap_m` below the tool point."""
+    arm = Puma560(tool)
+    tip = arm.tool_pose(Q_DOWN)[:3, 3]
+    table = SceneObject("table", (PlacedShape(Box((0.3, 0.3, 0.05))),), Pose((tip[0], tip[1], tip[2] - gap_m - 0.05)))
+    plant = Plant(Scene(tool=tool, objects=(table,)))
+    plant.reset(Q_DOWN)
+    return arm, plant, tip
+
+
+def press_compliance(tip: np.ndarray, force_N: float = FORCE_N) -> Compliance:
+    return Compliance(frame=Pose(tuple(tip), DOWN), force_axes=Z_FORCE, wrench_N=(0, 0, force_N, 0, 0, 0))
+
+
+def hold_here(arm: Puma560, plant: Plant) -> CartesianSample:
+    return CartesianSample.at_rest(Pose.from_matrix(arm.tool_pose(plant.q)))
+
+
+class ForceLog:
+    """The simulator's contact force on the table (pressing = positive), one value per servo tick."""
+
+    def __init__(self, plant: Plant):
+        self.plant, self.values, self.touching = plant, [], []
+
+    def __call__(self, k: int, t: float) -> None:
+        force = self.plant.contact_force_on("table")
+        self.values.append(-force[2])
+        self.touching.append(bool(np.any(force != 0.0)))
+
+
+@dataclass(frozen=True)
+class PressResult:
+    steady_error_N: float
+    settling_s: float  # 2 % settling
+    overshoot: float  # fraction of the target
+
+
+def press(tool: str = "peg", duration_s: float = 1.5) -> PressResult:
+    """Touching the table at rest, command 10 N along its normal."""
+    arm, plant, tip = table_scene(tool)
+    controller = OperationalSpaceController(arm, ControllerConfig())
+    log = ForceLog(plant)
+    run_two_rate(plant, controller, hold_here(arm, plant), duration_s, compliance=press_compliance(tip), before_step=log)
+    force = np.array(log.values[1:])  # value k is the force after tick k - 1
+    t = np.arange(len(force)) * plant.timestep_s
+    outside = np.nonzero(np.abs(force - FORCE_N) > 0.02 * FORCE_N)[0]
+    return PressResult(
+        steady_error_N=float(abs(force[t > duration_s - 0.3].mean() - FORCE_N)),
+        settling_s=float(t[outside[-1]] if len(outside) else 0.0),
+        overshoot=float(max(0.0, force.max() - FORCE_N) / FORCE_N),
+    )
+
+
+@dataclass(frozen=True)
+class SlideResult:
+    rms_error_N: float
+    ticks_without_contact: int
+    lateral_error_m: float
+    distance_m: float
+
+
+def slide(tool: str = "probe", distance_m: float = 0.10, speed_m_s: float = 0.05) -> SlideResult:
+    """Press 10 N, then slide along world x at 5 cm/s while pressing."""
+    arm, plant, tip = table_scene(tool)
+    controller = OperationalSpaceController(arm, ControllerConfig())
+    compliance = press_compliance(tip)
+    settle = run_two_rate(plant, controller, hold_here(arm, plant), 0.8, compliance=compliance)
+    start = Pose.from_matrix(arm.tool_pose(plant.q))
+    goal = Pose((start.position_m[0] + distance_m, start.position_m[1], start.position_m[2]), start.quat_wxyz)
+    move = StraightLine(start, goal, MotionLimits(speed_m_s, 0.5))
+    log, lateral = ForceLog(plant), []
+
+    def record(k: int, t: float) -> None:
+        log(k, t)
+        lateral.append(plant.tool_pose()[1, 3] - start.position_m[1])
+
+    table = move.tabulate(np.arange(0.0, move.duration_s, plant.timestep_s))
+    state = controller.new_state(compliance, settle.state)
+    run_two_rate(plant, controller, table, move.duration_s, compliance=compliance, state=state, before_step=record)
+    force = np.array(log.values[1:])
+    return SlideResult(
+        rms_error_N=float(np.sqrt(np.mean((force - FORCE_N) ** 2))),
+        ticks_without_contact=int(len(log.touching) - 1 - sum(log.touching[1:])),
+        lateral_error_m=float(np.abs(lateral).max()),
+        distance_m=float(plant.tool_pose()[0, 3] - start.position_m[0]),
+    )
+
+
+@dataclass(frozen=True)
+class ComplianceResult:
+    yield_m: float  # displacement along the push after 1 s
+    other_axes_m: float  # largest z deviation
+    orientation_rad: float  # largest orientation deviation
+
+
+def compliance_under_push(push_N: float = 5.0, damping_1_s: float = 3.0) -> ComplianceResult:
+    """Zero stiffness on x and y: a 5 N push along x for 1 s moves the tool; z and orientation hold."""
+    arm = Puma560("peg")
+    plant = Plant(Scene(tool="peg"))
+    plant.reset(Q_DOWN)
+    controller = OperationalSpaceController(arm, ControllerConfig())
+    T0 = arm.tool_pose(Q_DOWN)
+    gains = controller.config.gains
+    compliance = Compliance(
+        stiffness_1_s2=(0.0, 0.0) + tuple(gains.kp_1_s2[2:]),
+        damping_1_s=(damping_1_s, damping_1_s) + tuple(gains.kv_1_s[2:]),
+    )
+    poses = []
+
+    def push(k: int, t: float) -> None:
+        T = plant.tool_pose()
+        poses.append(T)
+        if 0.1 <= t < 1.1:
+            plant.apply_force([push_N, 0.0, 0.0], T[:3, 3])
+        else:
+            plant.clear_applied_forces()
+
+    run_two_rate(plant, controller, CartesianSample.at_rest(Pose.from_matrix(T0)), 1.1, compliance=compliance, before_step=push)
+    plant.clear_applied_forces()
+    poses = np.array(poses)
+    return ComplianceResult(
+        yield_m=float(poses[-1, 0, 3] - T0[0, 3]),
+        other_axes_m=float(np.abs(poses[:, 2, 3] - T0[2, 3]).max()),
+        orientation_rad=float(max(np.linalg.norm(log_so3(T[:3, :3] @ T0[:3, :3].T)) for T in poses)),
+    )
+
+
+@dataclass(frozen=True)
+class SwitchResult:
+    torque_steps: tuple[float, ...]  # per selection change: max_i |dGamma_i| / limit_i over the blend
+    snap_back_m: float  # how far z moves after force control is switched back to position
+    pressed_N: float  # the force while pressing
+
+
+def switching(gap_m: float = 0.005) -> SwitchResult:
+    """Free motion, then z force control into contact, then free motion again."""
+    arm, plant, tip = table_scene("peg", gap_m)
+    controller = OperationalSpaceController(arm, ControllerConfig())
+    contact = press_compliance(tip)
+    free = Compliance(frame=contact.frame)  # the same frame, every axis position: how a compliance block ends
+    traces, state = [], None
+    log = ForceLog(plant)
+    for compliance, duration_s in ((free, 0.3), (contact, 1.2), (free, 0.6)):
+        state = controller.new_state(compliance, state)  # a new segment: the blend goes on from here
+        trace = run_two_rate(plant, controller, hold_here(arm, plant), duration_s, compliance=compliance, state=state, before_step=log)
+        traces.append(trace)
+        state = trace.state
+    limit = arm.torque_limit
+    tau = np.concatenate([tr.tau_unsaturated_Nm for tr in traces])
+    window = int(round((contact.switch_time_s + 0.05) / plant.timestep_s))
+    steps = []
+    for switch in (len(traces[0].time_s), len(traces[0].time_s) + len(traces[1].time_s)):
+        segment = tau[switch - 1 : switch + window]
+        steps.append(float((np.abs(np.diff(segment, axis=0)) / limit).max()))
+    z_switch, z_end = traces[2].position_m[0, 2], traces[2].position_m[-1, 2]
+    return SwitchResult(tuple(steps), float(abs(z_end - z_switch)), float(np.mean(log.values[-700:-600])))
