@@ -13,6 +13,7 @@ from dataclasses import asdict, dataclass
 import mujoco
 import numpy as np
 
+from cosmos_lang.bench.contact_scene import contact_task_ms
 from cosmos_lang.bench.peer import PeerOSC
 from cosmos_lang.control import kernel_layout as K
 from cosmos_lang.control.osc import OperationalSpaceController, setpoint_row
@@ -110,7 +111,7 @@ def run_bench(repeats: int = 7, task_repeats: int = 5) -> list[BenchRow]:
     plant.reset(Q_START)
     peer_us = _median_us(peer_millisecond, 2000, repeats)
     rtf_median = statistics.median(rtf)
-    return [
+    rows = [
         BenchRow("bare mj_step of the same model (the unit)", step_us, "us", 1.0),
         BenchRow("one servo tick (pose estimator + compiled servo)", servo_us, "us", servo_us / step_us),
         BenchRow("one parameter evaluation", param_us, "us", param_us / step_us),
@@ -126,6 +127,28 @@ def run_bench(repeats: int = 7, task_repeats: int = 5) -> list[BenchRow]:
         BenchRow("speed-up over the peer", peer_us / full_us, "x", None),
         BenchRow("real-time factor of the 10 s task", rtf_median, "sim s / wall s", None, ">= 40", bool(rtf_median >= 40)),
     ]
+    return rows + contact_rows(max(3, repeats // 2))
+
+
+def contact_rows(repeats: int) -> list[BenchRow]:
+    """Pressing 10 N and sliding among obstacles: the cost of force control and FIRAS."""
+    costs = {n: contact_task_ms(n, repeats) for n in (1, 3, 10, 30)}
+    full_3, step_3 = costs[3]
+    rows = [
+        BenchRow(
+            "one simulated ms, 3 obstacles and a force-controlled axis (press and slide)",
+            full_3,
+            "us",
+            full_3 / step_3,
+            "<= 8x mj_step",
+            bool(full_3 <= 8 * step_3),
+        )
+    ]
+    for n, (full, step) in costs.items():
+        met = bool(full <= 2 * full_3) if n == 30 else None
+        target = "<= 2x the cost with 3" if n == 30 else ""
+        rows.append(BenchRow(f"  with {n} obstacles: one simulated ms / the cost with 3", full / full_3, "x", full / step, target, met))
+    return rows
 
 
 def to_dict(rows: list[BenchRow]) -> list[dict]:

@@ -75,19 +75,19 @@ def frame_pose(position, rotation, compliance, origin, Rc):
 
 
 @njit(cache=True)
-def sense_wrench(wrench_raw, position, rotation, origin, Rc, state, params, frame_out, world_out):
+def sense_wrench(wrench_raw, position, rotation, origin, Rc, state, params, frame_out, world_out, scratch):
     """The wrench the robot applies to the environment.
 
     frame_out: in the compliance frame's axes, moment about its origin; world_out: world axes,
     moment about the tool point.
     """
     # the sensor (flange) frame in the world from the estimated tool pose: R_s = R R_tf, p_s = p + R p_tf
-    Rs = np.empty((3, 3))
+    Rs = scratch[0:9].reshape((3, 3))  # scratch: 24 floats
     for i in range(3):
         for j in range(3):
             Rs[i, j] = rotation[i, 0] * params[P_RTF + j] + rotation[i, 1] * params[P_RTF + 3 + j] + rotation[i, 2] * params[P_RTF + 6 + j]
     m = params[P_TOOLMASS]
-    force, moment, c_world, d, weight = np.empty(3), np.empty(3), np.empty(3), np.empty(3), np.empty(3)
+    force, moment, c_world, d, weight = scratch[9:12], scratch[12:15], scratch[15:18], scratch[18:21], scratch[21:24]
     for i in range(3):
         f_acc, t_acc, c_acc, p_acc = 0.0, 0.0, 0.0, 0.0
         for j in range(3):
@@ -116,7 +116,7 @@ def sense_wrench(wrench_raw, position, rotation, origin, Rc, state, params, fram
 
 
 @njit(cache=True)
-def external_force_decoupling(tool_wrench_world, weights, Rc, compliance, terms, task_dim, enabled, out, expected):
+def external_force_decoupling(tool_wrench_world, weights, Rc, compliance, terms, task_dim, enabled, out, expected, scratch):
     """Make external forces on position axes act as on independent masses (no cross-coupling).
 
     An external wrench F_ext at the tool point accelerates the end effector by Lambda^-1 F_ext:
@@ -127,12 +127,14 @@ def external_force_decoupling(tool_wrench_world, weights, Rc, compliance, terms,
     Writes C (world axes, task rows of Lambda) into out.
     """
     m = task_dim
-    g, h, u = np.empty(6), np.empty(6), np.zeros(6)
+    g, h, u, Bu, Bh = scratch[0:6], scratch[6:12], scratch[12:18], scratch[18:24], scratch[24:30]  # scratch: 66 floats
+    Lf = scratch[30:66].reshape((6, 6))  # Lambda in frame axes (per 3-block rotation), for its diagonal
+    u[:] = 0.0
+    Lf[:, :] = 0.0
     for b in range(0, 6, 3):  # into the frame: g = -R^T F
         for i in range(3):
             g[b + i] = -(Rc[0, i] * tool_wrench_world[b] + Rc[1, i] * tool_wrench_world[b + 1] + Rc[2, i] * tool_wrench_world[b + 2])
     n_axes = 6 if m == 6 else 3  # rotations only in the full pose task
-    Lf = np.zeros((6, 6))  # Lambda in frame axes (per 3-block rotation), for its diagonal
     for a in range(n_axes):
         ba = 3 * (a // 3)
         ia = a - ba
@@ -148,7 +150,6 @@ def external_force_decoupling(tool_wrench_world, weights, Rc, compliance, terms,
         h[a] = weights[a] * g[a] if a < n_axes else 0.0
         if a < n_axes:
             u[a] = h[a] / max(Lf[a, a], 1e-6)
-    Bu, Bh = np.empty(6), np.empty(6)
     for b in range(0, 6, 3):  # back to the world
         for i in range(3):
             Bu[b + i] = Rc[i, 0] * u[b] + Rc[i, 1] * u[b + 1] + Rc[i, 2] * u[b + 2]

@@ -31,7 +31,7 @@ import numpy as np
 
 from cosmos_lang.control import kernel_layout as K
 from cosmos_lang.control.model_terms import TASK_CODES, ModelTerms, ParameterEvaluator
-from cosmos_lang.control.servo_kernel import servo_kernel
+from cosmos_lang.control.servo_kernel import WORK_SIZE, servo_kernel
 from cosmos_lang.robot.puma560 import Puma560
 from cosmos_lang.setpoints.compliance import Compliance
 from cosmos_lang.setpoints.motion import CartesianSample, CartesianTable, GoalAttraction
@@ -89,6 +89,7 @@ class OperationalSpaceController:
         self.config = cfg = config if config is not None else ControllerConfig()
         self._evaluator = ParameterEvaluator(arm, cfg)
         self._params = self._pack_params()
+        self._work = np.empty(WORK_SIZE)  # scratch for the compiled servo (not thread-safe: one controller per thread)
         self._position_row = self.compliance_row(Compliance.position())
 
     def _pack_params(self) -> np.ndarray:
@@ -172,7 +173,9 @@ class OperationalSpaceController:
 
     def servo_row(self, terms, q_rad, qd_rad_s, wrench_raw, row, compliance_row, state, obstacle_torque, out) -> bool:
         """`servo` on kernel buffers, writing the whole tick into `out` (OUT_SIZE): the runtime's fast path."""
-        return servo_kernel(q_rad, qd_rad_s, wrench_raw, row, compliance_row, state, obstacle_torque, terms.packed, self._params, out)
+        return servo_kernel(
+            q_rad, qd_rad_s, wrench_raw, row, compliance_row, state, obstacle_torque, terms.packed, self._params, out, self._work
+        )
 
     # -- compliance and state buffers ---------------------------------------------
 

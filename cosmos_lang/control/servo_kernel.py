@@ -84,6 +84,8 @@ from cosmos_lang.control.kernel_layout import (
 )
 from cosmos_lang.control.so3_kernel import estimate_pose, log3
 
+WORK_SIZE = 291  # the servo's scratch floats (offsets in servo_kernel)
+
 
 @njit(cache=True)
 def _matvec(buf, offset, rows, cols, x, out, accumulate):
@@ -158,26 +160,29 @@ def _task_rows(task, terms, world6, out):
 
 
 @njit(cache=True)
-def servo_kernel(q, qd, wrench_raw, row, compliance, state, obstacle_torque, terms, params, out):
-    """One servo tick. Updates `state`, writes `out`; returns True if a torque was clipped at its limit."""
+def servo_kernel(q, qd, wrench_raw, row, compliance, state, obstacle_torque, terms, params, out, work):
+    """One servo tick. Updates `state`, writes `out`; returns True if a torque was clipped at its limit.
+
+    `work` (WORK_SIZE floats) is scratch space: the tick allocates nothing.
+    """
     tau, tau_raw, error, F = out[O_TAU : O_TAU + 6], out[O_RAW : O_RAW + 6], out[O_ERR : O_ERR + 6], out[O_F : O_F + 6]
     kp, kv, ratio = compliance[C_KP : C_KP + 6], compliance[C_KV : C_KV + 6], params[P_KPKV : P_KPKV + 6]
     task = int(params[P_TASK])
-    position, rotation = np.empty(3), np.empty((3, 3))
-    estimate_pose(q, terms, position, rotation)
+    position, rotation = work[0:3], work[3:12].reshape((3, 3))
+    estimate_pose(q, terms, position, rotation, work[273:291])
     for i in range(6):
         out[O_Q + i], out[O_QD + i] = q[i], qd[i]
     for i in range(3):
         out[O_POS + i] = position[i]
         for j in range(3):
             out[O_ROT + 3 * i + j] = rotation[i, j]
-    velocity = np.empty(6)  # [v; w] of the tool point: fresh rates, cached Jacobian
+    velocity = work[12:18]  # [v; w] of the tool point: fresh rates, cached Jacobian
     _matvec(terms, T_J, 6, 6, qd, velocity, False)
 
     # 1. pose error (world), R_d R^T's rotation vector exact up to 180 degrees
     for i in range(3):
         error[i] = row[R_P + i] - position[i]
-    R_e = np.empty((3, 3))
+    R_e = work[18:27].reshape((3, 3))
     for i in range(3):
         for j in range(3):
             R_e[i, j] = row[R_R + 3 * i] * rotation[j, 0] + row[R_R + 3 * i + 1] * rotation[j, 1] + row[R_R + 3 * i + 2] * rotation[j, 2]
@@ -186,9 +191,9 @@ def servo_kernel(q, qd, wrench_raw, row, compliance, state, obstacle_torque, ter
         _axis_error(rotation, row, terms, error)
 
     # 2. the unit-mass motion command in the compliance frame's axes (eq. 11, per-axis gains there)
-    origin, Rc = np.empty(3), np.empty((3, 3))
+    origin, Rc = work[27:30], work[30:39].reshape((3, 3))
     frame_pose(position, rotation, compliance, origin, Rc)
-    e_f, v_f, F_m = np.empty(6), np.empty(6), np.empty(6)
+    e_f, v_f, F_m = work[39:45], work[45:51], work[51:57]
     _to_frame(Rc, error, e_f)
     _to_frame(Rc, velocity, v_f)
     for i in range(6):
@@ -199,46 +204,47 @@ def servo_kernel(q, qd, wrench_raw, row, compliance, state, obstacle_torque, ter
         limit = compliance[C_DEV + i]
         e_f[i] = min(limit, max(-limit, e_f[i]))
     if row[R_KIND] == KIND_ATTRACT:
-        e_clip, F_w = np.empty(6), np.empty(6)
+        e_clip, F_w = work[57:63], work[63:69]
         _to_world(Rc, e_f, e_clip)
         _attract(e_clip, velocity, 0, ratio, params[P_KV : P_KV + 6], row[R_VMAX], F_w)
         _attract(e_clip, velocity, 3, ratio, params[P_KV : P_KV + 6], row[R_WMAX], F_w)
         _to_frame(Rc, F_w, F_m)
     else:
-        feedforward, v_d = np.empty(6), np.empty(6)
+        feedforward, v_d = work[57:63], work[63:69]
         _to_frame(Rc, row[R_A : R_A + 6], feedforward)
         _to_frame(Rc, row[R_V : R_V + 6], v_d)
         for i in range(6):
             F_m[i] = feedforward[i] + kv[i] * (v_d[i] - v_f[i]) + kp[i] * e_f[i]
 
     # 3. force axes and the selection blend (section 9)
-    sensed, weights, F_force = out[O_WRENCH : O_WRENCH + 6], out[O_SEL : O_SEL + 6], np.empty(6)
-    tool_wrench = np.empty(6)
-    sense_wrench(wrench_raw, position, rotation, origin, Rc, state, params, sensed, tool_wrench)
+    sensed, weights, F_force = out[O_WRENCH : O_WRENCH + 6], out[O_SEL : O_SEL + 6], work[69:75]
+    tool_wrench = work[75:81]
+    sense_wrench(wrench_raw, position, rotation, origin, Rc, state, params, sensed, tool_wrench, work[183:207])
     update_selection(compliance, state, params, weights)
     force_commands(v_f, sensed, weights, compliance, state, params, F_m, F_force)
-    F_star_w, F_force_w, F_force_task = np.empty(6), np.empty(6), np.empty(6)
+    F_star_w, F_force_w, F_force_task = work[81:87], work[87:93], work[93:99]
     _to_world(Rc, F_m, F_star_w)
     _to_world(Rc, F_force, F_force_w)
     # external forces on position axes act on each axis alone (and are what position axes yield to)
-    decoupling, yielding = np.empty(6), np.empty(6)
+    decoupling, yielding = work[99:105], work[105:111]
     task_dim = 6 if task == TASK_POSE else (3 if task == TASK_POSITION else 5)
     enabled = params[P_DECOUPLE] != 0.0 and compliance[C_DECOUPLE] != 0.0
-    external_force_decoupling(tool_wrench, weights, Rc, compliance, terms, task_dim, enabled, decoupling, yielding)
+    external_force_decoupling(tool_wrench, weights, Rc, compliance, terms, task_dim, enabled, decoupling, yielding, work[207:273])
     _task_rows(task, terms, F_star_w, F)
     for i in range(6):
         F_force_w[i] += decoupling[i]
     _task_rows(task, terms, F_force_w, F_force_task)
 
     # 4. torques. Section 7: the remaining freedom damps joint motion and pulls to the posture.
-    qdd_0 = np.empty(6)
+    qdd_0 = work[111:117]
     for i in range(6):
         qdd_0[i] = -params[P_KVNULL] * qd[i] + params[P_KPPOST] * (params[P_QPOST + i] - q[i])
-    tau_motion = np.empty(6)
+    tau_motion = work[117:123]
     _matvec(terms, T_JTL, 6, 6, F, tau_motion, False)  # J^T Lambda F*            (eqs. 10, 11)
     _matvec(terms, T_NTA, 6, 6, qdd_0, tau_motion, True)  # + N^T Gamma_0          (section 7)
     # + J^T Fa: J_task^T F = J_tool^T [F_lin; B^T F_B] for the axis task, J_tool rows otherwise
-    force_world = np.zeros(6)
+    force_world = work[123:129]
+    force_world[:] = 0.0
     for i in range(3):
         force_world[i] = F_force_task[i]
     if task == TASK_POSE:
@@ -247,14 +253,14 @@ def servo_kernel(q, qd, wrench_raw, row, compliance, state, obstacle_torque, ter
     elif task == TASK_POSITION_AXIS:
         for c in range(3):
             force_world[3 + c] = terms[T_BASIS + c] * F_force_task[3] + terms[T_BASIS + 3 + c] * F_force_task[4]
-    tau_applied = np.empty(6)  # torques that need not move the arm: contact forces, repulsion
+    tau_applied = work[129:135]  # torques that need not move the arm: contact forces, repulsion
     for j in range(6):
         acc = 0.0
         for r in range(6):
             acc += terms[T_J + 6 * r + j] * force_world[r]
         tau_applied[j] = acc + obstacle_torque[j]
         out[O_OBST + j] = obstacle_torque[j]
-    products = np.empty(36)
+    products = work[135:171]
     for j in range(6):
         for k in range(6):
             products[6 * j + k] = qd[j] * qd[k]
@@ -271,13 +277,13 @@ def servo_kernel(q, qd, wrench_raw, row, compliance, state, obstacle_torque, ter
         # in steady motion, along qdd* for one being started (by the task or by a push), ~0 for a
         # joint meant to stay (stiction then helps). Force axes are left out: pressing on a table
         # moves nothing, and a Coulomb term along the force command would add a +-Tc push to it.
-        expected = np.empty(6)
+        expected = work[171:177]
         for j in range(6):
             acc = 0.0
             for r in range(6):
                 acc += terms[T_J + 6 * r + j] * yielding[r]
             expected[j] = tau_motion[j] + obstacle_torque[j] + acc
-        qdd_intended = np.empty(6)
+        qdd_intended = work[177:183]
         _matvec(terms, T_AINV, 6, 6, expected, qdd_intended, False)
         vs = params[P_VS]
         for i in range(6):

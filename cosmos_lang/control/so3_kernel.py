@@ -44,7 +44,7 @@ def log3(R, out):
 
 
 @njit(cache=True)
-def estimate_pose(q, terms, position, rotation):
+def estimate_pose(q, terms, position, rotation, scratch):
     """The operational position estimator of figure 2: the tool pose at q from the cached terms.
 
     Position to second order, p = p_c + J_v dq + 1/2 dq^T H dq (H the position Hessian, exact
@@ -52,10 +52,10 @@ def estimate_pose(q, terms, position, rotation):
     evaluation point; off by O(dq^3) in position and O(dq^2) in angle in between (micrometres
     at 250 Hz).
     """
-    dq = np.empty(6)
+    dq, w, E = scratch[0:6], scratch[6:9], scratch[9:18].reshape((3, 3))  # scratch: 18 floats
     for i in range(6):
         dq[i] = q[i] - terms[T_QC + i]
-    w = np.zeros(3)
+    w[:] = 0.0
     for r in range(3):
         acc, accw = 0.0, 0.0
         for j in range(6):
@@ -72,7 +72,7 @@ def estimate_pose(q, terms, position, rotation):
         a, b = 1.0, 0.5
     else:
         a, b = math.sin(theta) / theta, (1.0 - math.cos(theta)) / (theta * theta)
-    E = np.empty((3, 3))  # exp([w]) by Rodrigues
+    # E = exp([w]) by Rodrigues
     E[0, 0] = 1.0 - b * (w[1] * w[1] + w[2] * w[2])
     E[1, 1] = 1.0 - b * (w[0] * w[0] + w[2] * w[2])
     E[2, 2] = 1.0 - b * (w[0] * w[0] + w[1] * w[1])

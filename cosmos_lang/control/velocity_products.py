@@ -15,11 +15,11 @@ world axes. The tests check T against pinocchio's computeCoriolisMatrix.
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 import pinocchio as pin
 from numba import njit
+
+from cosmos_lang.control.chain_kernel import chain_frames
 
 
 def tree_arrays(model: pin.Model) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
@@ -39,32 +39,13 @@ def tree_arrays(model: pin.Model) -> tuple[np.ndarray, np.ndarray, np.ndarray, n
 def velocity_product_tensor(q, placements, masses, levers, inertias, T):
     """Fill T (n, n, n): b_i = sum_jk T[i, j, k] qd_j qd_k, b the centrifugal and Coriolis torque."""
     n = q.shape[0]
-    axes, origins = np.empty((n, 3)), np.empty((n, 3))
-    R, p = np.eye(3), np.zeros(3)
-    R_links = np.empty((n, 3, 3))
-    coms = np.empty((n, 3))
+    R_links, origins = np.empty((n, 3, 3)), np.empty((n, 3))
+    chain_frames(q, placements, R_links, origins)
+    axes, coms = np.empty((n, 3)), np.empty((n, 3))
     for i in range(n):
-        P = placements[i]
-        # frame of joint i in the world: parent frame, then the placement, then Rz(q_i)
-        Rp = np.empty((3, 3))
         for r in range(3):
-            for c in range(3):
-                Rp[r, c] = R[r, 0] * P[0, c] + R[r, 1] * P[1, c] + R[r, 2] * P[2, c]
-        for r in range(3):
-            p[r] = p[r] + R[r, 0] * P[0, 3] + R[r, 1] * P[1, 3] + R[r, 2] * P[2, 3]
-        cq, sq = math.cos(q[i]), math.sin(q[i])
-        Rn = np.empty((3, 3))
-        for r in range(3):
-            Rn[r, 0] = Rp[r, 0] * cq + Rp[r, 1] * sq
-            Rn[r, 1] = -Rp[r, 0] * sq + Rp[r, 1] * cq
-            Rn[r, 2] = Rp[r, 2]
-        R = Rn
-        for r in range(3):
-            axes[i, r] = R[r, 2]
-            origins[i, r] = p[r]
-            coms[i, r] = p[r] + R[r, 0] * levers[i, 0] + R[r, 1] * levers[i, 1] + R[r, 2] * levers[i, 2]
-            for c in range(3):
-                R_links[i, r, c] = R[r, c]
+            axes[i, r] = R_links[i, r, 2]
+            coms[i, r] = origins[i, r] + R_links[i, r, 0] * levers[i, 0] + R_links[i, r, 1] * levers[i, 1] + R_links[i, r, 2] * levers[i, 2]
 
     T[:, :, :] = 0.0
     Jv, Jw = np.zeros((3, n)), np.zeros((3, n))

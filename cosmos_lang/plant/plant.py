@@ -36,6 +36,8 @@ class Plant:
         self._force_adr = self.model.sensor_adr[self._id(mujoco.mjtObj.mjOBJ_SENSOR, FORCE_SENSOR)]
         self._torque_adr = self.model.sensor_adr[self._id(mujoco.mjtObj.mjOBJ_SENSOR, TORQUE_SENSOR)]
         self._warnings = self._data.warning.number  # a live view of MuJoCo's warning counters
+        adjacent = self._torque_adr == self._force_adr + 3
+        self._wrench = self._data.sensordata[self._force_adr : self._force_adr + 6] if adjacent else None
         # Views of the arm's part of the state and controls: the per-tick accessors stay cheap.
         self._qpos, self._qvel = self._data.qpos[: self.dof], self._data.qvel[: self.dof]
         self._ctrl = self._data.ctrl[: self.dof]
@@ -144,10 +146,10 @@ class Plant:
         """
         # MuJoCo's force and torque sensors give what the parent body (the
         # flange) exerts on the child (the tool) in the site frame: this sign.
+        if self._wrench is not None:  # the two sensors are adjacent: one view (this runs every tick)
+            return self._wrench.copy()
         sensordata = self._data.sensordata
-        force = sensordata[self._force_adr : self._force_adr + 3]
-        torque = sensordata[self._torque_adr : self._torque_adr + 3]
-        return np.concatenate([force, torque])
+        return np.concatenate([sensordata[self._force_adr : self._force_adr + 3], sensordata[self._torque_adr : self._torque_adr + 3]])
 
     def contacts(self) -> list[tuple[str, str, float]]:
         """Active contacts as (geom, geom, signed distance [m], negative = penetration)."""
@@ -156,6 +158,11 @@ class Plant:
             names = (mujoco.mj_id2name(self.model, mujoco.mjtObj.mjOBJ_GEOM, g) or f"geom{g}" for g in contact.geom)
             pairs.append((*names, float(contact.dist)))
         return pairs
+
+    def joint_limit_active(self) -> bool:
+        """Whether MuJoCo's joint-limit constraint acts on any joint now (the arm is at a stop)."""
+        types = self._data.efc_type[: self._data.nefc]
+        return bool(np.any(types == mujoco.mjtConstraint.mjCNSTR_LIMIT_JOINT))
 
     def contact_force_on(self, object_name: str) -> np.ndarray:
         """(3,) total contact force the arm and its tool exert on the object `object_name`, world [N].

@@ -9,16 +9,19 @@ timestep (1 ms); the servo period must be a whole number of plant steps.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Callable, Union
+from typing import Callable, Sequence, Union
 
 import numpy as np
 
 from cosmos_lang.control import kernel_layout as K
+from cosmos_lang.control.avoidance import Avoidance
 from cosmos_lang.control.osc import OperationalSpaceController, setpoint_row, table_rows
 from cosmos_lang.errors import CosmosError
 from cosmos_lang.plant.plant import Plant
+from cosmos_lang.runtime.obstacle_scene import move_obstacles
 from cosmos_lang.setpoints.compliance import Compliance
 from cosmos_lang.setpoints.motion import CartesianSample, CartesianTable, GoalAttraction
+from cosmos_lang.setpoints.obstacles import Obstacle
 
 Setpoint = Union[CartesianSample, GoalAttraction]
 SetpointSource = Union[Setpoint, CartesianTable, Callable[[float], Setpoint]]
@@ -41,6 +44,7 @@ class Trace:
     selection: np.ndarray  # (n, 6) per compliance axis: 1 position, 0 force
     obstacle_torque_Nm: np.ndarray  # (n, 6) the avoidance torques applied
     parameter_ticks: np.ndarray  # (n,) bool: parameters were evaluated at this tick
+    clearance_m: np.ndarray  # (n, obstacles) each obstacle's smallest distance to the arm at the last evaluation
     state: np.ndarray  # the servo state after the last tick (to carry into the next segment)
 
 
@@ -81,13 +85,19 @@ def run_two_rate(
     *,
     compliance: Compliance | None = None,
     state: np.ndarray | None = None,
+    avoidance: Avoidance | None = None,
+    scene_obstacles: Sequence[Obstacle] | None = None,
+    task_time_s: float = 0.0,
     before_step: Callable[[int, float], None] | None = None,
 ) -> Trace:
     """Run the controller on the plant for `duration_s` from the plant's current state and time.
 
     `compliance` selects force or position per axis (default: position everywhere); `state`
-    carries the servo state of a previous segment; `before_step(k, t)` is called before each
-    plant step (the simulation's own doings: moving obstacles, disturbances).
+    carries the servo state of a previous segment; `avoidance` adds the obstacles' and the joint
+    limits' potentials. The moving ones of `scene_obstacles` (default: the avoidance's) move in
+    the simulation on the task's clock, which reads `task_time_s` at the first tick.
+    `before_step(k, t)` is called before each plant step (the simulation's own doings:
+    disturbances).
     """
     config = controller.config
     steps = servo_steps(plant, config.servo_rate_hz)
@@ -98,7 +108,12 @@ def run_two_rate(
     rows = _tick_rows(setpoint, time_s)
     compliance_row = controller.compliance_row(compliance or Compliance.position())
     state = controller.new_state(compliance) if state is None else state
-    no_obstacles = np.zeros(6)
+    obstacle_torque = np.zeros(6)
+    if scene_obstacles is None:
+        scene_obstacles = avoidance.obstacles if avoidance is not None else ()
+    moving = [o for o in scene_obstacles if o.moving]
+    clearance = np.full((n, len(avoidance.obstacles) if avoidance else 0), np.inf)
+    avoid_terms = None
     log = np.empty((n, K.OUT_SIZE))  # one complete line per tick, written by the servo kernel
     saturated, parameter_ticks = np.zeros(n, dtype=bool), np.zeros(n, dtype=bool)
     servo, evaluate, step = controller.servo_row, controller.evaluate_parameters, plant.step  # hot loop: bind once
@@ -111,14 +126,22 @@ def run_two_rate(
         # so at 125/40 Hz they are evaluated at the first tick at or after each 25 ms mark.
         if t >= next_parameters_s - 1e-9:
             terms = evaluate(q)
+            if avoidance is not None:
+                avoid_terms = avoidance.evaluate(q, task_time_s + t)
             while next_parameters_s <= t + 1e-9:
                 next_parameters_s += parameter_period_s
             parameter_ticks[k] = True
+        if avoidance is not None:
+            avoidance.torque(q, task_time_s + t, avoid_terms, obstacle_torque)
+            if avoid_terms is not None:
+                clearance[k] = avoid_terms.clearance_m
         line = log[k]
-        saturated[k] = servo(terms, q, qd, wrench(), rows(k, t), compliance_row, state, no_obstacles, line)
+        saturated[k] = servo(terms, q, qd, wrench(), rows(k, t), compliance_row, state, obstacle_torque, line)
         if before_step is not None:
             before_step(k, t)
         step(line[:6], steps)  # K.O_TAU == 0
+        if moving:  # the simulation's obstacles, where they are at the end of this step
+            move_obstacles(plant, moving, task_time_s + t + servo_period_s)
     return Trace(
         time_s=time_s,
         q_rad=log[:, K.O_Q : K.O_Q + 6],
@@ -133,5 +156,6 @@ def run_two_rate(
         selection=log[:, K.O_SEL : K.O_SEL + 6],
         obstacle_torque_Nm=log[:, K.O_OBST : K.O_OBST + 6],
         parameter_ticks=parameter_ticks,
+        clearance_m=clearance,
         state=state,
     )

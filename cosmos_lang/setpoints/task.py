@@ -88,6 +88,11 @@ class ControllerConfig:
     # With the wrist sensor, external wrenches on position axes are made to act on each axis alone
     # (a push along x does not move z through the arm's inertia coupling); see docs/controller.md.
     external_force_decoupling: bool = True
+    # Joint limits repel like obstacles (eq. 47 in joint space): within the zone of a limit, with a
+    # fraction of the actuator limit at a fifth of the zone.
+    joint_limit_avoidance: bool = True
+    joint_limit_zone_rad: float = 0.15
+    joint_limit_torque_fraction: float = 0.5
     joint_velocity_damping_1_s: float = 50.0
 
     def __post_init__(self) -> None:

@@ -12,26 +12,35 @@ from cosmos_lang.platform_info import describe_machine
 
 @dataclass(frozen=True)
 class Measure:
-    """One measured figure and, if it is a requirement, its bound (`value <= limit`)."""
+    """One measured figure and, if it is a requirement, its bound (`value <= limit` or `value >= at_least`)."""
 
     name: str
     value: float
     unit: str = ""
     limit: float | None = None  # None: reported for comparison, not required
+    at_least: float | None = None
 
     @property
     def passed(self) -> bool | None:
-        if self.limit is None:
+        if self.limit is None and self.at_least is None:
             return None
-        return bool(math.isfinite(self.value) and self.value <= self.limit)
+        ok = math.isfinite(self.value)
+        if self.limit is not None:
+            ok = ok and self.value <= self.limit
+        if self.at_least is not None:
+            ok = ok and self.value >= self.at_least
+        return bool(ok)
 
     def text(self) -> str:
         return f"{self.name} {_number(self.value)}{(' ' + self.unit) if self.unit else ''}".strip()
 
     def bound(self) -> str:
+        unit = f" {self.unit}" if self.unit else ""
+        if self.at_least is not None:
+            return f"{self.name} >= {_number(self.at_least)}{unit}"
         if self.limit is None:
             return "-"
-        return f"{self.name} <= {_number(self.limit)}{(' ' + self.unit) if self.unit else ''}".strip()
+        return f"{self.name} <= {_number(self.limit)}{unit}"
 
 
 @dataclass(frozen=True)

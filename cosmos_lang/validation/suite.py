@@ -5,8 +5,13 @@ from __future__ import annotations
 import time
 from typing import Callable
 
+import numpy as np
+
 from cosmos_lang.setpoints import TaskSpace
+from cosmos_lang.validation import avoidance as AV
 from cosmos_lang.validation import decoupling as D
+from cosmos_lang.validation import distances as DIST
+from cosmos_lang.validation import force as F
 from cosmos_lang.validation import singularities as S
 from cosmos_lang.validation.report import Measure, Report, Row
 
@@ -15,6 +20,12 @@ DECOUPLED_FREE = (2.0, 1.0)  # commanded axis, cross-coupling; friction off
 DECOUPLED_FRICTION = (5.0, 2.0)  # friction on, compensation on
 SINGULAR_TRACKING_M = 0.005
 TORQUE_STEP_RATIO = 0.05  # per servo tick, friction off: what a switching treatment exceeds (0.13-0.42 measured)
+# Issue #4: force control and obstacle avoidance.
+FORCE_STEADY_N, FORCE_SETTLING_S, FORCE_OVERSHOOT = 0.2, 0.5, 0.25
+SLIDE_RMS_N, SLIDE_LATERAL_M = 1.0, 0.002
+COMPLIANCE_YIELD_M, COMPLIANCE_HOLD_M, COMPLIANCE_HOLD_RAD = 0.05, 0.001, float(np.radians(0.5))
+SWITCH_STEP_RATIO = 0.05
+GOAL_M = 0.002
 
 
 def _step_row(section: str, claim: str, steps: D.StepSet, limits: tuple[float, float] | None, note: str = "") -> Row:
@@ -98,6 +109,119 @@ def singularity_rows(cases) -> list[Row]:
     return rows
 
 
+def force_rows(quick: bool) -> list[Row]:
+    rows = []
+    for tool in ("peg",) if quick else ("peg", "probe"):
+        r = F.press(tool)
+        rows.append(
+            Row(
+                "force",
+                f"pressing a table with 10 N along its normal ({tool})",
+                (
+                    Measure("steady error", r.steady_error_N, "N", FORCE_STEADY_N),
+                    Measure("2% settling", r.settling_s, "s", FORCE_SETTLING_S),
+                    Measure("overshoot", 100 * r.overshoot, "%", 100 * FORCE_OVERSHOOT),
+                ),
+                "contact force from the simulator; starts touching, at rest",
+            )
+        )
+    s = F.slide("probe")
+    rows.append(
+        Row(
+            "force",
+            "sliding 10 cm at 5 cm/s while pressing 10 N (probe)",
+            (
+                Measure("RMS force error", s.rms_error_N, "N", SLIDE_RMS_N),
+                Measure("ticks without contact", s.ticks_without_contact, "", 0),
+                Measure("lateral error", 1e3 * s.lateral_error_m, "mm", 1e3 * SLIDE_LATERAL_M),
+            ),
+            f"table friction 1; the tool slid {100 * s.distance_m:.1f} cm",
+        )
+    )
+    c = F.compliance_under_push()
+    rows.append(
+        Row(
+            "force",
+            "compliance: zero stiffness on x and y, 5 N push along x for 1 s",
+            (
+                Measure("yield", 1e3 * c.yield_m, "mm", at_least=1e3 * COMPLIANCE_YIELD_M),
+                Measure("z deviation", 1e3 * c.other_axes_m, "mm", 1e3 * COMPLIANCE_HOLD_M),
+                Measure("orientation deviation", float(np.degrees(c.orientation_rad)), "deg", float(np.degrees(COMPLIANCE_HOLD_RAD))),
+            ),
+            "damping 3 /s on x and y",
+        )
+    )
+    w = F.switching()
+    rows.append(
+        Row(
+            "force",
+            "bumpless switching: free -> z force into contact -> free",
+            (
+                Measure("torque step at switch 1", 100 * w.torque_steps[0], "% of limit", 100 * SWITCH_STEP_RATIO),
+                Measure("torque step at switch 2", 100 * w.torque_steps[1], "% of limit", 100 * SWITCH_STEP_RATIO),
+                Measure("snap-back", 1e3 * w.snap_back_m, "mm", None),
+            ),
+            f"pressing {w.pressed_N:.2f} N in between",
+        )
+    )
+    return rows
+
+
+def avoidance_rows(quick: bool) -> list[Row]:
+    arm = AV.Puma560(AV.TOOL)
+    rows = []
+    cases = AV.scenarios(arm)
+    for name in ("box", "moving") if quick else tuple(cases):
+        obstacle = cases[name]
+        on, off = AV.reach(obstacle, True), AV.reach(obstacle, False)
+        rows.append(
+            Row(
+                "obstacles",
+                f"goal behind a {name} obstacle (FIRAS on every link)",
+                (
+                    Measure("contact ticks", on.contact_ticks, "", 0),
+                    Measure("goal error", 1e3 * on.goal_error_m, "mm", 1e3 * GOAL_M),
+                    Measure("min clearance", 1e3 * on.min_clearance_m, "mm", None),
+                    Measure("without avoidance: contact ticks", off.contact_ticks, "", None),
+                ),
+                f"without avoidance: clearance {1e3 * off.min_clearance_m:.1f} mm, goal error {1e3 * off.goal_error_m:.1f} mm",
+            )
+        )
+    on, off = AV.joint_limit(True), AV.joint_limit(False)
+    rows.append(
+        Row(
+            "obstacles",
+            "joint limits: a goal that needs joint 1 past its limit",
+            (
+                Measure("limit contact ticks", on.limit_contact_ticks, "", 0),
+                Measure("margin to the limit", float(np.degrees(on.margin_rad)), "deg", at_least=0.5),
+                Measure("without the potential: limit contact ticks", off.limit_contact_ticks, "", None),
+            ),
+            "the goal is 15 deg past the limit",
+        )
+    )
+    return rows
+
+
+def distance_rows(quick: bool) -> list[Row]:
+    cases = 300 if quick else 2000
+    rows = []
+    for kind in DIST.KINDS:
+        c = DIST.check(kind, cases)
+        rows.append(
+            Row(
+                "distances",
+                f"capsule to {kind}: exact distance against coal",
+                (
+                    Measure("max |error|", c.max_error_m, "m", DIST.COAL_TOLERANCE_M),
+                    Measure("sign disagreements", c.sign_cases - c.sign_agreements, "", 0),
+                ),
+                f"{c.cases} random cases, {c.separated} separated; coal.collide on the rest",
+            )
+        )
+    return rows
+
+
 def run_validation(quick: bool = False, progress: Callable[[str], None] | None = None) -> Report:
     """Every experiment; `quick` uses 2 of the 8 configurations and one case per singularity."""
     start = time.perf_counter()
@@ -116,6 +240,9 @@ def run_validation(quick: bool = False, progress: Callable[[str], None] | None =
         ("two-rate", lambda: two_rate_rows(configurations, defaults)),
         ("redundant", lambda: redundancy_rows(redundant)),
         ("singularities", lambda: singularity_rows(cases)),
+        ("force", lambda: force_rows(quick)),
+        ("obstacles", lambda: avoidance_rows(quick)),
+        ("distances", lambda: distance_rows(quick)),
     )
     rows: list[Row] = []
     for name, make in sections:

@@ -87,9 +87,11 @@ def test_validate_quick_prints_the_table_and_writes_json(capsys, tmp_path):
     path = tmp_path / "validate.json"
     code, out, _ = run(capsys, "validate", "--quick", "--json", str(path))
     assert code == 0
-    for text in ("decoupling", "baselines", "two-rate", "redundant", "singularities", "15 of 15 rows hold"):
+    for text in ("decoupling", "baselines", "two-rate", "redundant", "singularities", "force", "obstacles"):
         assert text in out, text
-    assert json.loads(path.read_text())["passed"] is True
+    report = json.loads(path.read_text())
+    assert report["passed"] is True
+    assert f"{len(report['rows'])} of {len(report['rows'])} rows hold" in out
 
 
 @pytest.mark.slow

@@ -22,7 +22,7 @@ def quick():
 def test_quick_validation_holds(quick):
     assert_all_rows_hold(quick)
     sections = {row.section for row in quick.rows}
-    assert sections == {"decoupling", "baselines", "two-rate", "redundant", "singularities"}
+    assert sections == {"decoupling", "baselines", "two-rate", "redundant", "singularities", "force", "obstacles", "distances"}
 
 
 def test_baselines_are_measured_on_the_same_steps_and_are_worse(quick):

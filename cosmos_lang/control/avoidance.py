@@ -1,0 +1,135 @@
+"""Obstacle avoidance and joint-limit potentials: the arrays the compiled kernels work on.
+
+How FIRAS composes with the motion task (Khatib 1987, section 10): every link
+is a point set (its capsules, the tool's parts as capsules around them). For
+each link and obstacle within the influence distance, the potential's force
+-dV/drho n acts at the link's closest point p and enters as the torque
+J_p^T (-dV/drho n), added to Gamma = J^T F + N^T Gamma_0 without passing
+through Lambda. For the end effector this is the paper's "the obstacle
+forces add to the operational forces"; for the other links it is the same
+through their own Jacobians. The goal stays an attractive pole with
+velocity saturation (`GoalAttraction`), so the arm moves through clutter fast
+and safe without a path planner; near an obstacle the repulsion grows as
+1/rho^5 and stops the approach before contact.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Sequence
+
+import numpy as np
+
+from cosmos_lang.control import avoidance_kernel as A
+from cosmos_lang.control.velocity_products import tree_arrays
+from cosmos_lang.geometry.distance import BOX, CAPSULE, CONE, CYLINDER, SPHERE
+from cosmos_lang.geometry.shapes import Box, Capsule, Cone, Cylinder, PlacedShape, Sphere
+from cosmos_lang.robot.kinematic_tree import T_last_body_flange, distal_in_body
+from cosmos_lang.robot.puma560 import Puma560
+from cosmos_lang.setpoints.obstacles import Obstacle, eta_for
+from cosmos_lang.setpoints.task import ControllerConfig
+
+MAX_PAIRS = 256
+
+
+def _kind_and_dims(shape) -> tuple[int, tuple[float, float, float], float]:
+    """The distance kernel's kind and dims of a primitive, and its bounding radius [m]."""
+    if isinstance(shape, Box):
+        h = shape.half_extents_m
+        return BOX, tuple(h), float(np.linalg.norm(h))
+    if isinstance(shape, Cylinder):
+        return CYLINDER, (shape.radius_m, shape.half_length_m, 0.0), float(np.hypot(shape.radius_m, shape.half_length_m))
+    if isinstance(shape, Cone):
+        return CONE, (shape.radius_m, shape.height_m, 0.0), float(np.hypot(shape.radius_m, 0.5 * shape.height_m))
+    if isinstance(shape, Sphere):
+        return SPHERE, (shape.radius_m, 0.0, 0.0), shape.radius_m
+    if isinstance(shape, Capsule):
+        return CAPSULE, (shape.radius_m, shape.half_length_m, 0.0), shape.radius_m + shape.half_length_m
+    raise TypeError(f"no distance function for {type(shape).__name__}")
+
+
+def _capsule_rows(link_index: int, T_body_shape: np.ndarray, placed: PlacedShape) -> list[float]:
+    """A link shape as a capsule in its joint frame: capsules as they are, tool solids around them."""
+    shape = placed.shape
+    if isinstance(shape, (Capsule, Cylinder)):
+        radius, half = shape.radius_m, shape.half_length_m  # a cylinder inside its capsule
+    elif isinstance(shape, Sphere):
+        radius, half = shape.radius_m, 0.0
+    elif isinstance(shape, Box):
+        radius, half = float(np.linalg.norm(shape.half_extents_m[:2])), shape.half_extents_m[2]
+    else:
+        raise TypeError(f"link shapes are capsules, cylinders, spheres or boxes, not {type(shape).__name__}")
+    a = T_body_shape @ np.array([0.0, 0.0, -half, 1.0])
+    b = T_body_shape @ np.array([0.0, 0.0, half, 1.0])
+    return [float(link_index), *a[:3], *b[:3], radius]
+
+
+@dataclass(frozen=True, eq=False)
+class AvoidanceTerms:
+    """The parameter level's avoidance terms: pairs within reach, evaluated at (q_c, t_c)."""
+
+    q_rad: np.ndarray
+    time_s: float
+    pairs: np.ndarray  # (MAX_PAIRS, PAIR_SIZE), the first `count` rows valid
+    count: int
+    clearance_m: np.ndarray  # (n obstacles,) smallest link distance (inf: beyond the broad phase)
+
+
+class Avoidance:
+    """FIRAS potentials of `obstacles` on every link of `arm`, and the joint-limit potential."""
+
+    def __init__(self, arm: Puma560, obstacles: Sequence[Obstacle], config: ControllerConfig | None = None, margin_m: float = 0.02):
+        config = config if config is not None else ControllerConfig()
+        self.arm, self.obstacles, self.margin_m = arm, tuple(obstacles), margin_m
+        self.placements = np.ascontiguousarray(tree_arrays(arm.model)[0])
+        rows = []
+        for i, link in enumerate(arm.params.links):
+            rows += [_capsule_rows(i, distal_in_body(link, s.pose), s) for s in link.shapes]
+        T_flange = T_last_body_flange(arm.params)
+        rows += [_capsule_rows(arm.dof - 1, T_flange @ s.pose.matrix(), s) for s in arm.tool.parts]
+        self.capsules = np.array(rows, dtype=float).reshape(-1, A.CAP_SIZE)
+        local = []
+        for k, obstacle in enumerate(self.obstacles):
+            for part in obstacle.parts:
+                kind, dims, bound = _kind_and_dims(part.shape)
+                local.append((k, kind, dims, part.pose.matrix(), bound))
+        self._local = local
+        self._static = None if any(o.moving for o in self.obstacles) else self.primitives_at(0.0)
+        # the joint-limit potential: rho0 = the zone; at a fifth of it, a fraction of the torque limit
+        zone = config.joint_limit_zone_rad
+        self.q_min, self.q_max = arm.q_min, arm.q_max
+        self.limit_rho0 = zone
+        self.limit_eta = np.array([eta_for(config.joint_limit_torque_fraction * t, zone / 5.0, zone) for t in arm.torque_limit])
+        self.enabled_limits = config.joint_limit_avoidance
+
+    def primitives_at(self, t_s: float) -> tuple[np.ndarray, np.ndarray]:
+        """(primitive rows, obstacle rows) at time `t_s`: every primitive posed in the world."""
+        prims = np.zeros((len(self._local), A.PR_SIZE))
+        obst = np.zeros((len(self.obstacles), A.OB_SIZE))
+        poses = [o.pose_at(t_s) for o in self.obstacles]
+        for k, (obstacle, (pose, twist)) in enumerate(zip(self.obstacles, poses)):
+            obst[k, A.OB_ETA], obst[k, A.OB_RHO0] = obstacle.eta, obstacle.rho0_m
+            obst[k, A.OB_V : A.OB_V + 3], obst[k, A.OB_W : A.OB_W + 3] = twist[:3], twist[3:]
+            obst[k, A.OB_O : A.OB_O + 3] = pose.position
+        for row, (k, kind, dims, T_obj_part, bound) in zip(prims, self._local):
+            T = poses[k][0].matrix() @ T_obj_part
+            row[A.PR_OBST], row[A.PR_KIND], row[A.PR_DIMS : A.PR_DIMS + 3] = k, kind, dims
+            row[A.PR_R : A.PR_R + 9], row[A.PR_P : A.PR_P + 3] = T[:3, :3].ravel(), T[:3, 3]
+            row[A.PR_BOUND] = bound
+        return prims, obst
+
+    def evaluate(self, q_rad: np.ndarray, t_s: float) -> AvoidanceTerms:
+        """The parameter level: distances, closest points, normals and J_p^T n of the pairs in reach."""
+        prims, obst = self._static if self._static is not None else self.primitives_at(t_s)
+        q = np.array(q_rad, dtype=float)
+        pairs, clearance = np.empty((MAX_PAIRS, A.PAIR_SIZE)), np.empty(len(self.obstacles))
+        count = A.firas_pairs(q, self.placements, self.capsules, prims, obst, self.margin_m, pairs, clearance)
+        return AvoidanceTerms(q, t_s, pairs, int(count), clearance)
+
+    def torque(self, q_rad: np.ndarray, t_s: float, terms: AvoidanceTerms | None, out: np.ndarray) -> None:
+        """The servo level: out = FIRAS torques at the fresh q plus the joint-limit torques [N m]."""
+        out[:] = 0.0
+        if terms is not None and terms.count:
+            A.firas_torque(q_rad, terms.q_rad, t_s - terms.time_s, terms.pairs, terms.count, out)
+        if self.enabled_limits:
+            A.joint_limit_torque(q_rad, self.q_min, self.q_max, self.limit_rho0, self.limit_eta, out)

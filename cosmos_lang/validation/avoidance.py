@@ -1,0 +1,139 @@
+"""Obstacle-avoidance experiments (Khatib 1987, section 10) on the simulated arm.
+
+The arm goes from rest to a goal 45 cm away as an attractive pole with
+velocity saturation (no path planner). An obstacle sits above the straight
+path, low enough that the peg and the wrist would hit it. Each scenario runs
+twice: with FIRAS on every link, and without, to show the collision avoided.
+Contacts and clearances are the simulator's.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+from cosmos_lang.control.avoidance import Avoidance
+from cosmos_lang.control.osc import OperationalSpaceController
+from cosmos_lang.geometry import Box, Cone, Cylinder, PlacedShape, Pose, Sphere
+from cosmos_lang.plant import Plant, Scene
+from cosmos_lang.robot.puma560 import Puma560
+from cosmos_lang.runtime.obstacle_scene import scene_objects
+from cosmos_lang.runtime.two_rate import run_two_rate
+from cosmos_lang.setpoints import ControllerConfig, GoalAttraction
+from cosmos_lang.setpoints.obstacles import Obstacle, Waypoints
+
+TOOL = "peg"
+Q_START = np.radians([0, 45, -160, 0, 45, 0])
+TRAVEL_M = 0.45  # along world y
+V_MAX_M_S = 0.2
+DURATION_S = 5.0
+DROP_M = 0.03  # the obstacle's centre is this far above the straight path of the tool point
+
+
+def start_and_goal(arm: Puma560) -> tuple[np.ndarray, np.ndarray]:
+    T0 = arm.tool_pose(Q_START)
+    T1 = T0.copy()
+    T1[1, 3] += TRAVEL_M
+    return T0, T1
+
+
+def scenarios(arm: Puma560) -> dict[str, Obstacle]:
+    """A box, a cylinder, a cone, a composite and a moving sphere, each across the way."""
+    T0, T1 = start_and_goal(arm)
+    mid = 0.5 * (T0[:3, 3] + T1[:3, 3]) + np.array([-0.05, 0.0, DROP_M])  # over the peg, off centre
+    at = Pose(tuple(mid))
+    post = Pose(tuple(mid + [0.0, 0.0, 0.12]))
+    return {
+        "box": Obstacle("box", (PlacedShape(Box((0.05, 0.05, 0.05))),), at),
+        "cylinder": Obstacle("cylinder", (PlacedShape(Cylinder(0.05, 0.05)),), at),
+        "cone": Obstacle("cone", (PlacedShape(Cone(0.06, 0.12)),), at),
+        "composite": Obstacle(
+            "composite",
+            (
+                PlacedShape(Box((0.06, 0.03, 0.03))),  # a bar across the way...
+                PlacedShape(Cylinder(0.02, 0.08), Pose((0.0, 0.0, 0.1))),  # ...on a post
+                PlacedShape(Sphere(0.03), Pose((0.06, 0.0, 0.0))),  # ...with a knob
+            ),
+            at,
+        ),
+        # comes down into the way from 15 cm above in the first second, as the arm sets off
+        "moving": Obstacle(
+            "moving",
+            (PlacedShape(Sphere(0.05)),),
+            Pose(tuple(mid + [0.0, 0.0, 0.15])),
+            motion=Waypoints((0.0, 1.0), (Pose(tuple(mid + [0.0, 0.0, 0.15])), at)),
+        ),
+    }
+
+
+@dataclass(frozen=True)
+class ReachResult:
+    name: str
+    avoided: bool  # FIRAS on
+    contact_ticks: int  # servo ticks with any arm-obstacle contact in the simulation
+    goal_error_m: float  # at the end
+    min_clearance_m: float  # the simulator's smallest arm-obstacle distance over the run
+
+
+def _arm_obstacle_distance(plant: Plant, arm_geoms: list[int], obstacle_geoms: list[int]) -> float:
+    model, data = plant.model, plant.mujoco_data
+    fromto = np.zeros(6)
+    return min(mujoco.mj_geomDistance(model, data, a, o, 0.5, fromto) for a in arm_geoms for o in obstacle_geoms)
+
+
+def reach(obstacle: Obstacle, avoid: bool) -> ReachResult:
+    arm = Puma560(TOOL)
+    plant = Plant(Scene(tool=TOOL, objects=scene_objects([obstacle])))
+    plant.reset(Q_START)
+    controller = OperationalSpaceController(arm, ControllerConfig())
+    avoidance = Avoidance(arm, [obstacle] if avoid else [], controller.config)
+    model = plant.model
+    names = [mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_GEOM, g) or "" for g in range(model.ngeom)]
+    obstacle_geoms = [g for g, n in enumerate(names) if n.startswith(f"obj_{obstacle.name}_")]
+    arm_geoms = [g for g, n in enumerate(names) if n.startswith(("link", "tool_"))]
+    touching, clearance = [], []
+
+    def watch(k: int, t: float) -> None:
+        touching.append(any(a.startswith("obj_") or b.startswith("obj_") for a, b, _ in plant.contacts()))
+        if k % 10 == 0:  # the simulator's distance, every 10 ms
+            clearance.append(_arm_obstacle_distance(plant, arm_geoms, obstacle_geoms))
+
+    _, T1 = start_and_goal(arm)
+    goal = GoalAttraction(Pose.from_matrix(T1), v_max_m_s=V_MAX_M_S)
+    run_two_rate(plant, controller, goal, DURATION_S, avoidance=avoidance, scene_obstacles=[obstacle], before_step=watch)
+    return ReachResult(
+        obstacle.name,
+        avoid,
+        int(sum(touching)),
+        float(np.linalg.norm(plant.tool_pose()[:3, 3] - T1[:3, 3])),
+        float(min(clearance)),
+    )
+
+
+@dataclass(frozen=True)
+class JointLimitResult:
+    margin_rad: float  # how far joint 1 stayed from its limit (without limit avoidance it goes past the goal's side)
+    limit_contact_ticks: int  # ticks with MuJoCo's joint-limit constraint active
+
+
+def joint_limit(avoid: bool = True) -> JointLimitResult:
+    """A goal that needs joint 1 at 175 deg (its limit is 160): the arm stops short of the limit."""
+    arm = Puma560(TOOL)
+    plant = Plant(Scene(tool=TOOL))
+    q0 = np.radians([140, 45, -160, 0, 45, 0])
+    goal_q = np.radians([175, 45, -160, 0, 45, 0])
+    plant.reset(q0)
+    controller = OperationalSpaceController(arm, ControllerConfig(joint_limit_avoidance=avoid))
+    avoidance = Avoidance(arm, [], controller.config)
+    active = []
+    run_two_rate(
+        plant,
+        controller,
+        GoalAttraction(Pose.from_matrix(arm.tool_pose(goal_q)), v_max_m_s=V_MAX_M_S),
+        3.0,
+        avoidance=avoidance,
+        before_step=lambda k, t: active.append(plant.joint_limit_active()),
+    )
+    return JointLimitResult(float(arm.q_max[0] - plant.q[0]), int(sum(active)))
