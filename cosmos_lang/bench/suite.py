@@ -13,7 +13,7 @@ from dataclasses import asdict, dataclass
 import mujoco
 import numpy as np
 
-from cosmos_lang.bench.contact_scene import contact_task_ms
+from cosmos_lang.bench.contact_scene import contact_task_costs
 from cosmos_lang.bench.peer import PeerOSC
 from cosmos_lang.control import kernel_layout as K
 from cosmos_lang.control.osc import OperationalSpaceController, setpoint_row
@@ -132,7 +132,7 @@ def run_bench(repeats: int = 7, task_repeats: int = 5) -> list[BenchRow]:
 
 def contact_rows(repeats: int) -> list[BenchRow]:
     """Pressing 10 N and sliding among obstacles: the cost of force control and FIRAS."""
-    costs = {n: contact_task_ms(n, repeats) for n in (1, 3, 10, 30)}
+    costs = contact_task_costs((1, 3, 10, 30), repeats)
     full_3, step_3 = costs[3]
     rows = [
         BenchRow(

@@ -91,6 +91,8 @@ def compile_scene(scene: Scene) -> mujoco.MjModel:
     spec.option.integrator = getattr(mujoco.mjtIntegrator, f"mjINT_{integrator.upper()}")
     spec.option.gravity = list(params.gravity_m_s2)
     spec.option.enableflags |= mujoco.mjtEnableBit.mjENBL_ENERGY
+    if not params.collision_midphase:
+        spec.option.disableflags |= mujoco.mjtDisableBit.mjDSBL_MIDPHASE
 
     add_arm(spec, params, tool, friction=scene.friction)
     seen: set[str] = set()

@@ -89,6 +89,7 @@ class ArmParams:
     timestep_s: float
     integrator: str
     contact_solimp: tuple[float, float, float, float, float]
+    collision_midphase: bool
     links: tuple[Link, ...]
     base_shapes: tuple[PlacedShape, ...]  # in the world frame
     T_6_flange: Pose
@@ -163,6 +164,7 @@ def _parse(top: Table) -> ArmParams:
         timestep_s=plant.number("timestep_s", positive=True),
         integrator=integrator,
         contact_solimp=_solimp(plant),
+        collision_midphase=plant.boolean("collision_midphase", True),
         links=links,
         base_shapes=tuple(_parse_shape(t) for t in top.table("base").tables("shapes")),
         T_6_flange=Pose(top.table("flange").vector("position_m", 3)),

@@ -58,6 +58,12 @@ class Table:
             raise self.error(f"expected a string, got {_describe(value)}", key)
         return value
 
+    def boolean(self, key: str, default: Any = ...) -> bool:
+        value = self._get(key, default)
+        if not isinstance(value, bool):
+            raise self.error(f"expected true or false, got {_describe(value)}", key)
+        return value
+
     def number(self, key: str, default: Any = ..., *, positive: bool = False, nonnegative: bool = False) -> float:
         value = self._get(key, default)
         if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):

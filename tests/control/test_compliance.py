@@ -139,3 +139,27 @@ def test_external_push_on_position_axes_acts_on_each_axis_alone(arm):
     np.testing.assert_allclose(accelerations[True], [5.0 / Lambda[0, 0], 0, 0, 0, 0, 0], atol=1e-8)
     coupled = accelerations[False]
     assert np.abs(coupled[1:]).max() > 0.05 * abs(coupled[0])  # the coupling that decoupling removes
+
+
+def test_position_axes_clip_their_error_at_the_maximum_deviation(arm, controller):
+    q = GOOD[0]
+    terms = controller.evaluate_parameters(q)
+    T = arm.tool_pose(q)
+    far = CartesianSample(T[:3, 3] + [0.2, 0.0, 0.0], T[:3, :3], np.zeros(6), np.zeros(6))
+    capped = Compliance(max_deviation=(0.01, 0.01, 0.01, 0.1, 0.1, 0.1))
+    out = controller.servo(terms, q, np.zeros(6), far, compliance=capped)
+    kp = controller.config.gains.kp_1_s2[0]
+    assert out.F_star[0] == pytest.approx(kp * 0.01, rel=1e-9)  # as if 1 cm away, not 20 cm
+
+
+def test_the_pi_correction_saturates(arm, controller):
+    q = GOOD[0]
+    terms = controller.evaluate_parameters(q)
+    T = arm.tool_pose(q)
+    gains = ForceGains(kp=10.0, ki_1_s=0.0, pi_limit_N=5.0)
+    z = Compliance(force_axes=(False, False, True, False, False, False), wrench_N=(0, 0, 20.0, 0, 0, 0), force_gains=gains)
+    hold = CartesianSample.at_rest(Pose.from_matrix(T))
+    with_pi = controller.servo(terms, q, np.zeros(6), hold, compliance=z).tau_unsaturated  # nothing sensed: error 20 N
+    no_pi = controller.servo(terms, q, np.zeros(6), hold, compliance=Compliance(force_axes=z.force_axes, wrench_N=z.wrench_N, force_gains=ForceGains(kp=0.0, ki_1_s=0.0))).tau_unsaturated
+    J = arm.tool_jacobian(q)
+    np.testing.assert_allclose(with_pi - no_pi, J[:3].T @ [0.0, 0.0, 5.0], atol=1e-9)  # the correction is capped at 5 N
