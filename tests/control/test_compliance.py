@@ -163,3 +163,16 @@ def test_the_pi_correction_saturates(arm, controller):
     no_pi = controller.servo(terms, q, np.zeros(6), hold, compliance=Compliance(force_axes=z.force_axes, wrench_N=z.wrench_N, force_gains=ForceGains(kp=0.0, ki_1_s=0.0))).tau_unsaturated
     J = arm.tool_jacobian(q)
     np.testing.assert_allclose(with_pi - no_pi, J[:3].T @ [0.0, 0.0, 5.0], atol=1e-9)  # the correction is capped at 5 N
+
+
+def test_a_frame_attached_to_the_tool_turns_with_it(arm, controller):
+    """Attached at the tool point with the tool's axes: the sensed force comes out in tool axes."""
+    q = GOOD[2]
+    terms = controller.evaluate_parameters(q)
+    T = arm.tool_pose(q)
+    F = np.array([1.0, 2.0, -6.0])
+    raw = flange_reading(arm, q, F, T[:3, 3])
+    on_tool = Compliance(frame=Pose(), attached_to_tool=True)
+    out = controller.servo(terms, q, np.zeros(6), CartesianSample.at_rest(Pose.from_matrix(T)), wrench_raw=raw, compliance=on_tool)
+    np.testing.assert_allclose(out.wrench[:3], T[:3, :3].T @ F, atol=1e-9)
+    np.testing.assert_allclose(out.wrench[3:], 0.0, atol=1e-9)  # the force acts at the frame's origin
