@@ -17,6 +17,8 @@ simulated PUMA 560 (MuJoCo plant, pinocchio model)."""
 
 EPILOG = """\
 examples:
+  cosmos check programs/*.cos      parse and check programs: every error, with file:line:col
+  cosmos compile prog.cos          the plan a program compiles to (--json for all of it)
   cosmos info                      the arm: joints, limits, configurations, tools
   cosmos info --tool peg           ... with the peg mounted
   cosmos hold qn --seconds 2       hold qn under gravity compensation, print the error
@@ -27,14 +29,14 @@ exit codes: 0 success, 1 the task failed, 2 bad input or misuse."""
 
 
 def build_parser() -> argparse.ArgumentParser:
-    from cosmos_lang.cli import bench, hold, info, validate
+    from cosmos_lang.cli import bench, check, hold, info, validate
 
     parser = argparse.ArgumentParser(
         prog="cosmos", description=DESCRIPTION, epilog=EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter
     )
     parser.add_argument("--version", action="version", version=f"cosmos {__version__}")
     commands = parser.add_subparsers(dest="command", metavar="COMMAND")
-    for module in (info, hold, validate, bench):
+    for module in (check, info, hold, validate, bench):
         module.add_parser(commands)
     return parser
 

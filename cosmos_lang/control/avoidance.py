@@ -22,7 +22,7 @@ import numpy as np
 
 from cosmos_lang.control import avoidance_kernel as A
 from cosmos_lang.control.velocity_products import tree_arrays
-from cosmos_lang.geometry.distance import BOX, CAPSULE, CONE, CYLINDER, SPHERE
+from cosmos_lang.geometry.distance_shapes import kind_and_dims
 from cosmos_lang.geometry.shapes import Box, Capsule, Cone, Cylinder, PlacedShape, Sphere
 from cosmos_lang.robot.kinematic_tree import T_last_body_flange, distal_in_body
 from cosmos_lang.robot.puma560 import Puma560
@@ -30,22 +30,6 @@ from cosmos_lang.setpoints.obstacles import Obstacle, eta_for
 from cosmos_lang.setpoints.task import ControllerConfig
 
 MAX_PAIRS = 256
-
-
-def _kind_and_dims(shape) -> tuple[int, tuple[float, float, float], float]:
-    """The distance kernel's kind and dims of a primitive, and its bounding radius [m]."""
-    if isinstance(shape, Box):
-        h = shape.half_extents_m
-        return BOX, tuple(h), float(np.linalg.norm(h))
-    if isinstance(shape, Cylinder):
-        return CYLINDER, (shape.radius_m, shape.half_length_m, 0.0), float(np.hypot(shape.radius_m, shape.half_length_m))
-    if isinstance(shape, Cone):
-        return CONE, (shape.radius_m, shape.height_m, 0.0), float(np.hypot(shape.radius_m, 0.5 * shape.height_m))
-    if isinstance(shape, Sphere):
-        return SPHERE, (shape.radius_m, 0.0, 0.0), shape.radius_m
-    if isinstance(shape, Capsule):
-        return CAPSULE, (shape.radius_m, shape.half_length_m, 0.0), shape.radius_m + shape.half_length_m
-    raise TypeError(f"no distance function for {type(shape).__name__}")
 
 
 def _capsule_rows(link_index: int, T_body_shape: np.ndarray, placed: PlacedShape) -> list[float]:
@@ -91,7 +75,7 @@ class Avoidance:
         local = []
         for k, obstacle in enumerate(self.obstacles):
             for part in obstacle.parts:
-                kind, dims, bound = _kind_and_dims(part.shape)
+                kind, dims, bound = kind_and_dims(part.shape)
                 local.append((k, kind, dims, part.pose.matrix(), bound))
         self._local = local
         self._static = None if any(o.moving for o in self.obstacles) else self.primitives_at(0.0)

@@ -91,3 +91,21 @@ def rotation_aligning_z(direction) -> np.ndarray:
     x = np.cross(helper, z)
     x /= np.linalg.norm(x)
     return np.column_stack([x, np.cross(z, x), z])
+
+
+def rpy_matrix(roll_rad: float, pitch_rad: float, yaw_rad: float) -> np.ndarray:
+    """(3, 3) fixed-axis roll about x, then pitch about y, then yaw about z: Rz(yaw) Ry(pitch) Rx(roll)."""
+    return rotz(yaw_rad)[:3, :3] @ roty(pitch_rad)[:3, :3] @ rotx(roll_rad)[:3, :3]
+
+
+def rpy_from_matrix(R: np.ndarray) -> np.ndarray:
+    """(3,) roll, pitch, yaw [rad] with `rpy_matrix(*rpy) == R`; pitch in [-pi/2, pi/2].
+
+    At pitch = +-pi/2 (gimbal lock) roll and yaw turn about the same axis:
+    all of the turn is given to yaw and roll is 0.
+    """
+    R = np.asarray(R, dtype=float)
+    pitch = float(np.arcsin(-np.clip(R[2, 0], -1.0, 1.0)))
+    if abs(R[2, 0]) > 1.0 - 1e-12:
+        return np.array([0.0, pitch, np.arctan2(-R[0, 1], R[1, 1])])
+    return np.array([np.arctan2(R[2, 1], R[2, 2]), pitch, np.arctan2(R[1, 0], R[0, 0])])

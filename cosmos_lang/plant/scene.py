@@ -21,7 +21,7 @@ from cosmos_lang.geometry.shapes import PlacedShape
 from cosmos_lang.plant.arm_spec import add_arm
 from cosmos_lang.plant.geoms import ARM_BIT, ENVIRONMENT_BIT, add_geom
 from cosmos_lang.resources import sim_file
-from cosmos_lang.robot.params import INTEGRATORS, ArmParams, load_arm_params
+from cosmos_lang.robot.params import INTEGRATORS, ArmParams, Tool, load_arm_params
 
 OBSTACLE_RGBA = (0.80, 0.20, 0.20, 0.55)
 FIXTURE_RGBA = (0.45, 0.50, 0.58, 1.0)
@@ -57,7 +57,7 @@ class Scene:
     """Everything the plant is built from. None means the parameter file's value."""
 
     params: ArmParams = field(default_factory=default_arm_params)
-    tool: str = "none"
+    tool: str | Tool = "none"  # a tool of the parameter file, or a sized one (robot.tools)
     objects: tuple[SceneObject, ...] = ()
     friction: bool = True
     timestep_s: float | None = None

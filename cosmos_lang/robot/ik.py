@@ -1,6 +1,8 @@
-"""Inverse kinematics of the tool point by damped least squares (pinocchio)."""
+"""Inverse kinematics of the tool point: Levenberg-Marquardt on the pose error (pinocchio)."""
 
 from __future__ import annotations
+
+import itertools
 
 import numpy as np
 import pinocchio as pin
@@ -8,26 +10,65 @@ import pinocchio as pin
 from cosmos_lang.errors import CosmosError
 from cosmos_lang.robot.puma560 import Puma560
 
+MAX_STEP_RAD = 0.3  # a Newton step larger than this leaves the region where the linearisation holds
+
+
+def _pose_error(model, data, frame, q, target: pin.SE3) -> np.ndarray:
+    """Position error [m] and rotation-vector error [rad], both in world axes."""
+    pin.forwardKinematics(model, data, q)
+    current = pin.updateFramePlacement(model, data, frame)
+    return np.concatenate([target.translation - current.translation, pin.log3(target.rotation @ current.rotation.T)])
+
 
 def inverse_kinematics(
     arm: Puma560, T_world_tool: np.ndarray, q_seed_rad, *, tolerance: float = 1e-10, max_iterations: int = 200
 ) -> np.ndarray:
     """Joint angles [rad] near `q_seed_rad` that put the tool point at `T_world_tool` (4, 4).
 
-    Newton steps on the pose error (position [m], rotation vector [rad]) with a
-    small damping, staying within the joint limits. Raises if it does not converge.
+    Damped Newton steps whose damping adapts to progress (Levenberg-Marquardt),
+    capped in size and kept within the joint limits. Raises `CosmosError` if the
+    error does not fall below `tolerance` (norm of [m, rad]) from this seed.
     """
     model, data, frame = arm.model, arm.model.createData(), arm.frame_ids.tool_point
-    target = pin.SE3(np.asarray(T_world_tool))
-    q = np.array(q_seed_rad, dtype=float)
-    damping = 1e-6
+    target = pin.SE3(np.asarray(T_world_tool, dtype=float))
+    q = np.clip(np.array(q_seed_rad, dtype=float), arm.q_min, arm.q_max)
+    error = _pose_error(model, data, frame, q, target)
+    cost, damping = float(error @ error), 1e-3
     for _ in range(max_iterations):
-        pin.forwardKinematics(model, data, q)
-        current = pin.updateFramePlacement(model, data, frame)
-        error = np.concatenate([target.translation - current.translation, pin.log3(target.rotation @ current.rotation.T)])
-        if np.linalg.norm(error) < tolerance:
+        if np.sqrt(cost) < tolerance:
             return q
         J = pin.computeFrameJacobian(model, data, q, frame, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)
-        step = J.T @ np.linalg.solve(J @ J.T + damping * np.eye(6), error)
-        q = np.clip(q + step, arm.q_min, arm.q_max)
-    raise CosmosError(f"inverse kinematics did not converge (pose error {np.linalg.norm(error):.2e})")
+        step = np.linalg.solve(J.T @ J + damping * np.eye(model.nv), J.T @ error)
+        norm = np.linalg.norm(step)
+        if norm > MAX_STEP_RAD:
+            step *= MAX_STEP_RAD / norm
+        q_trial = np.clip(q + step, arm.q_min, arm.q_max)
+        error_trial = _pose_error(model, data, frame, q_trial, target)
+        cost_trial = float(error_trial @ error_trial)
+        if cost_trial < cost:
+            q, error, cost, damping = q_trial, error_trial, cost_trial, max(damping / 3.0, 1e-9)
+        else:
+            damping = min(damping * 4.0, 1e3)
+            pin.forwardKinematics(model, data, q)  # leave data at q for the next Jacobian
+            pin.updateFramePlacement(model, data, frame)
+    if np.sqrt(cost) < tolerance:
+        return q
+    raise CosmosError(f"inverse kinematics did not converge (pose error {np.sqrt(cost):.2e})")
+
+
+def configuration_seeds(arm: Puma560) -> list[np.ndarray]:
+    """Seeds covering the PUMA's eight arm/elbow/wrist configurations around its named poses."""
+    seeds = [arm.named(name) for name in ("qn", "qr", "qs", "qz")]
+    for q1, (q2, q3), q5 in itertools.product((0.0, np.pi), ((0.8, -3.0), (0.8, 0.0), (2.3, -3.0), (2.3, 0.0)), (0.8, -0.8)):
+        seeds.append(np.array([q1, q2, q3, 0.0, q5, 0.0]))
+    return seeds
+
+
+def reach(arm: Puma560, T_world_tool: np.ndarray, q_seed_rad, *, tolerance: float = 1e-9) -> np.ndarray | None:
+    """Joint angles for `T_world_tool`, trying the seed first and then every configuration; None if unreachable."""
+    for seed in [np.asarray(q_seed_rad, dtype=float), *configuration_seeds(arm)]:
+        try:
+            return inverse_kinematics(arm, T_world_tool, seed, tolerance=tolerance, max_iterations=120)
+        except CosmosError:
+            continue
+    return None

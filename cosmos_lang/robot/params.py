@@ -100,8 +100,10 @@ class ArmParams:
     def dof(self) -> int:
         return len(self.links)
 
-    def tool(self, name: str | None) -> Tool:
-        """The tool called `name` (None means the bare flange)."""
+    def tool(self, name: str | Tool | None) -> Tool:
+        """The tool called `name` (None means the bare flange); a `Tool` value is itself."""
+        if isinstance(name, Tool):
+            return name
         key = "none" if name is None else name
         if key not in self.tools:
             raise ModelError(

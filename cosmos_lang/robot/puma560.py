@@ -21,7 +21,8 @@ from cosmos_lang.robot.pinocchio_model import build_pinocchio_model
 class Puma560:
     """The PUMA 560 with a tool, as a pinocchio model.
 
-    `tool` names a tool of the parameter file ("none", "peg", "probe"); its mass
+    `tool` names a tool of the parameter file ("none", "peg", "probe") or is a
+    `Tool` (see `robot.tools.sized_tool`); its mass
     is part of the model and its tool point is the operational point, unless
     `T_6_tool_point` (a pose in DH frame {6}) names another. `params` is a path
     to another parameter file or already loaded `ArmParams`.
@@ -29,7 +30,7 @@ class Puma560:
 
     def __init__(
         self,
-        tool: str | None = None,
+        tool: str | Tool | None = None,
         params: ArmParams | str | Path | None = None,
         T_6_tool_point: Pose | None = None,
     ):

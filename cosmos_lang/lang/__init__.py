@@ -1,0 +1,1 @@
+"""The COSMOS task language: source text -> syntax tree -> checked program -> plan."""

@@ -1,0 +1,342 @@
+"""The typed syntax tree of a COSMOS program: frozen dataclasses, every node with its source span."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Union
+
+from cosmos_lang.lang.source import Span
+
+AXES = ("x", "y", "z", "rx", "ry", "rz")
+
+
+# ---------------------------------------------------------------- expressions
+@dataclass(frozen=True)
+class Quantity:
+    value: float
+    unit: str | None  # as written ("mm", "N m", ...), None for a bare number
+    span: Span
+
+
+@dataclass(frozen=True)
+class String:
+    value: str
+    span: Span
+
+
+@dataclass(frozen=True)
+class Bool:
+    value: bool
+    span: Span
+
+
+@dataclass(frozen=True)
+class Name:
+    name: str
+    span: Span
+
+
+@dataclass(frozen=True)
+class Call:
+    name: str
+    args: tuple["Expr", ...]
+    span: Span
+
+
+@dataclass(frozen=True)
+class Binary:
+    op: str  # + - * /
+    left: "Expr"
+    right: "Expr"
+    span: Span
+
+
+@dataclass(frozen=True)
+class Compare:
+    op: str  # < <= > >= == !=
+    left: "Expr"
+    right: "Expr"
+    span: Span
+
+
+@dataclass(frozen=True)
+class Logic:
+    op: str  # and, or
+    left: "Expr"
+    right: "Expr"
+    span: Span
+
+
+@dataclass(frozen=True)
+class Not:
+    operand: "Expr"
+    span: Span
+
+
+@dataclass(frozen=True)
+class Negate:
+    operand: "Expr"
+    span: Span
+
+
+@dataclass(frozen=True)
+class Vector:
+    items: tuple["Expr", ...]
+    span: Span
+
+
+@dataclass(frozen=True)
+class Here:
+    span: Span
+
+
+@dataclass(frozen=True)
+class FrameRef:
+    kind: str  # "tool", "world" or "named"
+    name: str | None
+    span: Span
+
+
+@dataclass(frozen=True)
+class WrenchReading:
+    kind: str  # "force" or "moment"
+    axis: str | None  # None: the magnitude
+    frame: FrameRef | None  # None: the world (for the magnitude it does not matter)
+    span: Span
+
+
+@dataclass(frozen=True)
+class DistanceReading:
+    target: "Expr"
+    span: Span
+
+
+@dataclass(frozen=True)
+class ContactReading:
+    span: Span
+
+
+Expr = Union[
+    Quantity, String, Bool, Name, Call, Binary, Compare, Logic, Not, Negate, Vector, Here, WrenchReading, DistanceReading, ContactReading
+]
+
+
+# ---------------------------------------------------------------- statement parts
+@dataclass(frozen=True)
+class Option:
+    """A named setting: tool options, gains, motion options (speed, accel, turn, profile)."""
+
+    name: str
+    value: Expr | str
+    span: Span
+
+
+@dataclass(frozen=True)
+class UntilItem:
+    condition: Expr | None  # None for a timeout
+    timeout: Expr | None
+    label: str | None
+    span: Span
+
+
+@dataclass(frozen=True)
+class Shape:
+    kind: str  # box, cylinder, cone, sphere
+    dims: tuple[Expr, ...]
+    span: Span
+
+
+@dataclass(frozen=True)
+class Part:
+    shape: Shape
+    at: Expr | None
+    span: Span
+
+
+@dataclass(frozen=True)
+class ObjectOption:
+    kind: str  # influence, repel, velocity, path
+    values: tuple[Expr, ...]  # path: time, frame, time, frame, ...
+    span: Span
+
+
+@dataclass(frozen=True)
+class AxisSpec:
+    axis: str  # x y z rx ry rz
+    kind: str  # force, moment, stiffness, hold, deviation
+    values: tuple[Expr, ...]  # force/moment: (value, limit); stiffness: (k,) or (k, damping); deviation: (d,)
+    span: Span
+
+
+@dataclass(frozen=True)
+class Param:
+    name: str
+    type: str
+    span: Span
+
+
+# ---------------------------------------------------------------- statements
+@dataclass(frozen=True)
+class ToolDecl:
+    name: str
+    options: tuple[Option, ...]
+    span: Span
+
+
+@dataclass(frozen=True)
+class StartDecl:
+    at: Expr
+    span: Span
+
+
+@dataclass(frozen=True)
+class RatesDecl:
+    servo: Expr
+    parameters: Expr
+    span: Span
+
+
+@dataclass(frozen=True)
+class GainsDecl:
+    options: tuple[Option, ...]
+    span: Span
+
+
+@dataclass(frozen=True)
+class Declare:
+    """const / let / frame NAME = expr."""
+
+    kind: str  # const, let, frame
+    name: str
+    value: Expr
+    span: Span
+
+
+@dataclass(frozen=True)
+class Assign:
+    name: str
+    value: Expr
+    span: Span
+
+
+@dataclass(frozen=True)
+class ObjectDecl:
+    kind: str  # obstacle or fixture
+    name: str
+    parts: tuple[Part, ...]
+    at: Expr
+    options: tuple[ObjectOption, ...]
+    span: Span
+
+
+@dataclass(frozen=True)
+class ProcDecl:
+    name: str
+    params: tuple[Param, ...]
+    body: tuple["Statement", ...]
+    span: Span
+
+
+@dataclass(frozen=True)
+class CallStmt:
+    name: str
+    args: tuple[Expr, ...]
+    span: Span
+
+
+@dataclass(frozen=True)
+class Include:
+    path: str
+    span: Span
+
+
+@dataclass(frozen=True)
+class Motion:
+    """move to / move by / move joints to / go to / approach / depart."""
+
+    kind: str  # move_to, move_by, joints, go_to, approach, depart
+    target: Expr  # the pose, the offset, the joints, or (depart) the distance
+    distance: Expr | None  # approach: how far before the target
+    frame: FrameRef | None  # move by ... in FRAME
+    options: tuple[Option, ...]
+    until: tuple[UntilItem, ...]
+    span: Span
+
+
+@dataclass(frozen=True)
+class Wait:
+    duration: Expr | None
+    until: tuple[UntilItem, ...]
+    span: Span
+
+
+@dataclass(frozen=True)
+class HereStmt:
+    name: str
+    span: Span
+
+
+@dataclass(frozen=True)
+class Comply:
+    frame: FrameRef
+    on_tool: bool
+    axes: tuple[AxisSpec, ...]
+    body: tuple["Statement", ...]
+    span: Span
+
+
+@dataclass(frozen=True)
+class Guard:
+    condition: Expr
+    span: Span
+
+
+@dataclass(frozen=True)
+class Expect:
+    condition: Expr
+    span: Span
+
+
+@dataclass(frozen=True)
+class If:
+    condition: Expr
+    then: tuple["Statement", ...]
+    otherwise: tuple["Statement", ...]
+    span: Span
+
+
+@dataclass(frozen=True)
+class While:
+    condition: Expr
+    body: tuple["Statement", ...]
+    span: Span
+
+
+@dataclass(frozen=True)
+class Repeat:
+    count: Expr
+    body: tuple["Statement", ...]
+    span: Span
+
+
+@dataclass(frozen=True)
+class Print:
+    items: tuple[Expr, ...]
+    span: Span
+
+
+@dataclass(frozen=True)
+class Stop:
+    span: Span
+
+
+Statement = Union[
+    ToolDecl, StartDecl, RatesDecl, GainsDecl, Declare, Assign, ObjectDecl, ProcDecl, CallStmt, Include,
+    Motion, Wait, HereStmt, Comply, Guard, Expect, If, While, Repeat, Print, Stop,
+]  # fmt: skip
+
+
+@dataclass(frozen=True)
+class Program:
+    filename: str
+    statements: tuple[Statement, ...]

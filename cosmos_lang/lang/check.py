@@ -1,0 +1,360 @@
+"""Names, types and units: evaluating a program's expressions at compile time.
+
+`Checker.eval` turns an expression into a value (`lang.values`), checking
+every name, type and unit on the way; what is measured stays symbolic
+(`Reading`, `Measured`). `Checker.expect` checks a value is of the kind a
+statement needs, with a message that says what was wanted.
+"""
+
+from __future__ import annotations
+
+import difflib
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from cosmos_lang.geometry.pose import Pose
+from cosmos_lang.geometry.rotations import exp_so3
+from cosmos_lang.geometry.transforms import rotx, roty, rotz, rpy_matrix
+from cosmos_lang.lang import ast, plan
+from cosmos_lang.lang import units as U
+from cosmos_lang.lang.source import CompileError, Sources, Span
+from cosmos_lang.lang.values import CapturedFrame, Frame, Joints, Measured, Procedure, Quantity, Reading, Vector, type_name
+
+AXIS_INDEX = {"x": 0, "y": 1, "z": 2, "rx": 0, "ry": 1, "rz": 2}
+
+
+@dataclass
+class Binding:
+    kind: str  # const, let, frame, param, proc, object, captured, flag, builtin
+    value: object
+    span: Span
+    depth: int = 0  # how many run-time branches deep it was declared
+
+
+@dataclass
+class Scope:
+    parent: "Scope | None" = None
+    names: dict[str, Binding] = field(default_factory=dict)
+
+    def lookup(self, name: str) -> Binding | None:
+        scope = self
+        while scope is not None:
+            if name in scope.names:
+                return scope.names[name]
+            scope = scope.parent
+        return None
+
+    def all_names(self) -> set[str]:
+        names, scope = set(), self
+        while scope is not None:
+            names |= set(scope.names)
+            scope = scope.parent
+        return names
+
+    def child(self) -> "Scope":
+        return Scope(self)
+
+
+def _matrix_pose(T: np.ndarray) -> Frame:
+    return Frame(Pose.from_matrix(T))
+
+
+class Checker:
+    """Evaluates expressions; every problem is a CompileError at the expression's span."""
+
+    def __init__(self, sources: Sources):
+        self.sources = sources
+
+    def error(self, message: str, span: Span, hint: str | None = None) -> CompileError:
+        return self.sources.error(message, span, hint)
+
+    # ------------------------------------------------------------ expectations
+    def expect_dim(self, value, dim: U.Dim, what: str, span: Span) -> float:
+        """The SI number of a quantity of dimension `dim`, or a clear error."""
+        if isinstance(value, Quantity) and value.dim == dim:
+            return value.value
+        wanted = U.describe(dim)
+        if isinstance(value, Quantity) and value.dim == U.NONE:
+            raise self.error(f"{what} needs {wanted}, got a bare number", span, f"write the unit: {U.NAMES[dim][1]}" if dim in U.NAMES else None)
+        raise self.error(f"{what} needs {wanted}, got {type_name(value)}", span)
+
+    def expect_positive(self, value, dim: U.Dim, what: str, span: Span) -> float:
+        number = self.expect_dim(value, dim, what, span)
+        if not number > 0:
+            raise self.error(f"{what} must be greater than zero", span)
+        return number
+
+    def expect_frame(self, value, what: str, span: Span) -> Pose:
+        if isinstance(value, Frame):
+            return value.pose
+        hint = "frames come from trans(...), rotx(...), rpy(...), a named frame, or their products"
+        if isinstance(value, CapturedFrame):
+            hint = "a frame captured with `here` is known only at run time; use it as a motion target"
+        raise self.error(f"{what} needs a frame, got {type_name(value)}", span, hint)
+
+    def expect_bool(self, value, what: str, span: Span):
+        if isinstance(value, (bool, Measured)):
+            return value
+        raise self.error(f"{what} needs a condition (true or false), got {type_name(value)}", span)
+
+    # ------------------------------------------------------------ names
+    def lookup(self, name: str, span: Span, scope: Scope) -> Binding:
+        binding = scope.lookup(name)
+        if binding is None:
+            close = difflib.get_close_matches(name, sorted(scope.all_names()), n=1)
+            hint = f"did you mean '{close[0]}'?" if close else "declare it first (const, let, frame, obstacle, proc)"
+            raise self.error(f"unknown name '{name}'", span, hint)
+        return binding
+
+    # ------------------------------------------------------------ expressions
+    def eval(self, expr, scope: Scope):
+        method = getattr(self, f"_eval_{type(expr).__name__}", None)
+        if method is None:
+            raise self.error("this is not a value", expr.span)
+        return method(expr, scope)
+
+    def _eval_Quantity(self, e: ast.Quantity, scope):
+        if e.unit is None:
+            return Quantity(e.value, U.NONE)
+        factor, dim = U.UNITS[e.unit]
+        return Quantity(e.value * factor, dim)
+
+    def _eval_String(self, e: ast.String, scope):
+        return e.value
+
+    def _eval_Bool(self, e: ast.Bool, scope):
+        return e.value
+
+    def _eval_Name(self, e: ast.Name, scope):
+        binding = self.lookup(e.name, e.span, scope)
+        if binding.kind == "flag":
+            return Measured(plan.Flag(e.name))
+        if binding.kind == "object":
+            return Frame(binding.value.pose)
+        if binding.kind == "captured":
+            return CapturedFrame(Pose(), e.name, Pose())
+        return binding.value
+
+    def _eval_Vector(self, e: ast.Vector, scope):
+        items = tuple(self.eval(item, scope) for item in e.items)
+        for item, node in zip(items, e.items):
+            if not isinstance(item, Quantity):
+                raise self.error(f"a vector holds numbers, not {type_name(item)}", node.span)
+        if len({i.dim for i in items}) > 1:
+            raise self.error("the parts of a vector must have the same unit kind", e.span)
+        return Vector(items)
+
+    def _eval_Here(self, e: ast.Here, scope):
+        raise self.error(
+            "`here` is the pose at run time and cannot be computed here", e.span, "capture it with `here NAME`, then use NAME as a target"
+        )
+
+    def _eval_Negate(self, e: ast.Negate, scope):
+        value = self.eval(e.operand, scope)
+        if isinstance(value, Quantity):
+            return Quantity(-value.value, value.dim)
+        raise self.error(f"cannot negate {type_name(value)}", e.span)
+
+    def _eval_Not(self, e: ast.Not, scope):
+        value = self.expect_bool(self.eval(e.operand, scope), "`not`", e.operand.span)
+        return (not value) if isinstance(value, bool) else Measured(plan.Negation(value.condition))
+
+    def _eval_Logic(self, e: ast.Logic, scope):
+        left = self.expect_bool(self.eval(e.left, scope), f"`{e.op}`", e.left.span)
+        right = self.expect_bool(self.eval(e.right, scope), f"`{e.op}`", e.right.span)
+        if isinstance(left, bool) and isinstance(right, bool):
+            return (left and right) if e.op == "and" else (left or right)
+        if isinstance(left, bool):
+            left, right = right, left  # fold the known side
+        if isinstance(right, bool):
+            if e.op == "and":
+                return left if right else False
+            return True if right else left
+        return Measured(plan.Logic(e.op, left.condition, right.condition))
+
+    def _eval_Compare(self, e: ast.Compare, scope):
+        left, right = self.eval(e.left, scope), self.eval(e.right, scope)
+        if isinstance(left, Reading) or isinstance(right, Reading):
+            measured, other = (left, right) if isinstance(left, Reading) else (right, left)
+            if isinstance(other, Reading):
+                raise self.error("compare a measured value with a fixed one", e.span)
+            number = self.expect_dim(other, measured.dim, "this comparison", e.right.span if other is right else e.left.span)
+            if e.op in ("==", "!="):
+                raise self.error(f"a measured value is never exactly equal to a number: use < or >", e.span)
+            sides = (measured.value, number) if other is right else (number, measured.value)
+            return Measured(plan.Compare(e.op, *sides))
+        if isinstance(left, Quantity) and isinstance(right, Quantity):
+            if left.dim != right.dim:
+                raise self.error(f"cannot compare {U.name_of(left.dim)} with {U.name_of(right.dim)}", e.span)
+            a, b = left.value, right.value
+            return {"<": a < b, "<=": a <= b, ">": a > b, ">=": a >= b, "==": a == b, "!=": a != b}[e.op]
+        if e.op in ("==", "!=") and type(left) is type(right) and isinstance(left, (bool, str)):
+            return (left == right) == (e.op == "==")
+        raise self.error(f"cannot compare {type_name(left)} with {type_name(right)}", e.span)
+
+    def _eval_Binary(self, e: ast.Binary, scope):
+        left, right = self.eval(e.left, scope), self.eval(e.right, scope)
+        if e.op == "*" and isinstance(left, (Frame, CapturedFrame)) and isinstance(right, (Frame, CapturedFrame)):
+            return self._compose(left, right, e.span)
+        if isinstance(left, Quantity) and isinstance(right, Quantity):
+            if e.op in "+-":
+                if left.dim != right.dim:
+                    raise self.error(f"cannot add {U.name_of(left.dim)} and {U.name_of(right.dim)}", e.span)
+                return Quantity(left.value + right.value if e.op == "+" else left.value - right.value, left.dim)
+            if e.op == "*":
+                return Quantity(left.value * right.value, left.dim * right.dim)
+            if right.value == 0:
+                raise self.error("division by zero", e.right.span)
+            return Quantity(left.value / right.value, left.dim / right.dim)
+        if isinstance(left, Vector) and isinstance(right, Quantity) and e.op in "*/":
+            scale = right.value if e.op == "*" else 1.0 / right.value if right.value else None
+            if scale is None:
+                raise self.error("division by zero", e.right.span)
+            dim = left.items[0].dim * right.dim if e.op == "*" else left.items[0].dim / right.dim
+            return Vector(tuple(Quantity(i.value * scale, dim) for i in left.items))
+        if isinstance(left, str) and isinstance(right, str) and e.op == "+":
+            return left + right
+        raise self.error(f"cannot apply '{e.op}' to {type_name(left)} and {type_name(right)}", e.span)
+
+    def _compose(self, left, right, span: Span):
+        if isinstance(left, Frame) and isinstance(right, Frame):
+            return Frame(left.pose @ right.pose)
+        if isinstance(left, Frame) and isinstance(right, CapturedFrame):
+            return CapturedFrame(left.pose @ right.left, right.name, right.right)
+        if isinstance(left, CapturedFrame) and isinstance(right, Frame):
+            return CapturedFrame(left.left, left.name, left.right @ right.pose)
+        raise self.error("two frames captured at run time cannot be composed", span)
+
+    # ------------------------------------------------------------ readings
+    def frame_spec(self, ref: ast.FrameRef | None, scope: Scope) -> plan.FrameSpec:
+        if ref is None or ref.kind == "world":
+            return plan.FrameSpec("world")
+        if ref.kind == "tool":
+            return plan.FrameSpec("tool")
+        value = self._eval_Name(ast.Name(ref.name, ref.span), scope)
+        if isinstance(value, CapturedFrame):
+            return plan.FrameSpec("captured", value.right, value.name)
+        return plan.FrameSpec("fixed", self.expect_frame(value, "this frame", ref.span))
+
+    def _eval_WrenchReading(self, e: ast.WrenchReading, scope):
+        if e.axis is not None and (e.kind == "force") == e.axis.startswith("r"):
+            wanted = "x, y or z" if e.kind == "force" else "rx, ry or rz"
+            raise self.error(f"a {e.kind} is along {wanted}, not {e.axis}", e.span)
+        axis = None if e.axis is None else AXIS_INDEX[e.axis]
+        value = plan.WrenchValue(e.kind, axis, self.frame_spec(e.frame, scope))
+        return Reading(value, U.FORCE if e.kind == "force" else U.TORQUE)
+
+    def _eval_DistanceReading(self, e: ast.DistanceReading, scope):
+        return Reading(plan.DistanceValue(self.target(self.eval(e.target, scope), e.target.span)), U.LENGTH)
+
+    def _eval_ContactReading(self, e: ast.ContactReading, scope):
+        return Measured(plan.Contact())
+
+    def target(self, value, span: Span) -> plan.Target:
+        """A motion or distance target from a frame, a captured frame or joints."""
+        if isinstance(value, Frame):
+            return plan.PoseTarget(value.pose)
+        if isinstance(value, CapturedFrame):
+            return plan.CapturedTarget(value.left, value.name, value.right)
+        if isinstance(value, Joints):
+            return plan.JointTarget(value.q_rad)
+        raise self.error(f"a target is a frame, got {type_name(value)}", span)
+
+    # ------------------------------------------------------------ functions
+    def _eval_Call(self, e: ast.Call, scope):
+        function = BUILTINS.get(e.name)
+        if function is None:
+            binding = scope.lookup(e.name)
+            if binding is not None and binding.kind == "proc":
+                raise self.error(f"'{e.name}' is a procedure: call it as a statement", e.span)
+            close = difflib.get_close_matches(e.name, sorted(BUILTINS), n=1)
+            raise self.error(f"unknown function '{e.name}'", e.span, f"did you mean '{close[0]}'?" if close else f"functions: {', '.join(sorted(BUILTINS))}")
+        arity, kinds, make = function
+        if len(e.args) != arity:
+            raise self.error(f"{e.name}() takes {arity} argument{'s' if arity != 1 else ''}, got {len(e.args)}", e.span)
+        args = []
+        for arg, kind in zip(e.args, kinds):
+            value = self.eval(arg, scope)
+            if kind == "vector":
+                if not (isinstance(value, Vector) and len(value.items) == 3 and value.items[0].dim == U.NONE):
+                    raise self.error(f"{e.name}() needs an axis as a vector of 3 plain numbers, e.g. (0, 0, 1)", arg.span)
+                args.append(np.array([i.value for i in value.items]))
+            elif kind == "frame":
+                args.append(self.expect_frame(value, f"{e.name}()", arg.span))
+            elif kind == "any":
+                args.append(value)
+            else:
+                args.append(self.expect_dim(value, kind, f"{e.name}()", arg.span))
+        try:
+            return make(*args)
+        except ValueError as exc:
+            raise self.error(f"{e.name}(): {exc}", e.span) from None
+
+
+def _axis_angle(axis: np.ndarray, angle: float) -> Frame:
+    norm = float(np.linalg.norm(axis))
+    if norm < 1e-12:
+        raise ValueError("the axis has no direction")
+    T = np.eye(4)
+    T[:3, :3] = exp_so3(axis / norm * angle)
+    return Frame(Pose.from_matrix(T))
+
+
+def _trans(x, y, z) -> Frame:
+    return Frame(Pose((x, y, z)))
+
+
+def _rpy(roll, pitch, yaw) -> Frame:
+    """Fixed-axis roll about x, then pitch about y, then yaw about z: R = Rz(yaw) Ry(pitch) Rx(roll)."""
+    T = np.eye(4)
+    T[:3, :3] = rpy_matrix(roll, pitch, yaw)
+    return _matrix_pose(T)
+
+
+def _quat(w, x, y, z) -> Frame:
+    return Frame(Pose((0.0, 0.0, 0.0), (w, x, y, z)))
+
+
+def _same_dim(name):
+    def make(a, b):
+        if not (isinstance(a, Quantity) and isinstance(b, Quantity) and a.dim == b.dim):
+            raise ValueError("needs two numbers of the same kind")
+        return Quantity(min(a.value, b.value) if name == "min" else max(a.value, b.value), a.dim)
+
+    return make
+
+
+def _abs(a):
+    if not isinstance(a, Quantity):
+        raise ValueError("needs a number")
+    return Quantity(abs(a.value), a.dim)
+
+
+def _sqrt(a):
+    if not isinstance(a, Quantity) or a.value < 0 or a.dim.root() is None:
+        raise ValueError("needs a non-negative number whose unit is a square")
+    return Quantity(math.sqrt(a.value), a.dim.root())
+
+
+def _inverse(frame: Pose) -> Frame:
+    return Frame(frame.inverse())
+
+
+# name -> (arity, argument kinds, constructor)
+BUILTINS = {
+    "trans": (3, (U.LENGTH, U.LENGTH, U.LENGTH), _trans),
+    "rotx": (1, (U.ANGLE,), lambda a: _matrix_pose(rotx(a))),
+    "roty": (1, (U.ANGLE,), lambda a: _matrix_pose(roty(a))),
+    "rotz": (1, (U.ANGLE,), lambda a: _matrix_pose(rotz(a))),
+    "rpy": (3, (U.ANGLE, U.ANGLE, U.ANGLE), _rpy),
+    "rot": (2, ("vector", U.ANGLE), _axis_angle),
+    "quat": (4, (U.NONE, U.NONE, U.NONE, U.NONE), _quat),
+    "joints": (6, (U.ANGLE,) * 6, lambda *q: Joints(tuple(q))),
+    "inverse": (1, ("frame",), _inverse),
+    "min": (2, ("any", "any"), _same_dim("min")),
+    "max": (2, ("any", "any"), _same_dim("max")),
+    "abs": (1, ("any",), _abs),
+    "sqrt": (1, ("any",), _sqrt),
+}

@@ -1,0 +1,418 @@
+"""Checked program -> plan: the statements, in order, as instructions for the runtime.
+
+The compiler runs the program's static part at compile time (constants,
+frames, loops and branches whose conditions do not depend on the robot,
+procedure calls, which are inlined) and emits instructions for the rest:
+motion segments, captures, branches on measured conditions, expectations.
+Errors are collected per statement, so `cosmos check` reports them all.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from cosmos_lang.geometry.pose import Pose
+from cosmos_lang.lang import ast, plan
+from cosmos_lang.lang import declarations as D
+from cosmos_lang.lang import units as U
+from cosmos_lang.lang.check import Binding, Checker, Scope
+from cosmos_lang.lang.parsing import parse
+from cosmos_lang.lang.physical import World, describe_point
+from cosmos_lang.lang.source import CompileError, CompileErrors, Sources, Span
+from cosmos_lang.lang.values import CapturedFrame, Frame, Joints, Measured, Procedure, Quantity, Reading
+from cosmos_lang.robot.params import ArmParams, load_arm_params
+from cosmos_lang.robot.puma560 import Puma560
+from cosmos_lang.robot.tools import sized_tool
+from cosmos_lang.setpoints.motion import MotionLimits
+from cosmos_lang.setpoints.task import ControllerConfig, TaskGains
+
+MAX_UNROLLED = 10_000  # instructions a program may expand to (loops and calls unrolled)
+DEFAULT_LIMITS = MotionLimits()
+DEFAULT_WAIT_S = 30.0  # `wait until` without a timeout
+PROFILES = {"trapezoidal": "trapezoidal", "smooth": "minimum_jerk", "minimum_jerk": "minimum_jerk"}
+SETTINGS = (ast.ToolDecl, ast.StartDecl, ast.RatesDecl, ast.GainsDecl)
+
+
+class Compiler:
+    def __init__(self, filename: str, source: str, root: Path | None, params: ArmParams | None = None):
+        self.params = params if params is not None else load_arm_params()
+        self.sources = Sources()
+        self.checker = Checker(self.sources)
+        self.filename, self.source, self.root = filename, source, root
+        self.errors: list[CompileError] = []
+        self.instructions: list[plan.Instruction] = []
+        self.files: list[str] = [filename]
+        self.flags: list[str] = []
+        self.obstacles, self.fixtures = [], []
+        self.tool = plan.ToolSpec("none")
+        self.start_q = tuple(self.params.configuration("qn"))
+        self.gains, self.rates = TaskGains(), (1000.0, 250.0)
+        self.settings_seen: dict[type, Span] = {}
+        self.moved = False
+        self.depth = 0  # run-time branches around the statement being compiled
+        self.compliance = None
+        self.guards: list[plan.Guard] = []
+        self.calls: list[str] = []
+        self.includes: list[Path] = []
+        self.world: World | None = None
+        self.pose: Pose | None = None  # where the tool will be, when the compiler can know it
+        self.globals = Scope()
+        g = self.globals.names
+        g["world"] = Binding("builtin", Frame(Pose()), Span("<builtin>", 1, 1, 1, 1))
+        for name, q in self.params.configurations_rad.items():
+            g[name] = Binding("builtin", Joints(tuple(q)), Span("<builtin>", 1, 1, 1, 1))
+        g["pi"] = Binding("builtin", Quantity(float(np.pi), U.NONE), Span("<builtin>", 1, 1, 1, 1))
+
+    # ------------------------------------------------------------ driver
+    def compile(self) -> plan.Plan:
+        program = parse(self.source, self.filename, self.sources)
+        self.block(program.statements, self.globals, top=True)
+        if self.errors:
+            raise CompileErrors(self.errors)
+        return plan.Plan(
+            filename=self.filename,
+            files=tuple(self.files),
+            source=self.source,
+            tool=self.tool,
+            start_q_rad=tuple(self.start_q),
+            controller=ControllerConfig(gains=self.gains, servo_rate_hz=self.rates[0], parameter_rate_hz=self.rates[1]),
+            obstacles=tuple(self.obstacles),
+            fixtures=tuple(self.fixtures),
+            instructions=tuple(self.instructions),
+            flags=tuple(self.flags),
+        )
+
+    def block(self, statements, scope: Scope, top: bool = False) -> None:
+        saved_guards = len(self.guards)
+        for statement in statements:
+            try:
+                self.statement(statement, scope, top)
+            except CompileError as error:
+                self.errors.extend(error.errors if isinstance(error, CompileErrors) else [error])
+            if len(self.instructions) > MAX_UNROLLED:
+                raise self.checker.error(f"the program expands to more than {MAX_UNROLLED} instructions", statement.span, "loops and calls are unrolled at compile time; use fewer repetitions")
+        del self.guards[saved_guards:]  # a guard holds to the end of its block
+
+    def emit(self, instruction) -> int:
+        self.instructions.append(instruction)
+        return len(self.instructions) - 1
+
+    def error(self, message, span, hint=None):
+        return self.checker.error(message, span, hint)
+
+    def ensure_world(self) -> World:
+        if self.world is None:
+            arm = Puma560(sized_tool(self.params, self.tool.name, **dict(self.tool.options)), self.params)
+            self.world = World(arm, np.array(self.start_q))
+            for obstacle in self.obstacles:
+                self.world.add_obstacle(obstacle)
+            self.pose = Pose.from_matrix(arm.tool_pose(np.array(self.start_q)))
+        return self.world
+
+    # ------------------------------------------------------------ statements
+    def statement(self, s, scope: Scope, top: bool) -> None:
+        if isinstance(s, SETTINGS):
+            self.setting(s, scope, top)
+        elif isinstance(s, ast.Declare):
+            self.declare(s.name, s.kind, self.declared_value(s, scope), s.span, scope)
+        elif isinstance(s, ast.Assign):
+            self.assign(s, scope)
+        elif isinstance(s, ast.ObjectDecl):
+            self.object(s, scope)
+        elif isinstance(s, ast.ProcDecl):
+            self.declare(s.name, "proc", Procedure(s.name, s.params, s.body, scope), s.span, scope)
+        elif isinstance(s, ast.CallStmt):
+            self.call(s, scope)
+        elif isinstance(s, ast.Include):
+            self.include(s, scope, top)
+        elif isinstance(s, (ast.Motion, ast.Wait)):
+            self.motion(s, scope)
+        elif isinstance(s, ast.HereStmt):
+            self.declare(s.name, "captured", None, s.span, scope, runtime=True)
+            self.emit(plan.Capture(s.name, s.span))
+            self.moved = True
+        elif isinstance(s, ast.Comply):
+            self.comply(s, scope)
+        elif isinstance(s, ast.Guard):
+            condition = self.measured(s.condition, scope, "a guard")
+            self.guards.append(plan.Guard(condition, s.span))
+        elif isinstance(s, ast.Expect):
+            self.expect(s, scope)
+        elif isinstance(s, ast.If):
+            self.if_(s, scope)
+        elif isinstance(s, ast.While):
+            self.while_(s, scope)
+        elif isinstance(s, ast.Repeat):
+            self.repeat(s, scope)
+        elif isinstance(s, ast.Print):
+            self.print_(s, scope)
+        elif isinstance(s, ast.Stop):
+            self.emit(plan.Halt(s.span))
+        else:  # pragma: no cover - the grammar has no other statement
+            raise self.error("this statement is not supported", s.span)
+
+    def setting(self, s, scope: Scope, top: bool) -> None:
+        kind = type(s)
+        words = {ast.ToolDecl: "tool", ast.StartDecl: "start", ast.RatesDecl: "rates", ast.GainsDecl: "gains"}[kind]
+        if not top:
+            raise self.error(f"`{words}` belongs at the top of the program, not in a block", s.span)
+        if self.moved:
+            raise self.error(f"`{words}` must come before the first motion", s.span)
+        if kind in self.settings_seen:
+            raise self.error(f"`{words}` is given twice", s.span, f"the first is at line {self.settings_seen[kind].line}")
+        self.settings_seen[kind] = s.span
+        if kind is ast.ToolDecl:
+            self.tool = D.tool_spec(s, self.checker, scope, self.params)
+        elif kind is ast.StartDecl:
+            self.start_q = D.start_configuration(s, self.checker, scope, self.params)
+        elif kind is ast.RatesDecl:
+            self.rates = D.rates(s, self.checker, scope, self.params)
+        else:
+            self.gains = D.gains(s, self.checker, scope)
+
+    def declared_value(self, s: ast.Declare, scope: Scope):
+        value = self.checker.eval(s.value, scope)
+        if s.kind == "frame" and not isinstance(value, (Frame, CapturedFrame)):
+            raise self.error(f"'{s.name}' is declared a frame but its value is {_type(value)}", s.value.span)
+        if isinstance(value, (Reading, Measured)):
+            raise self.error("a measured value cannot be stored: use it in a condition", s.value.span)
+        return value
+
+    def declare(self, name, kind, value, span, scope: Scope, runtime: bool = False) -> None:
+        if name in scope.names:
+            raise self.error(f"'{name}' is already declared", span, f"at line {scope.names[name].span.line}")
+        if scope.lookup(name) is not None and scope.lookup(name).kind == "builtin":
+            raise self.error(f"'{name}' is a predefined name", span)
+        scope.names[name] = Binding(kind, value, span, self.depth)
+
+    def assign(self, s: ast.Assign, scope: Scope) -> None:
+        if scope.lookup(s.name) is None and s.name not in scope.all_names():
+            close = [n for n in scope.all_names() if n.lower() == s.name.lower()]
+            hint = f"did you mean '{close[0]}'?" if close else f"declare it first: `let {s.name} = ...`"
+            raise self.error(f"'{s.name}' is assigned but never declared", s.span, hint)
+        binding = self.checker.lookup(s.name, s.span, scope)
+        if binding.kind != "let":
+            raise self.error(f"'{s.name}' cannot be changed: it is a {binding.kind}", s.span, "declare it with `let` to change it")
+        if self.depth > binding.depth:
+            raise self.error(
+                f"'{s.name}' is changed inside a branch that depends on the robot's state",
+                s.span,
+                "values are computed when the program is compiled; only motions, captures and expectations run later",
+            )
+        value = self.declared_value(ast.Declare("let", s.name, s.value, s.span), scope)
+        if _type(value) != _type(binding.value):
+            raise self.error(f"'{s.name}' holds {_type(binding.value)}, not {_type(value)}", s.value.span)
+        binding.value = value
+
+    def object(self, s: ast.ObjectDecl, scope: Scope) -> None:
+        if self.depth:
+            raise self.error("objects are declared outside branches that depend on the robot", s.span)
+        value = D.object_decl(s, self.checker, scope)
+        self.declare(s.name, "object", value, s.span, scope)
+        if isinstance(value, plan.Fixture):
+            self.fixtures.append(value)
+        else:
+            self.obstacles.append(value)
+            if self.world is not None:
+                self.world.add_obstacle(value)
+
+    def call(self, s: ast.CallStmt, scope: Scope) -> None:
+        binding = self.checker.lookup(s.name, s.span, scope)
+        if binding.kind != "proc":
+            raise self.error(f"'{s.name}' is not a procedure", s.span)
+        proc: Procedure = binding.value
+        if s.name in self.calls:
+            raise self.error(f"'{s.name}' calls itself", s.span, "procedures are expanded at compile time and cannot recurse")
+        if len(s.args) != len(proc.params):
+            raise self.error(f"'{s.name}' takes {len(proc.params)} argument(s), got {len(s.args)}", s.span)
+        local = proc.scope.child()
+        for param, arg in zip(proc.params, s.args):
+            value = self.checker.eval(arg, scope)
+            _check_param(param, value, arg.span, self.checker)
+            local.names[param.name] = Binding("param", value, param.span, self.depth)
+        self.calls.append(s.name)
+        try:
+            self.block(proc.body, local)
+        finally:
+            self.calls.pop()
+
+    def include(self, s: ast.Include, scope: Scope, top: bool) -> None:
+        if not top:
+            raise self.error("`include` belongs at the top of the program", s.span)
+        if self.root is None:
+            raise self.error("this program has no folder to include from", s.span, "compile it from a file")
+        base = Path(s.span.filename).parent if s.span.filename != self.filename else self.root
+        path = (base / s.path).resolve()
+        if not path.is_relative_to(self.root.resolve()):
+            raise self.error(f"'{s.path}' is outside the program's folder", s.span, "a program may include only files in its own folder")
+        if path in self.includes or str(path) == str(Path(self.filename).resolve()):
+            raise self.error(f"'{s.path}' is already being included: an include cycle", s.span)
+        try:
+            text = path.read_text(encoding="utf-8")
+        except (OSError, UnicodeDecodeError) as exc:
+            raise self.error(f"cannot read '{s.path}' ({getattr(exc, 'strerror', None) or exc})", s.span) from None
+        self.files.append(str(path))
+        self.includes.append(path)
+        try:
+            program = parse(text, str(path), self.sources)
+            self.block(program.statements, scope, top=True)
+        finally:
+            self.includes.pop()
+
+    # ------------------------------------------------------------ motion
+    def motion(self, s, scope: Scope) -> None:
+        from cosmos_lang.lang.motion import build_segment
+
+        segment = build_segment(self, s, scope)
+        for label in segment.labels:
+            if scope.lookup(label) is None:
+                self.declare(label, "flag", None, s.span, self.globals, runtime=True)
+                self.flags.append(label)
+            elif scope.lookup(label).kind != "flag":
+                raise self.error(f"'{label}' is already the name of something else", s.span)
+        self.emit(segment)
+        self.moved = True
+
+    def comply(self, s: ast.Comply, scope: Scope) -> None:
+        if self.compliance is not None:
+            raise self.error("compliance blocks do not nest", s.span, "end the first one before starting another")
+        self.compliance = D.compliance(s, self.checker, scope, self.gains)
+        try:
+            self.block(s.body, scope.child())
+        finally:
+            self.compliance = None
+
+    def measured(self, expr, scope: Scope, what: str):
+        value = self.checker.eval(expr, scope)
+        if isinstance(value, Measured):
+            return value.condition
+        if isinstance(value, bool):
+            raise self.error(f"{what} must depend on the robot's state; this one is always {str(value).lower()}", expr.span)
+        raise self.error(f"{what} needs a condition, got {_type(value)}", expr.span)
+
+    def expect(self, s: ast.Expect, scope: Scope) -> None:
+        value = self.checker.eval(s.condition, scope)
+        if isinstance(value, bool):
+            if not value:
+                raise self.error("this expectation is false already at compile time", s.condition.span)
+            return
+        if not isinstance(value, Measured):
+            raise self.error(f"`expect` needs a condition, got {_type(value)}", s.condition.span)
+        text = self.sources.line(s.span) or "expect"
+        self.emit(plan.Expect(value.condition, text.strip(), s.span))
+
+    # ------------------------------------------------------------ control flow
+    def condition(self, expr, scope: Scope, what: str):
+        value = self.checker.eval(expr, scope)
+        if isinstance(value, (bool, Measured)):
+            return value
+        raise self.error(f"{what} needs a condition, got {_type(value)}", expr.span)
+
+    def if_(self, s: ast.If, scope: Scope) -> None:
+        condition = self.condition(s.condition, scope, "`if`")
+        if isinstance(condition, bool):
+            self.block(s.then if condition else s.otherwise, scope.child())
+            return
+        branch = self.emit(plan.Branch(condition.condition, -1, s.span))
+        self.depth += 1
+        try:
+            self.block(s.then, scope.child())
+            jump = self.emit(plan.Jump(-1, s.span)) if s.otherwise else None
+            self.instructions[branch] = plan.Branch(condition.condition, len(self.instructions), s.span)
+            self.block(s.otherwise, scope.child())
+            if jump is not None:
+                self.instructions[jump] = plan.Jump(len(self.instructions), s.span)
+        finally:
+            self.depth -= 1
+        self.pose = None  # which branch ran is known only at run time
+
+    def while_(self, s: ast.While, scope: Scope) -> None:
+        condition = self.condition(s.condition, scope, "`while`")
+        if isinstance(condition, bool):
+            count = 0
+            while condition:
+                count += 1
+                if count > MAX_UNROLLED:
+                    raise self.error(f"this loop runs more than {MAX_UNROLLED} times", s.span)
+                self.block(s.body, scope.child())
+                condition = self.condition(s.condition, scope, "`while`")
+                if isinstance(condition, Measured):
+                    raise self.error("the loop's condition changed from fixed to measured", s.condition.span)
+            return
+        start = len(self.instructions)
+        branch = self.emit(plan.Branch(condition.condition, -1, s.span))
+        self.depth += 1
+        try:
+            self.block(s.body, scope.child())
+        finally:
+            self.depth -= 1
+        self.emit(plan.Jump(start, s.span))
+        self.instructions[branch] = plan.Branch(condition.condition, len(self.instructions), s.span)
+        self.pose = None
+
+    def repeat(self, s: ast.Repeat, scope: Scope) -> None:
+        count = self.checker.eval(s.count, scope)
+        if not (isinstance(count, Quantity) and count.dim == U.NONE and float(count.value).is_integer() and count.value >= 0):
+            raise self.error("`repeat` needs a whole number of times, e.g. repeat 3 { ... }", s.count.span)
+        for _ in range(int(count.value)):
+            self.block(s.body, scope.child())
+            if len(self.instructions) > MAX_UNROLLED:
+                raise self.error(f"the program expands to more than {MAX_UNROLLED} instructions", s.span)
+
+    def print_(self, s: ast.Print, scope: Scope) -> None:
+        items = []
+        for expr in s.items:
+            value = self.checker.eval(expr, scope)
+            if isinstance(value, Reading):
+                items.append(value.value)
+            elif isinstance(value, str):
+                items.append(value)
+            else:
+                items.append(_text(value))
+        self.emit(plan.Print(tuple(items), s.span))
+
+
+def _type(value) -> str:
+    from cosmos_lang.lang.values import type_name
+
+    return type_name(value)
+
+
+def _text(value) -> str:
+    if isinstance(value, Quantity):
+        return U.format_quantity(value.value, value.dim)
+    if isinstance(value, Frame):
+        p = value.pose.position * 1e3
+        return f"frame at ({p[0]:.1f}, {p[1]:.1f}, {p[2]:.1f}) mm"
+    if isinstance(value, Joints):
+        return "joints(" + ", ".join(f"{np.degrees(q):.1f} deg" for q in value.q_rad) + ")"
+    return str(value).lower() if isinstance(value, bool) else str(value)
+
+
+PARAM_TYPES = {
+    "frame": lambda v: isinstance(v, (Frame, CapturedFrame)),
+    "joints": lambda v: isinstance(v, Joints),
+    "bool": lambda v: isinstance(v, bool),
+    "string": lambda v: isinstance(v, str),
+    "number": lambda v: isinstance(v, Quantity) and v.dim == U.NONE,
+    "length": lambda v: isinstance(v, Quantity) and v.dim == U.LENGTH,
+    "angle": lambda v: isinstance(v, Quantity) and v.dim == U.ANGLE,
+    "force": lambda v: isinstance(v, Quantity) and v.dim == U.FORCE,
+    "moment": lambda v: isinstance(v, Quantity) and v.dim == U.TORQUE,
+    "time": lambda v: isinstance(v, Quantity) and v.dim == U.TIME,
+    "speed": lambda v: isinstance(v, Quantity) and v.dim == U.SPEED,
+    "mass": lambda v: isinstance(v, Quantity) and v.dim == U.MASS,
+}
+
+
+def _check_param(param: ast.Param, value, span: Span, checker: Checker) -> None:
+    check = PARAM_TYPES.get(param.type)
+    if check is None:
+        raise checker.error(f"unknown parameter type '{param.type}'", param.span, f"the types: {', '.join(PARAM_TYPES)}")
+    if not check(value):
+        raise checker.error(f"'{param.name}' is a {param.type}, got {_type(value)}", span)
+
+
+__all__ = ["Compiler", "describe_point"]

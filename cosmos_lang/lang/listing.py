@@ -1,0 +1,122 @@
+"""A plan as text, one line per instruction: what `cosmos compile` prints for people."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from cosmos_lang.geometry.pose import Pose
+from cosmos_lang.geometry.transforms import rpy_from_matrix
+from cosmos_lang.lang import plan
+
+AXES = ("x", "y", "z", "rx", "ry", "rz")
+OPS = {"<": "<", "<=": "<=", ">": ">", ">=": ">=", "==": "==", "!=": "!="}
+
+
+def _mm(vector_m) -> str:
+    return "(" + ", ".join(f"{round(1e3 * v, 1) + 0.0:.1f}" for v in vector_m) + ") mm"
+
+
+def pose_text(pose: Pose) -> str:
+    rpy = np.degrees(rpy_from_matrix(pose.rotation))
+    return f"{_mm(pose.position_m)} rpy({', '.join(f'{round(a, 1) + 0.0:.1f}' for a in rpy)}) deg"
+
+
+def target_text(target) -> str:
+    if isinstance(target, plan.PoseTarget):
+        return pose_text(target.pose)
+    if isinstance(target, plan.JointTarget):
+        return "joints(" + ", ".join(f"{np.degrees(q):.1f}" for q in target.q_rad) + ") deg"
+    if isinstance(target, plan.CapturedTarget):
+        return f"[{target.name}] captured, composed"
+    if isinstance(target, plan.RelativeTarget):
+        frame = target.frame if isinstance(target.frame, str) else "a fixed frame"
+        return f"by {pose_text(target.delta)} in {frame}"
+    return "-"
+
+
+def _frame(spec: plan.FrameSpec) -> str:
+    if spec.kind in ("world", "tool"):
+        return spec.kind
+    return f"[{spec.name}]" if spec.kind == "captured" else "a fixed frame"
+
+
+def condition_text(c) -> str:
+    if isinstance(c, bool):
+        return str(c).lower()
+    if isinstance(c, plan.Compare):
+        unit = next((_unit(v) for v in (c.left, c.right) if not isinstance(v, (int, float))), "")
+        return f"{_operand(c.left, unit)} {OPS[c.op]} {_operand(c.right, unit)}"
+    if isinstance(c, plan.Flag):
+        return c.name
+    if isinstance(c, plan.Contact):
+        return "contact"
+    if isinstance(c, plan.Logic):
+        return f"({condition_text(c.left)} {c.op} {condition_text(c.right)})"
+    if isinstance(c, plan.Negation):
+        return f"not {condition_text(c.operand)}"
+    return repr(c)
+
+
+def _unit(v) -> str:
+    if isinstance(v, plan.WrenchValue):
+        return "N" if v.kind == "force" else "N m"
+    return "mm"
+
+
+def _operand(v, unit: str = "") -> str:
+    if isinstance(v, plan.WrenchValue):
+        axis = "" if v.axis is None else f" {AXES[v.axis]}"
+        return f"{v.kind}{axis} in {_frame(v.frame)}"
+    if isinstance(v, plan.DistanceValue):
+        return f"distance to {target_text(v.target)}"
+    if unit == "mm":
+        return f"{1e3 * v:g} mm"
+    return f"{v:g} {unit}".rstrip()
+
+
+def _segment(s: plan.Segment) -> str:
+    text = f"{s.kind:<6} {target_text(s.target) if s.target is not None else ''}".rstrip()
+    if s.kind in ("line", "goal"):
+        text += f"  v<={1e3 * s.limits.v_max_m_s:g} mm/s"
+    if s.compliance is not None:
+        force = [AXES[i] for i, f in enumerate(s.compliance.force_axes) if f]
+        text += f"  comply(force {' '.join(force) or '-'})"
+    for stop in s.stops:
+        text += f"  until {condition_text(stop.condition)}" + (f" as {stop.label}" if stop.label else "")
+    if s.timeout_s is not None and np.isfinite(s.timeout_s):
+        text += f"  {'for' if s.timeout_is_end else 'timeout'} {s.timeout_s:g} s"
+        if s.timeout_label:
+            text += f" as {s.timeout_label}"
+    if s.guards:
+        text += f"  guards {len(s.guards)}"
+    return text
+
+
+def instruction_text(i) -> str:
+    if isinstance(i, plan.Segment):
+        return _segment(i)
+    if isinstance(i, plan.Capture):
+        return f"here   {i.name}"
+    if isinstance(i, plan.Branch):
+        return f"unless {condition_text(i.condition)} goto {i.target}"
+    if isinstance(i, plan.Jump):
+        return f"goto   {i.target}"
+    if isinstance(i, plan.Expect):
+        return i.text if i.text.startswith("expect") else f"expect {i.text}"
+    if isinstance(i, plan.Print):
+        return "print  " + " ".join(x if isinstance(x, str) else _operand(x) for x in i.items)
+    if isinstance(i, plan.Halt):
+        return "stop"
+    return type(i).__name__
+
+
+def listing(p: plan.Plan) -> str:
+    """The plan's instructions, numbered, each with the line of source it came from."""
+    width = len(str(len(p.instructions)))
+    rows = [
+        f"{p.filename}: {len(p.instructions)} instructions, {len(p.segments())} motion segments, "
+        f"{len(p.obstacles)} obstacles, {len(p.fixtures)} fixtures, tool {p.tool.name}"
+    ]
+    for k, i in enumerate(p.instructions):
+        rows.append(f"{k:>{width}}  {instruction_text(i):<90}  {i.span.filename}:{i.span.line}")
+    return "\n".join(rows)

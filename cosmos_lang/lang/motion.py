@@ -1,0 +1,187 @@
+"""Motion statements -> `plan.Segment`s, with their limits, stop conditions, timeouts and checks."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from cosmos_lang.geometry.pose import Pose
+from cosmos_lang.lang import ast, plan
+from cosmos_lang.lang import units as U
+from cosmos_lang.lang.declarations import check_joint_limits
+from cosmos_lang.lang.physical import describe_point
+from cosmos_lang.lang.values import CapturedFrame, Frame, Joints, Measured
+from cosmos_lang.setpoints.motion import MotionLimits
+
+PROFILES = {"trapezoidal": "trapezoidal", "smooth": "minimum_jerk"}
+DEFAULT_WAIT_S = 30.0  # `wait until ...` with no timeout of its own
+
+
+def _limits(options, checker, scope, kind: str) -> tuple[MotionLimits, str]:
+    defaults = MotionLimits()
+    values = {"v_max_m_s": defaults.v_max_m_s, "a_max_m_s2": defaults.a_max_m_s2, "w_max_rad_s": defaults.w_max_rad_s}
+    profile, seen = "trapezoidal", set()
+    for option in options:
+        if option.name in seen:
+            raise checker.error(f"`{option.name}` is given twice", option.span)
+        seen.add(option.name)
+        if option.name == "profile":
+            if option.value not in PROFILES:
+                raise checker.error(f"unknown profile '{option.value}'", option.span, "use trapezoidal or smooth")
+            if kind == "go_to":
+                raise checker.error("a goal has no profile: it is approached as an attractive pole", option.span)
+            profile = PROFILES[option.value]
+            continue
+        value = checker.eval(option.value, scope)
+        if option.name == "speed":
+            if kind == "joints":
+                values["w_max_rad_s"] = checker.expect_positive(value, U.ANGULAR_SPEED, "a joint move's speed", option.span)
+            else:
+                values["v_max_m_s"] = checker.expect_positive(value, U.SPEED, "the speed", option.span)
+        elif option.name == "accel":
+            dim = U.ANGULAR_ACCELERATION if kind == "joints" else U.ACCELERATION
+            number = checker.expect_positive(value, dim, "the acceleration", option.span)
+            if kind == "joints":
+                values["alpha_max_rad_s2"] = number
+            else:
+                values["a_max_m_s2"] = number
+        else:  # turn
+            values["w_max_rad_s"] = checker.expect_positive(value, U.ANGULAR_SPEED, "the turning speed", option.span)
+    return MotionLimits(**values), profile
+
+
+def _stops(until, compiler, scope):
+    stops, timeout, timeout_label, labels = [], None, None, []
+    for item in until:
+        if item.label is not None:
+            if item.label in labels:
+                raise compiler.error(f"the label '{item.label}' is used twice", item.span)
+            labels.append(item.label)
+        if item.timeout is not None:
+            if timeout is not None:
+                raise compiler.error("a motion has one timeout", item.span)
+            timeout = compiler.checker.expect_positive(compiler.checker.eval(item.timeout, scope), U.TIME, "the timeout", item.timeout.span)
+            timeout_label = item.label
+            continue
+        value = compiler.checker.eval(item.condition, scope)
+        if isinstance(value, bool):
+            raise compiler.error(f"this condition is always {str(value).lower()}: it does not depend on the robot", item.condition.span)
+        if not isinstance(value, Measured):
+            raise compiler.error("`until` needs a condition on the robot (force, distance, contact, ...)", item.condition.span)
+        stops.append(plan.StopCondition(value.condition, item.label, item.span))
+    return tuple(stops), timeout, timeout_label, tuple(labels)
+
+
+def _frame_target(compiler, value, span) -> plan.Target:
+    if isinstance(value, Frame):
+        return plan.PoseTarget(value.pose)
+    if isinstance(value, CapturedFrame):
+        return plan.CapturedTarget(value.left, value.name, value.right)
+    raise compiler.error(f"the target must be a frame, got {_type(value)}", span, "joint configurations go with `move joints to`")
+
+
+def build_segment(compiler, s, scope) -> plan.Segment:
+    checker = compiler.checker
+    if isinstance(s, ast.Wait):
+        stops, timeout, label, labels = _stops(s.until, compiler, scope)
+        if s.duration is not None:
+            timeout = checker.expect_positive(checker.eval(s.duration, scope), U.TIME, "`wait`", s.duration.span)
+            return _segment(compiler, "dwell", None, MotionLimits(), "trapezoidal", (), timeout, None, True, (), s.span)
+        if timeout is None:
+            timeout = DEFAULT_WAIT_S
+        return _segment(compiler, "dwell", None, MotionLimits(), "trapezoidal", stops, timeout, label, False, labels, s.span)
+
+    limits, profile = _limits(s.options, checker, scope, s.kind)
+    stops, timeout, label, labels = _stops(s.until, compiler, scope)
+    value = checker.eval(s.target, scope)
+    kind = {"move_to": "line", "move_by": "line", "approach": "line", "depart": "line", "go_to": "goal", "joints": "joints"}[s.kind]
+    if s.kind in ("move_to", "go_to"):
+        target = _frame_target(compiler, value, s.target.span)
+    elif s.kind == "approach":
+        distance = checker.expect_dim(checker.eval(s.distance, scope), U.LENGTH, "`approach ... by`", s.distance.span)
+        offset = Pose((0.0, 0.0, -distance))  # back along the target's approach axis (its z)
+        target = _frame_target(compiler, value, s.target.span)
+        target = plan.PoseTarget(target.pose @ offset) if isinstance(target, plan.PoseTarget) else plan.CapturedTarget(target.left, target.name, target.right @ offset)
+    elif s.kind == "depart":
+        distance = checker.expect_dim(value, U.LENGTH, "`depart`", s.target.span)
+        target = plan.RelativeTarget(Pose((0.0, 0.0, -distance)), "tool")
+    elif s.kind == "move_by":
+        delta = checker.expect_frame(value, "`move by`", s.target.span)
+        frame = "world" if s.frame is None or s.frame.kind == "world" else "tool" if s.frame.kind == "tool" else None
+        if frame is None:
+            frame = checker.expect_frame(checker._eval_Name(ast.Name(s.frame.name, s.frame.span), scope), "`move by ... in`", s.frame.span)
+        target = plan.RelativeTarget(delta, frame)
+    else:  # joints
+        if not isinstance(value, Joints):
+            raise compiler.error(f"`move joints to` needs a joint configuration, got {_type(value)}", s.target.span, "qn, qr, ... or joints(...)")
+        check_joint_limits(value.q_rad, checker, s.target.span, compiler.params)
+        target = plan.JointTarget(value.q_rad)
+    _check_physical(compiler, kind, target, s.target.span)
+    if stops:  # it may stop anywhere on the way
+        compiler.pose = None
+    return _segment(compiler, kind, target, limits, profile, stops, timeout, label, False, labels, s.span)
+
+
+def _segment(compiler, kind, target, limits, profile, stops, timeout, label, timeout_is_end, labels, span) -> plan.Segment:
+    return plan.Segment(
+        kind=kind,
+        target=target,
+        limits=limits,
+        profile=profile,
+        compliance=compiler.compliance,
+        stops=stops,
+        timeout_s=timeout,
+        timeout_label=label,
+        timeout_is_end=timeout_is_end,
+        guards=tuple(compiler.guards),
+        labels=labels,
+        span=span,
+    )
+
+
+def _check_physical(compiler, kind, target, span) -> None:
+    """Reach, joint limits and obstacle influence of the targets known at compile time."""
+    world = compiler.ensure_world()
+    start = compiler.pose
+    if isinstance(target, plan.JointTarget):
+        compiler.pose = Pose.from_matrix(world.arm.tool_pose(np.array(target.q_rad)))
+        world.seed = np.array(target.q_rad)
+        return
+    if isinstance(target, plan.RelativeTarget):
+        if start is None:
+            return
+        goal = target.apply(start)
+    elif isinstance(target, plan.PoseTarget):
+        goal = target.pose
+    else:
+        compiler.pose = None
+        return
+    if world.reach(goal) is None:
+        raise compiler.error(
+            f"the target {describe_point(goal.position)} is outside the PUMA's reach",
+            span,
+            "the arm reaches about 0.86 m from its shoulder (plus the tool); check the frame and its units",
+        )
+    hit = world.influence(goal.position)
+    if hit is not None and compiler.compliance is None:
+        obstacle, distance = hit
+        raise compiler.error(
+            f"the target is {distance * 1e3:.0f} mm from obstacle '{obstacle.name}', inside its influence distance ({obstacle.rho0_m * 1e3:.0f} mm)",
+            span,
+            "the obstacle's repulsion would stop the arm short: move the target away or reduce the influence",
+        )
+    if kind == "line" and start is not None and compiler.compliance is None:
+        path = world.path_influence(start, goal)
+        if path is not None:
+            obstacle, distance, point = path
+            raise compiler.error(
+                f"the straight path passes {distance * 1e3:.0f} mm from obstacle '{obstacle.name}' at {describe_point(point)}, inside its influence distance",
+                span,
+                "use `go to` to let the obstacles steer the arm around, or move the path",
+            )
+    compiler.pose = goal if not compiler.compliance else None
+
+
+def _type(value) -> str:
+    from cosmos_lang.lang.values import type_name
+
+    return type_name(value)

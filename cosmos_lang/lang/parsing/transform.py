@@ -1,0 +1,343 @@
+"""Lark parse tree -> typed syntax tree (`cosmos_lang.lang.ast`), one method per grammar rule."""
+
+from __future__ import annotations
+
+from lark import Token, Transformer, v_args
+
+from cosmos_lang.lang import ast
+from cosmos_lang.lang.source import CompileError, Span
+
+
+def _is(kind):
+    return lambda item: isinstance(item, kind)
+
+
+@v_args(meta=True)
+class ToAst(Transformer):
+    """Builds the AST bottom-up; spans come from the rules' positions."""
+
+    def __init__(self, filename: str):
+        super().__init__(visit_tokens=False)
+        self.filename = filename
+
+    def _span(self, meta) -> Span:
+        if getattr(meta, "empty", True):
+            return Span(self.filename, 1, 1, 1, 1)
+        return Span(self.filename, meta.line, meta.column, meta.end_line, meta.end_column)
+
+    def _token_span(self, token: Token) -> Span:
+        return Span(self.filename, token.line, token.column, token.end_line, token.end_column)
+
+    # ------------------------------------------------------------ structure
+    def start(self, meta, items):
+        return tuple(items)
+
+    def block(self, meta, items):
+        return tuple(items)
+
+    # ------------------------------------------------------------ setup
+    def tool_decl(self, meta, items):
+        options = items[1] if len(items) > 1 else ()
+        return ast.ToolDecl(str(items[0]), options, self._span(meta))
+
+    def tool_options(self, meta, items):
+        return tuple(items)
+
+    def tool_option(self, meta, items):
+        return ast.Option(str(items[0]), items[1], self._span(meta))
+
+    def start_decl(self, meta, items):
+        return ast.StartDecl(items[0], self._span(meta))
+
+    def rates_decl(self, meta, items):
+        return ast.RatesDecl(items[0], items[1], self._span(meta))
+
+    def gains_decl(self, meta, items):
+        return ast.GainsDecl(tuple(items), self._span(meta))
+
+    def _gain(name):  # noqa: N805 - a factory for the gain options
+        def method(self, meta, items):
+            return ast.Option(name, items[0], self._span(meta))
+
+        return method
+
+    gain_bandwidth = _gain("bandwidth")
+    gain_ratio = _gain("ratio")
+    gain_stiffness = _gain("stiffness")
+    gain_damping = _gain("damping")
+    gain_rotation_bandwidth = _gain("rotation bandwidth")
+
+    # ------------------------------------------------------------ names
+    def const_decl(self, meta, items):
+        return ast.Declare("const", str(items[0]), items[1], self._span(meta))
+
+    def let_decl(self, meta, items):
+        return ast.Declare("let", str(items[0]), items[1], self._span(meta))
+
+    def frame_decl(self, meta, items):
+        return ast.Declare("frame", str(items[0]), items[1], self._span(meta))
+
+    def assign(self, meta, items):
+        return ast.Assign(str(items[0]), items[1], self._span(meta))
+
+    # ------------------------------------------------------------ objects
+    def object_decl(self, meta, items):
+        kind, name, parts, at, *options = items
+        return ast.ObjectDecl(kind, str(name), parts, at, tuple(options), self._span(meta))
+
+    def obstacle_kind(self, meta, items):
+        return "obstacle"
+
+    def fixture_kind(self, meta, items):
+        return "fixture"
+
+    def single_shape(self, meta, items):
+        return (ast.Part(items[0], None, self._span(meta)),)
+
+    def composite_shape(self, meta, items):
+        return tuple(items)
+
+    def part(self, meta, items):
+        return ast.Part(items[0], items[1] if len(items) > 1 else None, self._span(meta))
+
+    def box_shape(self, meta, items):
+        return ast.Shape("box", tuple(items), self._span(meta))
+
+    def cylinder_shape(self, meta, items):
+        return ast.Shape("cylinder", tuple(items), self._span(meta))
+
+    def cone_shape(self, meta, items):
+        return ast.Shape("cone", tuple(items), self._span(meta))
+
+    def sphere_shape(self, meta, items):
+        return ast.Shape("sphere", tuple(items), self._span(meta))
+
+    def influence_option(self, meta, items):
+        return ast.ObjectOption("influence", tuple(items), self._span(meta))
+
+    def repel_option(self, meta, items):
+        return ast.ObjectOption("repel", tuple(items), self._span(meta))
+
+    def velocity_option(self, meta, items):
+        return ast.ObjectOption("velocity", tuple(items), self._span(meta))
+
+    def path_option(self, meta, items):
+        return ast.ObjectOption("path", tuple(value for waypoint in items for value in waypoint), self._span(meta))
+
+    def waypoint(self, meta, items):
+        return tuple(items)
+
+    # ------------------------------------------------------------ procedures
+    def proc_decl(self, meta, items):
+        name, *rest = items
+        body = rest[-1]
+        return ast.ProcDecl(str(name), tuple(rest[:-1]), body, self._span(meta))
+
+    def param(self, meta, items):
+        return ast.Param(str(items[0]), str(items[1]), self._span(meta))
+
+    def call_stmt(self, meta, items):
+        return ast.CallStmt(str(items[0]), tuple(items[1:]), self._span(meta))
+
+    def include_stmt(self, meta, items):
+        return ast.Include(str(items[0])[1:-1], self._span(meta))
+
+    # ------------------------------------------------------------ motion
+    def _motion(self, kind, meta, items, *, frame=None, distance=None):
+        options = tuple(i for i in items if isinstance(i, ast.Option))
+        until = next((i for i in items if isinstance(i, tuple)), ())
+        return ast.Motion(kind, items[0], distance, frame, options, until, self._span(meta))
+
+    def move_to(self, meta, items):
+        return self._motion("move_to", meta, items)
+
+    def move_by(self, meta, items):
+        frame = next((i for i in items[1:] if isinstance(i, ast.FrameRef)), None)
+        return self._motion("move_by", meta, items, frame=frame)
+
+    def joints_move(self, meta, items):
+        return self._motion("joints", meta, items)
+
+    def go_stmt(self, meta, items):
+        return self._motion("go_to", meta, items)
+
+    def approach_stmt(self, meta, items):
+        return self._motion("approach", meta, [items[0]] + items[2:], distance=items[1])
+
+    def depart_stmt(self, meta, items):
+        return self._motion("depart", meta, items)
+
+    def wait_for(self, meta, items):
+        return ast.Wait(items[0], (), self._span(meta))
+
+    def wait_until(self, meta, items):
+        return ast.Wait(None, items[0], self._span(meta))
+
+    def here_stmt(self, meta, items):
+        return ast.HereStmt(str(items[0]), self._span(meta))
+
+    def _option(name):  # noqa: N805
+        def method(self, meta, items):
+            value = str(items[0]) if isinstance(items[0], Token) else items[0]
+            return ast.Option(name, value, self._span(meta))
+
+        return method
+
+    speed_option = _option("speed")
+    accel_option = _option("accel")
+    turn_option = _option("turn")
+    profile_option = _option("profile")
+
+    def until_clause(self, meta, items):
+        return tuple(items)
+
+    def until_item(self, meta, items):
+        label = str(items[1]) if len(items) > 1 else None
+        return ast.UntilItem(items[0], None, label, self._span(meta))
+
+    def timeout_item(self, meta, items):
+        label = str(items[1]) if len(items) > 1 else None
+        return ast.UntilItem(None, items[0], label, self._span(meta))
+
+    def tool_frame(self, meta, items):
+        return ast.FrameRef("tool", None, self._span(meta))
+
+    def world_frame(self, meta, items):
+        return ast.FrameRef("world", None, self._span(meta))
+
+    def named_frame(self, meta, items):
+        return ast.FrameRef("named", str(items[0]), self._span(meta))
+
+    # ------------------------------------------------------------ compliance
+    def comply_block(self, meta, items):
+        frame, *rest = items
+        on_tool = "attached" in rest
+        axes = tuple(i for i in rest if isinstance(i, ast.AxisSpec))
+        body = rest[-1]
+        return ast.Comply(frame, on_tool, axes, body, self._span(meta))
+
+    def attached(self, meta, items):
+        return "attached"
+
+    def _axis(kind):  # noqa: N805
+        def method(self, meta, items):
+            return ast.AxisSpec(items[0], kind, tuple(items[1:]), self._span(meta))
+
+        return method
+
+    force_axis = _axis("force")
+    moment_axis = _axis("moment")
+    stiffness_axis = _axis("stiffness")
+    hold_axis = _axis("hold")
+    deviation_axis = _axis("deviation")
+
+    def axis_x(self, meta, items):
+        return "x"
+
+    def axis_y(self, meta, items):
+        return "y"
+
+    def axis_z(self, meta, items):
+        return "z"
+
+    def axis_rx(self, meta, items):
+        return "rx"
+
+    def axis_ry(self, meta, items):
+        return "ry"
+
+    def axis_rz(self, meta, items):
+        return "rz"
+
+    # ------------------------------------------------------------ supervision, control flow
+    def guard_stmt(self, meta, items):
+        return ast.Guard(items[0], self._span(meta))
+
+    def expect_stmt(self, meta, items):
+        return ast.Expect(items[0], self._span(meta))
+
+    def if_stmt(self, meta, items):
+        otherwise = ()
+        if len(items) > 2:
+            otherwise = items[2] if isinstance(items[2], tuple) else (items[2],)
+        return ast.If(items[0], items[1], otherwise, self._span(meta))
+
+    def while_stmt(self, meta, items):
+        return ast.While(items[0], items[1], self._span(meta))
+
+    def repeat_stmt(self, meta, items):
+        return ast.Repeat(items[0], items[1], self._span(meta))
+
+    def print_stmt(self, meta, items):
+        return ast.Print(tuple(items), self._span(meta))
+
+    def stop_stmt(self, meta, items):
+        return ast.Stop(self._span(meta))
+
+    # ------------------------------------------------------------ expressions
+    def or_expr(self, meta, items):
+        return ast.Logic("or", items[0], items[1], self._span(meta))
+
+    def and_expr(self, meta, items):
+        return ast.Logic("and", items[0], items[1], self._span(meta))
+
+    def not_expr(self, meta, items):
+        return ast.Not(items[0], self._span(meta))
+
+    def compare_expr(self, meta, items):
+        return ast.Compare(str(items[1]), items[0], items[2], self._span(meta))
+
+    def binary_expr(self, meta, items):
+        return ast.Binary(str(items[1]), items[0], items[2], self._span(meta))
+
+    def neg_expr(self, meta, items):
+        return ast.Negate(items[0], self._span(meta))
+
+    def call_expr(self, meta, items):
+        return ast.Call(str(items[0]), tuple(items[1:]), self._span(meta))
+
+    def quantity(self, meta, items):
+        number = items[0]
+        try:
+            value = float(number)
+        except (ValueError, OverflowError):
+            raise CompileError(f"'{number}' is not a number", self._token_span(number)) from None
+        if value != value or value in (float("inf"), float("-inf")):
+            raise CompileError(f"'{number}' is too large a number", self._token_span(number))
+        unit = " ".join(str(items[1]).split()) if len(items) > 1 else None
+        return ast.Quantity(value, unit, self._span(meta))
+
+    def string(self, meta, items):
+        return ast.String(str(items[0])[1:-1], self._span(meta))
+
+    def true(self, meta, items):
+        return ast.Bool(True, self._span(meta))
+
+    def false(self, meta, items):
+        return ast.Bool(False, self._span(meta))
+
+    def name(self, meta, items):
+        return ast.Name(str(items[0]), self._span(meta))
+
+    def here_expr(self, meta, items):
+        return ast.Here(self._span(meta))
+
+    def vector(self, meta, items):
+        return ast.Vector(tuple(items), self._span(meta))
+
+    def _reading(kind):  # noqa: N805
+        def method(self, meta, items):
+            axis = next((i for i in items if isinstance(i, str)), None)
+            frame = next((i for i in items if isinstance(i, ast.FrameRef)), None)
+            return ast.WrenchReading(kind, axis, frame, self._span(meta))
+
+        return method
+
+    force_reading = _reading("force")
+    moment_reading = _reading("moment")
+
+    def distance_reading(self, meta, items):
+        return ast.DistanceReading(items[0], self._span(meta))
+
+    def contact_reading(self, meta, items):
+        return ast.ContactReading(self._span(meta))

@@ -1,0 +1,65 @@
+"""Compile-time checks against the physical world: reach, joint limits, obstacles' influence.
+
+They catch at compile time what would otherwise fail on the (simulated)
+robot: a goal the PUMA cannot reach, or one the obstacles' repulsion would
+never let it reach.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from cosmos_lang.geometry.distance import point_signed_distance
+from cosmos_lang.geometry.distance_shapes import kind_and_dims
+from cosmos_lang.geometry.pose import Pose
+from cosmos_lang.robot.ik import reach
+from cosmos_lang.robot.puma560 import Puma560
+from cosmos_lang.setpoints.obstacles import Obstacle
+
+PATH_SAMPLES = 50
+
+
+class World:
+    """The arm and the static obstacles a program declares, for checking its goals and paths."""
+
+    def __init__(self, arm: Puma560, start_q: np.ndarray):
+        self.arm, self.obstacles, self.seed = arm, [], np.array(start_q, dtype=float)
+        self._local: list[tuple[Obstacle, int, np.ndarray, np.ndarray, np.ndarray]] = []
+
+    def add_obstacle(self, obstacle: Obstacle) -> None:
+        self.obstacles.append(obstacle)
+        if obstacle.moving:
+            return  # where it will be depends on the time the arm gets there: not checked here
+        for part in obstacle.parts:
+            kind, dims, _ = kind_and_dims(part.shape)
+            T = obstacle.pose.matrix() @ part.pose.matrix()
+            self._local.append((obstacle, kind, np.array(dims), T[:3, :3].copy(), T[:3, 3].copy()))
+
+    def reach(self, pose: Pose) -> np.ndarray | None:
+        """Joint angles that put the tool point at `pose`, or None if the PUMA cannot."""
+        q = reach(self.arm, pose.matrix(), self.seed)
+        if q is not None:
+            self.seed = q  # the next goal is most likely near this one
+        return q
+
+    def influence(self, point_m: np.ndarray) -> tuple[Obstacle, float] | None:
+        """The first static obstacle whose influence distance contains the point, and the distance."""
+        for obstacle, kind, dims, R, p in self._local:
+            d = point_signed_distance(kind, dims, R.T @ (point_m - p))[0]
+            if d < obstacle.rho0_m:
+                return obstacle, float(d)
+        return None
+
+    def path_influence(self, start: Pose, goal: Pose) -> tuple[Obstacle, float, np.ndarray] | None:
+        for s in np.linspace(0.0, 1.0, PATH_SAMPLES):
+            point = start.position + s * (goal.position - start.position)
+            hit = self.influence(point)
+            if hit is not None:
+                return hit[0], hit[1], point
+        return None
+
+
+def describe_point(point: np.ndarray) -> str:
+    return "(" + ", ".join(f"{1e3 * v:.0f}" for v in point) + ") mm"
+
+

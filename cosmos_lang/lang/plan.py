@@ -1,0 +1,274 @@
+"""The plan: what a compiled program asks the runtime to do, as plain values.
+
+A plan is a small state machine: a list of instructions run from the first,
+where `Branch` and `Jump` redirect the flow on conditions measured at run
+time. Motion instructions (`Segment`) carry everything the controller needs
+for one stretch of motion: the target or goal, the limits, the compliance
+(frame, selection, forces), the termination conditions, the timeout, the
+guards in force, and the source span they came from. All values are SI.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import math
+from dataclasses import dataclass
+from enum import Enum
+from typing import Union
+
+import numpy as np
+
+from cosmos_lang.geometry.pose import Pose
+from cosmos_lang.geometry.shapes import PlacedShape
+from cosmos_lang.lang.source import Span
+from cosmos_lang.setpoints.compliance import Compliance
+from cosmos_lang.setpoints.motion import MotionLimits
+from cosmos_lang.setpoints.obstacles import Obstacle
+from cosmos_lang.setpoints.task import ControllerConfig
+
+CONTACT_THRESHOLD_N = 2.0  # `contact`: the sensed force is above this
+
+
+# ---------------------------------------------------------------- targets
+@dataclass(frozen=True)
+class PoseTarget:
+    """An absolute pose of the tool point in the world."""
+
+    pose: Pose
+
+
+@dataclass(frozen=True)
+class CapturedTarget:
+    """left * (the pose captured by `here name`) * right."""
+
+    left: Pose
+    name: str
+    right: Pose
+
+
+@dataclass(frozen=True)
+class RelativeTarget:
+    """The pose at the segment's start moved by `delta`, expressed in `frame` ("tool", "world" or a fixed pose)."""
+
+    delta: Pose
+    frame: Union[str, Pose]
+
+    def apply(self, start: Pose) -> Pose:
+        """The target for a segment that starts at `start`."""
+        if self.frame == "tool":
+            return start @ self.delta
+        R = np.eye(3) if self.frame == "world" else self.frame.rotation
+        T = np.eye(4)
+        T[:3, :3] = R @ self.delta.rotation @ R.T @ start.rotation
+        T[:3, 3] = start.position + R @ self.delta.position
+        return Pose.from_matrix(T)
+
+
+@dataclass(frozen=True)
+class JointTarget:
+    q_rad: tuple[float, ...]
+
+
+Target = Union[PoseTarget, CapturedTarget, RelativeTarget, JointTarget]
+
+
+# ---------------------------------------------------------------- conditions (evaluated every servo tick)
+@dataclass(frozen=True)
+class FrameSpec:
+    """A frame for sensing: "world", "tool", a fixed pose, or a captured one."""
+
+    kind: str  # world, tool, fixed, captured
+    pose: Pose | None = None
+    name: str | None = None
+
+
+@dataclass(frozen=True)
+class WrenchValue:
+    """The sensed force or moment (robot on environment): along one axis of `frame`, or the magnitude."""
+
+    kind: str  # force or moment
+    axis: int | None  # 0, 1, 2 for x, y, z; None: the magnitude
+    frame: FrameSpec
+
+
+@dataclass(frozen=True)
+class DistanceValue:
+    """How far the tool point is from the target's position [m]."""
+
+    target: Target
+
+
+@dataclass(frozen=True)
+class Compare:
+    op: str  # < <= > >= == !=
+    left: Union[WrenchValue, DistanceValue, float]
+    right: Union[WrenchValue, DistanceValue, float]
+
+
+@dataclass(frozen=True)
+class Flag:
+    """True if the labelled condition `name` stopped the last motion that could set it."""
+
+    name: str
+
+
+@dataclass(frozen=True)
+class Contact:
+    """The sensed force exceeds CONTACT_THRESHOLD_N."""
+
+
+@dataclass(frozen=True)
+class Logic:
+    op: str  # and, or
+    left: "Condition"
+    right: "Condition"
+
+
+@dataclass(frozen=True)
+class Negation:
+    operand: "Condition"
+
+
+Condition = Union[Compare, Flag, Contact, Logic, Negation, bool]
+
+
+@dataclass(frozen=True)
+class StopCondition:
+    """Ends a motion when `condition` holds (level-triggered); `label` becomes a flag."""
+
+    condition: Condition
+    label: str | None
+    span: Span
+
+
+@dataclass(frozen=True)
+class Guard:
+    """Must hold throughout: when it does not, the task stops safely."""
+
+    condition: Condition
+    span: Span
+
+
+# ---------------------------------------------------------------- instructions
+@dataclass(frozen=True)
+class Segment:
+    """One stretch of motion: line (straight), goal (attraction), joints, or dwell (stay)."""
+
+    kind: str
+    target: Target | None  # None for a dwell
+    limits: MotionLimits
+    profile: str  # trapezoidal or minimum_jerk
+    compliance: Compliance | None  # None: plain motion
+    stops: tuple[StopCondition, ...]
+    timeout_s: float
+    timeout_label: str | None  # the timeout handled by the program (a flag), or None: an error of the run
+    timeout_is_end: bool  # a dwell: reaching the timeout is the normal end
+    guards: tuple[Guard, ...]
+    labels: tuple[str, ...]  # the flags this motion sets (each true iff its condition stopped it)
+    span: Span
+
+
+@dataclass(frozen=True)
+class Capture:
+    """`here name`: remember the tool pose now."""
+
+    name: str
+    span: Span
+
+
+@dataclass(frozen=True)
+class Branch:
+    """Go on at instruction `target` unless `condition` holds now."""
+
+    condition: Condition
+    target: int
+    span: Span
+
+
+@dataclass(frozen=True)
+class Jump:
+    target: int
+    span: Span
+
+
+@dataclass(frozen=True)
+class Expect:
+    condition: Condition
+    text: str  # as written
+    span: Span
+
+
+@dataclass(frozen=True)
+class Print:
+    items: tuple[Union[str, WrenchValue, DistanceValue], ...]
+    span: Span
+
+
+@dataclass(frozen=True)
+class Halt:
+    span: Span
+
+
+Instruction = Union[Segment, Capture, Branch, Jump, Expect, Print, Halt]
+
+
+# ---------------------------------------------------------------- the plan
+@dataclass(frozen=True)
+class ToolSpec:
+    name: str
+    options: tuple[tuple[str, float], ...] = ()  # (length, radius, tip, mass) in SI, as given
+
+
+@dataclass(frozen=True)
+class Fixture:
+    """An object that may be touched: physical, not repulsive."""
+
+    name: str
+    parts: tuple[PlacedShape, ...]
+    pose: Pose
+
+
+@dataclass(frozen=True)
+class Plan:
+    filename: str
+    files: tuple[str, ...]  # the program and its includes
+    source: str  # the program's text
+    tool: ToolSpec
+    start_q_rad: tuple[float, ...]
+    controller: ControllerConfig
+    obstacles: tuple[Obstacle, ...]
+    fixtures: tuple[Fixture, ...]
+    instructions: tuple[Instruction, ...]
+    flags: tuple[str, ...]
+
+    def segments(self) -> list[Segment]:
+        return [i for i in self.instructions if isinstance(i, Segment)]
+
+    def to_dict(self) -> dict:
+        return _plain(self)
+
+    def to_json(self) -> str:
+        return json.dumps(self.to_dict(), indent=1)
+
+
+def _plain(value):
+    """Dataclasses to dicts (with their type), poses to position + quaternion, for JSON."""
+    if isinstance(value, Pose):
+        return {"position_m": list(value.position_m), "quat_wxyz": list(value.quat_wxyz)}
+    if dataclasses.is_dataclass(value) and not isinstance(value, type):
+        out = {"type": type(value).__name__}
+        for f in dataclasses.fields(value):
+            out[f.name] = _plain(getattr(value, f.name))
+        return out
+    if isinstance(value, Enum):
+        return value.value
+    if isinstance(value, (list, tuple)):
+        return [_plain(v) for v in value]
+    if isinstance(value, dict):
+        return {str(k): _plain(v) for k, v in value.items()}
+    if isinstance(value, np.ndarray):
+        return value.tolist()
+    if isinstance(value, float) and not math.isfinite(value):
+        return str(value)
+    return value

@@ -1,0 +1,95 @@
+"""Source positions and the errors a program can have, with file:line:col, caret and hint."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from cosmos_lang.errors import CosmosError
+
+
+@dataclass(frozen=True)
+class Span:
+    """Where a piece of a program is: 1-based line and column, end exclusive."""
+
+    filename: str
+    line: int
+    column: int
+    end_line: int
+    end_column: int
+
+    def __str__(self) -> str:
+        return f"{self.filename}:{self.line}:{self.column}"
+
+
+NO_SPAN = Span("<builtin>", 1, 1, 1, 1)
+
+
+class CompileError(CosmosError):
+    """One error in a program: `.filename`, `.line`, `.column` (1-based), `.message`, `.hint`."""
+
+    def __init__(self, message: str, span: Span, hint: str | None = None, source_line: str | None = None):
+        super().__init__(message, where=str(span), hint=hint)
+        self.span = span
+        self.filename, self.line, self.column = span.filename, span.line, span.column
+        self.source_line = source_line
+
+    def format(self) -> str:
+        """`file:line:col: error: message`, the line, a caret under the spot, and the hint."""
+        text = f"{self.span}: error: {self.message}"
+        if self.source_line is not None:
+            line = self.source_line.rstrip("\n").expandtabs(1)
+            width = 1
+            if self.span.end_line == self.span.line and self.span.end_column > self.span.column:
+                width = self.span.end_column - self.span.column
+            width = max(1, min(width, len(line) - self.span.column + 1))
+            text += f"\n    {line}\n    {' ' * (self.span.column - 1)}^{'~' * (width - 1)}"
+        if self.hint:
+            text += f"\n  hint: {self.hint}"
+        return text
+
+    def __str__(self) -> str:
+        return self.format()
+
+    def to_dict(self) -> dict:
+        return {
+            "file": self.filename,
+            "line": self.line,
+            "column": self.column,
+            "end_line": self.span.end_line,
+            "end_column": self.span.end_column,
+            "message": self.message,
+            "hint": self.hint,
+        }
+
+
+class CompileErrors(CompileError):
+    """Several errors at once; it reads as its first one (`.filename`, `.line`, ...), all are in `.errors`."""
+
+    def __init__(self, errors: list[CompileError]):
+        if not errors:
+            raise ValueError("CompileErrors needs at least one error")
+        first = errors[0]
+        super().__init__(first.message, first.span, first.hint, first.source_line)
+        self.errors = list(errors)
+
+    def format(self) -> str:
+        return "\n".join(e.format() for e in self.errors)
+
+
+class Sources:
+    """The text of every file of a program, to quote a line under an error."""
+
+    def __init__(self) -> None:
+        self._lines: dict[str, list[str]] = {}
+
+    def add(self, filename: str, text: str) -> None:
+        self._lines[filename] = text.splitlines()
+
+    def line(self, span: Span) -> str | None:
+        lines = self._lines.get(span.filename)
+        if lines is None or not 1 <= span.line <= len(lines):
+            return None
+        return lines[span.line - 1]
+
+    def error(self, message: str, span: Span, hint: str | None = None) -> CompileError:
+        return CompileError(message, span, hint, self.line(span))
