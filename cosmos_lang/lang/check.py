@@ -216,7 +216,10 @@ class Checker:
             return Vector(tuple(Quantity(i.value * scale, dim) for i in left.items))
         if isinstance(left, str) and isinstance(right, str) and e.op == "+":
             return left + right
-        raise self.error(f"cannot apply '{e.op}' to {type_name(left)} and {type_name(right)}", e.span)
+        hint = None
+        if isinstance(left, Reading) and isinstance(e.left, ast.DistanceReading):
+            hint = "`distance to` takes one name or a parenthesised frame: distance to (a * trans(...))"
+        raise self.error(f"cannot apply '{e.op}' to {type_name(left)} and {type_name(right)}", e.span, hint)
 
     def _compose(self, left, right, span: Span):
         if isinstance(left, Frame) and isinstance(right, Frame):

@@ -9,6 +9,7 @@ Errors are collected per statement, so `cosmos check` reports them all.
 
 from __future__ import annotations
 
+import difflib
 from pathlib import Path
 
 import numpy as np
@@ -29,6 +30,7 @@ from cosmos_lang.setpoints.motion import MotionLimits
 from cosmos_lang.setpoints.task import ControllerConfig, TaskGains
 
 MAX_UNROLLED = 10_000  # instructions a program may expand to (loops and calls unrolled)
+MAX_NESTING = 100  # blocks within blocks and calls within calls
 DEFAULT_LIMITS = MotionLimits()
 DEFAULT_WAIT_S = 30.0  # `wait until` without a timeout
 PROFILES = {"trapezoidal": "trapezoidal", "smooth": "minimum_jerk", "minimum_jerk": "minimum_jerk"}
@@ -55,7 +57,9 @@ class Compiler:
         self.compliance = None
         self.guards: list[plan.Guard] = []
         self.calls: list[str] = []
-        self.includes: list[Path] = []
+        self.includes: list[Path] = []  # the files being included now (to find cycles)
+        self.included: dict[Path, Span] = {}  # every file included, and where
+        self.nesting: list[Scope] = []
         self.world: World | None = None
         self.pose: Pose | None = None  # where the tool will be, when the compiler can know it
         self.globals = Scope()
@@ -70,7 +74,10 @@ class Compiler:
         program = parse(self.source, self.filename, self.sources)
         self.block(program.statements, self.globals, top=True)
         if self.errors:
-            raise CompileErrors(self.errors)
+            unique: dict = {}  # a procedure's error once, not once per call
+            for error in self.errors:
+                unique.setdefault((error.span, error.message), error)
+            raise CompileErrors(list(unique.values()))
         return plan.Plan(
             filename=self.filename,
             files=tuple(self.files),
@@ -85,6 +92,15 @@ class Compiler:
         )
 
     def block(self, statements, scope: Scope, top: bool = False) -> None:
+        if len(self.nesting) >= MAX_NESTING and statements:
+            raise self.error(f"blocks and calls nest more than {MAX_NESTING} deep here", statements[0].span)
+        self.nesting.append(scope)
+        try:
+            self._statements(statements, scope, top)
+        finally:
+            self.nesting.pop()
+
+    def _statements(self, statements, scope: Scope, top: bool) -> None:
         saved_guards = len(self.guards)
         for statement in statements:
             try:
@@ -122,7 +138,7 @@ class Compiler:
         elif isinstance(s, ast.ObjectDecl):
             self.object(s, scope)
         elif isinstance(s, ast.ProcDecl):
-            self.declare(s.name, "proc", Procedure(s.name, s.params, s.body, scope), s.span, scope)
+            self.procedure(s, scope)
         elif isinstance(s, ast.CallStmt):
             self.call(s, scope)
         elif isinstance(s, ast.Include):
@@ -181,10 +197,10 @@ class Compiler:
         return value
 
     def declare(self, name, kind, value, span, scope: Scope, runtime: bool = False) -> None:
-        if name in scope.names:
-            raise self.error(f"'{name}' is already declared", span, f"at line {scope.names[name].span.line}")
         if scope.lookup(name) is not None and scope.lookup(name).kind == "builtin":
-            raise self.error(f"'{name}' is a predefined name", span)
+            raise self.error(f"'{name}' is a predefined name", span, "choose another name")
+        if name in scope.names:
+            raise self.error(f"'{name}' is already declared", span, f"at {scope.names[name].span}")
         scope.names[name] = Binding(kind, value, span, self.depth)
 
     def assign(self, s: ast.Assign, scope: Scope) -> None:
@@ -218,6 +234,18 @@ class Compiler:
             if self.world is not None:
                 self.world.add_obstacle(value)
 
+    def procedure(self, s: ast.ProcDecl, scope: Scope) -> None:
+        names = set()
+        for param in s.params:
+            if param.type not in PARAM_TYPES:
+                close = difflib.get_close_matches(param.type, PARAM_TYPES, n=1)
+                hint = f"did you mean '{close[0]}'?" if close else f"the types: {', '.join(PARAM_TYPES)}"
+                raise self.error(f"unknown parameter type '{param.type}'", param.span, hint)
+            if param.name in names:
+                raise self.error(f"'{param.name}' is a parameter twice", param.span)
+            names.add(param.name)
+        self.declare(s.name, "proc", Procedure(s.name, s.params, s.body, scope), s.span, scope)
+
     def call(self, s: ast.CallStmt, scope: Scope) -> None:
         binding = self.checker.lookup(s.name, s.span, scope)
         if binding.kind != "proc":
@@ -249,6 +277,9 @@ class Compiler:
             raise self.error(f"'{s.path}' is outside the program's folder", s.span, "a program may include only files in its own folder")
         if path in self.includes or str(path) == str(Path(self.filename).resolve()):
             raise self.error(f"'{s.path}' is already being included: an include cycle", s.span)
+        if path in self.included:
+            raise self.error(f"'{s.path}' is already included", s.span, f"at {self.included[path]}; a file is included once")
+        self.included[path] = s.span
         try:
             text = path.read_text(encoding="utf-8")
         except (OSError, UnicodeDecodeError) as exc:
@@ -257,7 +288,7 @@ class Compiler:
         self.includes.append(path)
         try:
             program = parse(text, str(path), self.sources)
-            self.block(program.statements, scope, top=True)
+            self._statements(program.statements, scope, top=True)
         finally:
             self.includes.pop()
 
@@ -265,14 +296,17 @@ class Compiler:
     def motion(self, s, scope: Scope) -> None:
         from cosmos_lang.lang.motion import build_segment
 
-        segment = build_segment(self, s, scope)
-        for label in segment.labels:
+        # Labels are declared first, so that an error in the motion does not make every later test of them an error too.
+        for item in s.until:
+            label = item.label
+            if label is None:
+                continue
             if scope.lookup(label) is None:
-                self.declare(label, "flag", None, s.span, self.globals, runtime=True)
+                self.declare(label, "flag", None, item.span, self.globals, runtime=True)
                 self.flags.append(label)
             elif scope.lookup(label).kind != "flag":
-                raise self.error(f"'{label}' is already the name of something else", s.span)
-        self.emit(segment)
+                raise self.error(f"'{label}' is already the name of something else", item.span, f"declared at line {scope.lookup(label).span.line}")
+        self.emit(build_segment(self, s, scope))
         self.moved = True
 
     def comply(self, s: ast.Comply, scope: Scope) -> None:
@@ -343,6 +377,7 @@ class Compiler:
             return
         start = len(self.instructions)
         branch = self.emit(plan.Branch(condition.condition, -1, s.span))
+        self.pose = None  # the body runs again from wherever the last pass ended
         self.depth += 1
         try:
             self.block(s.body, scope.child())

@@ -189,13 +189,20 @@ def compliance(block: ast.Comply, checker: Checker, scope: Scope, task_gains: Ta
     force_axes, wrench = [False] * 6, [0.0] * 6
     kp, kv = list(task_gains.kp_1_s2), list(task_gains.kv_1_s)
     deviation, limits = [float("inf")] * 6, [0.05, 0.05, 0.05, 0.5, 0.5, 0.5]
-    seen: dict[str, ast.AxisSpec] = {}
+    seen: dict[str, list[ast.AxisSpec]] = {}
     for spec in block.axes:
         i = ("x", "y", "z", "rx", "ry", "rz").index(spec.axis)
         rotational = spec.axis.startswith("r")
-        if spec.axis in seen and (spec.kind != "deviation") and (seen[spec.axis].kind != "deviation"):
-            raise checker.error(f"axis {spec.axis} is selected twice", spec.span, "give each axis one of force, moment, stiffness or hold")
-        seen[spec.axis] = spec
+        kinds = {spec.kind, *(other.kind for other in seen.get(spec.axis, ()))}
+        if spec.axis in seen and (spec.kind != "deviation") == any(o.kind != "deviation" for o in seen[spec.axis]):
+            raise checker.error(f"axis {spec.axis} is given twice", spec.span, "give each axis one of force, moment, stiffness or hold (and at most one deviation)")
+        if "deviation" in kinds and kinds & {"force", "moment"}:
+            raise checker.error(
+                f"axis {spec.axis} is force-controlled: a deviation limit applies to position axes only",
+                spec.span,
+                "a force axis's motion is bounded by its velocity limit",
+            )
+        seen.setdefault(spec.axis, []).append(spec)
         values = [checker.eval(v, scope) for v in spec.values]
         if spec.kind in ("force", "moment"):
             if (spec.kind == "moment") != rotational:

@@ -156,11 +156,8 @@ def _check_physical(compiler, kind, target, span) -> None:
         compiler.pose = None
         return
     if world.reach(goal) is None:
-        raise compiler.error(
-            f"the target {describe_point(goal.position)} is outside the PUMA's reach",
-            span,
-            "the arm reaches about 0.86 m from its shoulder (plus the tool); check the frame and its units",
-        )
+        detail, hint = world.why_unreachable(goal)
+        raise compiler.error(f"the PUMA cannot reach the target {describe_point(goal.position)}: {detail}", span, hint)
     hit = world.influence(goal.position)
     if hit is not None and compiler.compliance is None:
         obstacle, distance = hit

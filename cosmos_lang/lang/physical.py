@@ -42,6 +42,28 @@ class World:
             self.seed = q  # the next goal is most likely near this one
         return q
 
+    def why_unreachable(self, pose: Pose) -> tuple[str, str]:
+        """What keeps the PUMA from `pose`, in words: (message detail, hint)."""
+        q0 = np.zeros(self.arm.dof)
+        T_6_tool = np.linalg.inv(self.arm.fkine(q0)) @ self.arm.tool_pose(q0)
+        wrist_m = (pose.matrix() @ np.linalg.inv(T_6_tool))[:3, 3]
+        links = self.arm.params.links
+        shoulder_m = np.array([0.0, 0.0, links[0].d_m])
+        offset_m = links[2].d_m  # the shoulder offset, sideways
+        r = float(np.linalg.norm(wrist_m - shoulder_m))
+        reach_m = links[1].a_m + float(np.hypot(links[3].d_m, links[2].a_m))
+        span_m = float(np.sqrt(max(r**2 - offset_m**2, 0.0)))
+        if span_m > reach_m:
+            return (
+                f"its wrist would be {span_m:.2f} m from the shoulder; the arm reaches {reach_m:.2f} m",
+                "check the frame and its units; the shoulder is at (0, 0, "
+                f"{links[0].d_m * 1e3:.0f}) mm in the world frame",
+            )
+        return (
+            "the position is within reach, but not with this orientation within the joint limits",
+            "turn the frame (a tool pointing down is rotx(180 deg)), or approach from another side",
+        )
+
     def influence(self, point_m: np.ndarray) -> tuple[Obstacle, float] | None:
         """The first static obstacle whose influence distance contains the point, and the distance."""
         for obstacle, kind, dims, R, p in self._local:

@@ -86,3 +86,12 @@ def test_pose_composition_matches_matrices_and_inverts(x, y, z, a, b, c, u, v, w
 
 def test_pose_normalises_its_quaternion_to_one_representative():
     assert Pose((0, 0, 0), (-2.0, 0, 0, 0)) == Pose()
+
+
+@given(st.floats(-np.pi, np.pi), st.floats(-np.pi / 2, np.pi / 2), st.floats(-np.pi, np.pi))
+def test_rpy_round_trips_through_the_matrix(roll, pitch, yaw):
+    from cosmos_lang.geometry.transforms import rpy_from_matrix, rpy_matrix
+
+    R = rpy_matrix(roll, pitch, yaw)
+    np.testing.assert_allclose(rpy_matrix(*rpy_from_matrix(R)), R, atol=1e-9)
+    np.testing.assert_allclose(R, rotz(yaw)[:3, :3] @ roty(pitch)[:3, :3] @ rotx(roll)[:3, :3], atol=1e-15)

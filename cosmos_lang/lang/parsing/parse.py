@@ -9,16 +9,16 @@ from lark.exceptions import VisitError
 
 from cosmos_lang.lang import ast
 from cosmos_lang.lang.parsing.transform import ToAst
-from cosmos_lang.lang.source import CompileError, Sources, Span
+from cosmos_lang.lang.source import CompileError, CompileErrors, Sources, Span
 from cosmos_lang.resources import data_dir
 
 MAX_SOURCE_BYTES = 1_000_000  # a task program is a page or ten, not a megabyte
+MAX_SYNTAX_ERRORS = 20
 
 # How the parser's terminals read in an error message.
 WORDS = {
     "NAME": "a name",
-    "NUMBER": "a number",
-    "UNIT": "a unit (mm, deg, N, s, ...)",
+    "QUANTITY": "a number (with its unit: 20 mm, 90 deg, 10 N)",
     "STRING": 'a string ("...")',
     "COMPARE": "a comparison (<, >, ...)",
     "ADD_OP": "+ or -",
@@ -43,8 +43,24 @@ def _word(terminal: str) -> str:
     return f"'{pattern.value}'" if pattern.type == "str" else terminal.lower()
 
 
+# Words that can start a value and a statement: listed in full they drown the hint, so they are named once.
+VALUE_STARTS = {"a name", "a number (with its unit: 20 mm, 90 deg, 10 N)", 'a string ("...")', "'('", "'-'", "'true'",
+                "'false'", "'here'", "'force'", "'moment'", "'distance'", "'contact'", "'not'"}
+STATEMENT_STARTS = {"'tool'", "'start'", "'rates'", "'gains'", "'const'", "'let'", "'frame'", "'obstacle'", "'fixture'",
+                    "'proc'", "'include'", "'move'", "'go'", "'approach'", "'depart'", "'wait'", "'here'", "'comply'",
+                    "'guard'", "'expect'", "'if'", "'while'", "'repeat'", "'print'", "'stop'", "a name"}
+
+
 def _expected(names) -> str:
-    words = sorted({_word(n) for n in names if not n.startswith("__")})
+    words = {_word(n) for n in names if not n.startswith("__")}
+    groups = []
+    if len(words & STATEMENT_STARTS) >= 10:
+        words -= STATEMENT_STARTS
+        groups.append("a statement (move, wait, let, if, ...)")
+    if len(words & VALUE_STARTS) >= 4:
+        words -= VALUE_STARTS
+        groups.append("a value (20 mm, a name, trans(...), force z, ...)")
+    words = groups + sorted(words)
     if not words:
         return ""
     if len(words) > 8:
@@ -52,22 +68,63 @@ def _expected(names) -> str:
     return "expected " + (words[0] if len(words) == 1 else ", ".join(words[:-1]) + " or " + words[-1])
 
 
-def _syntax_error(exc: UnexpectedInput, filename: str, sources: Sources) -> CompileError:
+def _end_of_text(text: str) -> tuple[int, int]:
+    """Line and column just after the last character that is not blank or a comment."""
+    lines = text.split("\n")
+    for k in range(len(lines) - 1, -1, -1):
+        code = lines[k].split("#", 1)[0].rstrip() if '"' not in lines[k] else lines[k].rstrip()
+        if code:
+            return k + 1, len(code) + 1
+    return 1, 1
+
+
+def _syntax_error(exc: UnexpectedInput, filename: str, sources: Sources, text: str) -> CompileError:
     line, column = max(exc.line, 1) if exc.line else 1, max(exc.column, 1) if exc.column else 1
-    if isinstance(exc, UnexpectedToken) and exc.token.type == "$END":
+    at_end = isinstance(exc, UnexpectedToken) and exc.token.type == "$END" or not isinstance(exc, (UnexpectedToken, UnexpectedCharacters))
+    if at_end:
         token, width = "the end of the file", 1
+        line, column = _end_of_text(text)
     elif isinstance(exc, UnexpectedToken):
         token, width = f"'{exc.token}'", max(1, len(str(exc.token)))
-    elif isinstance(exc, UnexpectedCharacters):
-        token, width = f"'{exc.char}'", 1
     else:
-        token, width = "the end of the file", 1
+        token, width = f"'{exc.char}'", 1
     span = Span(filename, line, column, line, column + width)
     expected = getattr(exc, "expected", None) or getattr(exc, "allowed", None) or set()
+    parser_state = getattr(exc, "interactive_parser", None)
+    if isinstance(exc, UnexpectedToken) and parser_state is not None:
+        try:  # what the parser would really accept here (LALR's table lists lookaheads of merged states too)
+            expected = parser_state.accepts() or expected
+        except UnexpectedInput:
+            pass
     hint = _expected(expected) or None
-    if isinstance(exc, UnexpectedToken) and exc.token.type == "NUMBER" and "UNIT" in expected:
-        hint = "numbers that stand for physical values carry a unit, e.g. 20 mm, 90 deg, 10 N"
     return sources.error(f"unexpected {token}", span, hint)
+
+
+def _more_syntax_errors(text: str, first: UnexpectedInput, filename: str, sources: Sources) -> list[CompileError]:
+    """Syntax errors after the first: blank each bad line and parse again, while that stays meaningful.
+
+    LALR has no error recovery of its own. A line with balanced braces can be
+    blanked without unbalancing the program, so the next error found is a
+    real one, not an echo of the first; the search stops at the first line
+    that cannot be blanked, or at an error at the end of the file.
+    """
+    lines, errors, exc = text.split("\n"), [], first
+    for _ in range(MAX_SYNTAX_ERRORS - 1):
+        k = (exc.line or 1) - 1
+        if not 0 <= k < len(lines) or lines[k].count("{") != lines[k].count("}") or lines[k].count("(") != lines[k].count(")"):
+            break
+        lines[k] = " " * len(lines[k])
+        try:
+            _parser().parse("\n".join(lines))
+            break
+        except UnexpectedInput as again:
+            if isinstance(again, UnexpectedToken) and again.token.type == "$END":
+                break
+            if (again.line or 1) - 1 <= k:
+                break
+            errors.append(_syntax_error(again, filename, sources, text))
+            exc = again
+    return errors
 
 
 def parse(text: str | bytes, filename: str = "<input>", sources: Sources | None = None) -> ast.Program:
@@ -87,7 +144,8 @@ def parse(text: str | bytes, filename: str = "<input>", sources: Sources | None 
     try:
         tree = _parser().parse(text)
     except UnexpectedInput as exc:
-        raise _syntax_error(exc, filename, sources) from None
+        errors = [_syntax_error(exc, filename, sources, text)] + _more_syntax_errors(text, exc, filename, sources)
+        raise (CompileErrors(errors) if len(errors) > 1 else errors[0]) from None
     try:
         return ast.Program(filename, ToAst(filename).transform(tree))
     except RecursionError:

@@ -2,10 +2,14 @@
 
 from __future__ import annotations
 
+import re
+
 from lark import Token, Transformer, v_args
 
 from cosmos_lang.lang import ast
 from cosmos_lang.lang.source import CompileError, Span
+
+_NUMBER_AND_UNIT = re.compile(r"([^ \tA-DF-Za-df-z/]+)[ \t]*(.*)")  # the QUANTITY token: digits, then the unit
 
 
 def _is(kind):
@@ -297,14 +301,15 @@ class ToAst(Transformer):
         return ast.Call(str(items[0]), tuple(items[1:]), self._span(meta))
 
     def quantity(self, meta, items):
-        number = items[0]
+        token = items[0]
+        number, unit = _NUMBER_AND_UNIT.match(str(token)).groups()
         try:
             value = float(number)
         except (ValueError, OverflowError):
-            raise CompileError(f"'{number}' is not a number", self._token_span(number)) from None
+            raise CompileError(f"'{number}' is not a number", self._token_span(token)) from None
         if value != value or value in (float("inf"), float("-inf")):
-            raise CompileError(f"'{number}' is too large a number", self._token_span(number))
-        unit = " ".join(str(items[1]).split()) if len(items) > 1 else None
+            raise CompileError(f"'{number}' is too large a number", self._token_span(token))
+        unit = " ".join(unit.split()) if unit else None
         return ast.Quantity(value, unit, self._span(meta))
 
     def string(self, meta, items):

@@ -1,0 +1,124 @@
+"""The checker: values, units, names and types of expressions, through `compile_source`."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from cosmos_lang.lang import plan
+
+# A pose the PUMA reaches with every tool, the tool pointing down.
+REACHABLE = "trans(550 mm, -150 mm, 300 mm) * rotx(180 deg)"
+
+
+def print_value(compile_ok, expr: str) -> str:
+    """What `print expr` prints: the value the compiler computed, in display units."""
+    [instruction] = compile_ok(f"print {expr}").instructions
+    assert isinstance(instruction, plan.Print)
+    return instruction.items[0]
+
+
+@pytest.mark.parametrize(
+    "expr, shown",
+    [
+        ("20 mm + 2 cm", "40 mm"),
+        ("1 m - 250 mm", "750 mm"),
+        ("90 deg + pi / 2 * 1 rad", "180 deg"),
+        ("10 N * 2", "20 N"),
+        ("10 N * 50 mm", "0.5 N m"),
+        ("100 mm / 2 s", "50 mm/s"),
+        ("1500 ms", "1.5 s"),
+        ("sqrt(100 /s^2)", "10 /s"),
+        ("max(2 mm, 1 cm)", "10 mm"),
+        ("abs(-3 N)", "3 N"),
+        ("2 * 3 + 4", "10"),
+        ("-(2 mm) * -1", "2 mm"),
+    ],
+)
+def test_arithmetic_is_dimensional_and_si_inside(compile_ok, expr, shown):
+    assert print_value(compile_ok, expr) == shown
+
+
+@pytest.mark.parametrize(
+    "text, message, hint",
+    [
+        ("print 20 mm + 2 s", "cannot add", None),
+        ("wait 2", "got a bare number", "write the unit: 2 s"),
+        ("move to trans(1, 2 mm, 3 mm)", "needs a length (e.g. 20 mm), got a bare number", "write the unit: 20 mm"),
+        ("wait 2 mm", "needs a duration", None),
+        ("const c = 1 mm\nconst c = 2 mm", "'c' is already declared", "at t.cos:1:1"),
+        ("const c = 1 mm\nc = 2 mm", "cannot be changed", "declare it with `let`"),
+        ("const depth = 1 mm\nwait deptt", "unknown name 'deptt'", "did you mean 'depth'?"),
+        ("print 1 mm / 0 s", "division by zero", None),
+        ("print sqrt(-4 /s^2)", "sqrt()", None),
+        ("print trans(1 mm, 2 mm)", "trans", None),
+        ("guard force == 5 N", "never exactly equal", None),
+        ("guard force < 5 mm", "needs a force", None),
+        ("const qn = 3", "predefined", None),
+        ("print here", "`here` is the pose at run time", "capture it with `here NAME`"),
+    ],
+)
+def test_mistakes_are_errors_with_a_hint(error_of, text, message, hint):
+    error = error_of(text)
+    assert message in error.message, error.format()
+    if hint is not None:
+        assert error.hint is not None and hint in error.hint, error.format()
+
+
+def test_the_error_is_located_at_the_offending_expression(error_of):
+    error = error_of("const a = 1 mm\nwait a + 2 mm")
+    assert (error.line, error.column) == (2, 6)
+    assert error.format().splitlines()[1:3] == ["    wait a + 2 mm", "         ^~~~~~~~"]
+
+
+def test_frames_compose_left_to_right_in_the_moving_frame(compile_ok):
+    # trans then rotz: the rotation about the translated frame's z; the position stays.
+    p = compile_ok(f"move to {REACHABLE} * trans(10 mm, 0 mm, 0 mm)").instructions[0]
+    # the tool's x after rotx(180 deg) is still world x: 10 mm further in world x
+    np.testing.assert_allclose(p.target.pose.position_m, (0.56, -0.15, 0.3), atol=1e-12)
+    q = compile_ok(f"move to {REACHABLE} * trans(0 mm, 10 mm, 0 mm)").instructions[0]
+    np.testing.assert_allclose(q.target.pose.position_m, (0.55, -0.16, 0.3), atol=1e-12)  # rotx(180): y flips
+
+
+def test_rotation_builtins_agree_with_each_other(compile_ok):
+    def rotation(expr):
+        segment = compile_ok(f"move to {REACHABLE} * {expr}").instructions[0]
+        return segment.target.pose.rotation
+
+    R = rotation("rpy(10 deg, -20 deg, 40 deg)")
+    np.testing.assert_allclose(R, rotation("rotz(40 deg) * roty(-20 deg) * rotx(10 deg)"), atol=1e-12)
+    np.testing.assert_allclose(rotation("rotz(30 deg)"), rotation("rot((0, 0, 2), 30 deg)"), atol=1e-12)
+    np.testing.assert_allclose(rotation("rotz(180 deg)"), rotation("quat(0, 0, 0, 1)"), atol=1e-12)
+    np.testing.assert_allclose(rotation("rotx(30 deg) * inverse(rotx(10 deg))"), rotation("rotx(20 deg)"), atol=1e-12)
+
+
+def test_quaternions_are_normalised_and_a_zero_one_is_an_error(compile_ok, error_of):
+    segment = compile_ok("move to trans(550 mm, -150 mm, 300 mm) * quat(0, 2, 0, 0)").instructions[0]
+    np.testing.assert_allclose(segment.target.pose.rotation, np.diag([1.0, -1.0, -1.0]), atol=1e-12)
+    assert "quat" in error_of("print quat(0, 0, 0, 0)").message
+
+
+def test_readings_become_conditions_on_the_robot(compile_ok):
+    [guard_segment] = compile_ok(f"guard force z in tool < 20 N and not contact\nmove to {REACHABLE}").instructions
+    [guard] = guard_segment.guards
+    c = guard.condition
+    assert isinstance(c, plan.Logic) and c.op == "and"
+    assert c.left == plan.Compare("<", plan.WrenchValue("force", 2, plan.FrameSpec("tool")), 20.0)
+    assert c.right == plan.Negation(plan.Contact())
+
+
+def test_conditions_known_at_compile_time_are_folded(compile_ok, error_of):
+    # `true or contact` is always true: a guard must depend on the robot
+    assert "always true" in error_of("guard true or contact").message
+    [segment] = compile_ok(f"move to {REACHABLE} until contact and true").instructions
+    assert segment.stops[0].condition == plan.Contact()
+
+
+def test_moments_and_distances_have_their_units(compile_ok, error_of):
+    [segment] = compile_ok(f"move to {REACHABLE} until moment rz > 0.5 N m or distance to world < 2 m").instructions
+    a, b = (stop.condition for stop in segment.stops)  # `or` between until items: two stop conditions
+    assert a.left.kind == "moment" and a.left.axis == 2 and a.right == 0.5  # the moment about z
+    assert isinstance(b.left, plan.DistanceValue) and math.isclose(b.right, 2.0)
+    assert "needs a moment" in error_of(f"move to {REACHABLE} until moment > 5 N").message

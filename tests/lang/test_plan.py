@@ -1,0 +1,86 @@
+"""The plan: JSON export (golden files), targets, and the listing people read."""
+
+from __future__ import annotations
+
+import json
+import os
+from pathlib import Path
+
+import numpy as np
+import pytest
+from hypothesis import given
+from hypothesis import strategies as st
+
+from cosmos_lang import compile_file
+from cosmos_lang.geometry.pose import Pose
+from cosmos_lang.geometry.transforms import rpy_matrix
+from cosmos_lang.lang import plan
+from cosmos_lang.lang.listing import listing
+
+ROOT = Path(__file__).resolve().parents[2]
+GOLDEN = Path(__file__).parent / "golden"
+UPDATE = os.environ.get("COSMOS_UPDATE_GOLDEN") == "1"  # regenerate after an intended change, then review the diff
+
+
+def _normalised(value, root: str):
+    """Plan JSON with paths relative to the repository and floats rounded to 1e-9."""
+    if isinstance(value, dict):
+        return {k: _normalised(v, root) for k, v in value.items() if k != "source"}
+    if isinstance(value, list):
+        return [_normalised(v, root) for v in value]
+    if isinstance(value, float):
+        return round(value, 9) + 0.0
+    if isinstance(value, str) and value.startswith(root):
+        return os.path.relpath(value, root)
+    return value
+
+
+@pytest.mark.parametrize("name", ["01_first_move", "05_peg_in_hole", "06_procedures_and_loops"])
+def test_plan_json_matches_its_golden_file(name):
+    program = ROOT / "programs" / f"{name}.cos"
+    data = _normalised(json.loads(compile_file(program).to_json()), str(ROOT))
+    golden = GOLDEN / f"{name}.plan.json"
+    if UPDATE:
+        golden.write_text(json.dumps(data, indent=1, sort_keys=True) + "\n")
+    assert data == json.loads(golden.read_text()), f"the plan of {name} changed; COSMOS_UPDATE_GOLDEN=1 regenerates"
+
+
+def test_plan_json_is_plain_json_with_si_values():
+    data = json.loads(compile_file(ROOT / "programs" / "04_surface_following.cos").to_json())
+    assert data["type"] == "Plan" and data["tool"]["name"] == "probe"
+    comply = [i for i in data["instructions"] if i["type"] == "Segment" and i["compliance"]]
+    assert comply and comply[0]["compliance"]["wrench_N"][2] == 10.0
+    assert comply[0]["compliance"]["velocity_limit"][2] == pytest.approx(0.02)  # 20 mm/s in m/s
+    spans = [i["span"] for i in data["instructions"]]
+    assert all(s["line"] >= 1 and s["column"] >= 1 for s in spans)
+
+
+angles = st.floats(-3.0, 3.0)
+
+
+@given(st.tuples(angles, angles, angles), st.tuples(angles, angles, angles), st.sampled_from(["tool", "world", "fixed"]))
+def test_a_relative_target_moves_by_the_delta_in_its_frame(rpy_start, rpy_delta, frame_kind):
+    """`move by D in F`: the move is D's translation and rotation, expressed in F's axes."""
+    start = Pose.from_matrix(_T(rpy_matrix(*rpy_start), (0.5, -0.1, 0.3)))
+    delta = Pose.from_matrix(_T(rpy_matrix(*rpy_delta), (0.01, 0.02, -0.03)))
+    frame = Pose.from_matrix(_T(rpy_matrix(0.3, -0.2, 1.0), (1.0, 2.0, 3.0)))
+    target = plan.RelativeTarget(delta, frame if frame_kind == "fixed" else frame_kind).apply(start)
+    R_axes = {"tool": start.rotation, "world": np.eye(3), "fixed": frame.rotation}[frame_kind]
+    # independent statement: the displacement seen in F's axes is D
+    np.testing.assert_allclose(R_axes.T @ (target.position - start.position), delta.position_m, atol=1e-12)
+    np.testing.assert_allclose(R_axes.T @ target.rotation @ start.rotation.T @ R_axes, delta.rotation, atol=1e-9)
+
+
+def _T(R, p):
+    T = np.eye(4)
+    T[:3, :3], T[:3, 3] = R, p
+    return T
+
+
+def test_the_listing_numbers_instructions_and_names_their_source_lines():
+    text = listing(compile_file(ROOT / "programs" / "05_peg_in_hole.cos"))
+    lines = text.splitlines()
+    assert "9 instructions, 4 motion segments" in lines[0]
+    assert lines[2].split()[:2] == ["1", "line"] and "until force z in tool > 3 N as landed" in lines[2]
+    assert lines[3].split()[:4] == ["2", "unless", "landed", "goto"]
+    assert all(line.rstrip().rsplit(":", 1)[-1].isdigit() for line in lines[1:])
