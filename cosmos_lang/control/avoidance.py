@@ -23,7 +23,7 @@ import numpy as np
 from cosmos_lang.control import avoidance_kernel as A
 from cosmos_lang.control.velocity_products import tree_arrays
 from cosmos_lang.geometry.distance_shapes import kind_and_dims
-from cosmos_lang.geometry.shapes import Box, Capsule, Cone, Cylinder, PlacedShape, Sphere
+from cosmos_lang.geometry.shapes import Box, Capsule, Cylinder, PlacedShape, Sphere
 from cosmos_lang.robot.kinematic_tree import T_last_body_flange, distal_in_body
 from cosmos_lang.robot.puma560 import Puma560
 from cosmos_lang.setpoints.obstacles import Obstacle, eta_for

@@ -20,7 +20,7 @@ from cosmos_lang.geometry.transforms import rotx, roty, rotz, rpy_matrix
 from cosmos_lang.lang import ast, plan
 from cosmos_lang.lang import units as U
 from cosmos_lang.lang.source import CompileError, Sources, Span
-from cosmos_lang.lang.values import CapturedFrame, Frame, Joints, Measured, Procedure, Quantity, Reading, Vector, type_name
+from cosmos_lang.lang.values import CapturedFrame, Frame, Joints, Measured, Quantity, Reading, Vector, type_name
 
 AXIS_INDEX = {"x": 0, "y": 1, "z": 2, "rx": 0, "ry": 1, "rz": 2}
 
@@ -182,7 +182,7 @@ class Checker:
                 raise self.error("compare a measured value with a fixed one", e.span)
             number = self.expect_dim(other, measured.dim, "this comparison", e.right.span if other is right else e.left.span)
             if e.op in ("==", "!="):
-                raise self.error(f"a measured value is never exactly equal to a number: use < or >", e.span)
+                raise self.error("a measured value is never exactly equal to a number: use < or >", e.span)
             sides = (measured.value, number) if other is right else (number, measured.value)
             return Measured(plan.Compare(e.op, *sides))
         if isinstance(left, Quantity) and isinstance(right, Quantity):

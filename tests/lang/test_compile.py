@@ -130,7 +130,7 @@ def test_physical_checks(error_of):
     assert "outside its limits" in error_of("move joints to joints(0 deg, 0 deg, 0 deg, 0 deg, 200 deg, 0 deg)").message
     obstacle = "obstacle ball sphere radius 50 mm at trans(550 mm, -150 mm, 200 mm) influence 100 mm\n"
     assert "inside its influence distance" in error_of(obstacle + f"move to {A}").message  # 50 mm from its surface
-    assert "straight path" in error_of(obstacle + f"move to trans(550 mm, -300 mm, 300 mm) * rotx(180 deg)\nmove to trans(550 mm, 0 mm, 300 mm) * rotx(180 deg)").message
+    assert "straight path" in error_of(obstacle + "move to trans(550 mm, -300 mm, 300 mm) * rotx(180 deg)\nmove to trans(550 mm, 0 mm, 300 mm) * rotx(180 deg)").message
 
 
 def test_go_to_may_pass_obstacles_but_not_end_inside_their_influence(compile_ok, error_of):
