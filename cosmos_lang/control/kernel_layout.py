@@ -27,7 +27,7 @@ the kernels read them.
 - out (OUT_SIZE), one complete log line of a tick: tau, tau before
   saturation, error, F* (task coordinates), q, qd, tool position and
   rotation, sensed wrench (compliance frame), selection weights, obstacle
-  torque.
+  torque, sensed wrench (world axes, moment about the tool point).
 """
 
 # terms
@@ -52,6 +52,6 @@ S_SEL, S_INT, S_OFF, S_BIAS, S_FD, STATE_SIZE = 0, 6, 12, 18, 24, 30
 
 # out
 O_TAU, O_RAW, O_ERR, O_F, O_Q, O_QD, O_POS, O_ROT = 0, 6, 12, 18, 24, 30, 36, 39
-O_WRENCH, O_SEL, O_OBST, OUT_SIZE = 48, 54, 60, 66
+O_WRENCH, O_SEL, O_OBST, O_WRENCH_WORLD, OUT_SIZE = 48, 54, 60, 66, 72
 
 TASK_POSE, TASK_POSITION, TASK_POSITION_AXIS = 0, 1, 2

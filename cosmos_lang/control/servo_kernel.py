@@ -46,6 +46,7 @@ from cosmos_lang.control.kernel_layout import (
     O_SEL,
     O_TAU,
     O_WRENCH,
+    O_WRENCH_WORLD,
     P_B,
     P_DECOUPLE,
     P_FRICTION,
@@ -218,7 +219,7 @@ def servo_kernel(q, qd, wrench_raw, row, compliance, state, obstacle_torque, ter
 
     # 3. force axes and the selection blend (section 9)
     sensed, weights, F_force = out[O_WRENCH : O_WRENCH + 6], out[O_SEL : O_SEL + 6], work[69:75]
-    tool_wrench = work[75:81]
+    tool_wrench = out[O_WRENCH_WORLD : O_WRENCH_WORLD + 6]  # robot on environment, world axes, about the tool point
     sense_wrench(wrench_raw, position, rotation, origin, Rc, state, params, sensed, tool_wrench, work[183:207])
     update_selection(compliance, state, params, weights)
     force_commands(v_f, sensed, weights, compliance, state, params, F_m, F_force)

@@ -16,9 +16,8 @@ import numpy as np
 from cosmos_lang.control import kernel_layout as K
 from cosmos_lang.control.avoidance import Avoidance
 from cosmos_lang.control.osc import OperationalSpaceController, setpoint_row, table_rows
-from cosmos_lang.errors import CosmosError
 from cosmos_lang.plant.plant import Plant
-from cosmos_lang.runtime.obstacle_scene import move_obstacles
+from cosmos_lang.runtime.servo_loop import ServoLoop
 from cosmos_lang.setpoints.compliance import Compliance
 from cosmos_lang.setpoints.motion import CartesianSample, CartesianTable, GoalAttraction
 from cosmos_lang.setpoints.obstacles import Obstacle
@@ -46,18 +45,6 @@ class Trace:
     parameter_ticks: np.ndarray  # (n,) bool: parameters were evaluated at this tick
     clearance_m: np.ndarray  # (n, obstacles) each obstacle's smallest distance to the arm at the last evaluation
     state: np.ndarray  # the servo state after the last tick (to carry into the next segment)
-
-
-def servo_steps(plant: Plant, servo_rate_hz: float) -> int:
-    """Plant steps per servo period; the period must be a whole number of them."""
-    ratio = 1.0 / (servo_rate_hz * plant.timestep_s)
-    steps = int(round(ratio))
-    if steps < 1 or abs(ratio - steps) > 1e-9 * ratio:
-        raise CosmosError(
-            f"a servo rate of {servo_rate_hz:g} Hz is not a whole number of plant steps of {plant.timestep_s * 1e3:g} ms",
-            hint="choose a servo rate that divides the plant rate (e.g. 1000, 500, 250, 125 Hz at 1 ms)",
-        )
-    return steps
 
 
 def _tick_rows(setpoint: SetpointSource, tick_times_s: np.ndarray) -> Callable[[int, float], np.ndarray]:
@@ -99,49 +86,21 @@ def run_two_rate(
     `before_step(k, t)` is called before each plant step (the simulation's own doings:
     disturbances).
     """
-    config = controller.config
-    steps = servo_steps(plant, config.servo_rate_hz)
-    servo_period_s = steps * plant.timestep_s
-    parameter_period_s = 1.0 / config.parameter_rate_hz
-    n = int(round(duration_s / servo_period_s))
-    time_s = np.arange(n) * servo_period_s
+    loop = ServoLoop(plant, controller, avoidance, scene_obstacles)
+    n = int(round(duration_s / loop.period_s))
+    time_s = np.arange(n) * loop.period_s
     rows = _tick_rows(setpoint, time_s)
     compliance_row = controller.compliance_row(compliance or Compliance.position())
     state = controller.new_state(compliance) if state is None else state
-    obstacle_torque = np.zeros(6)
-    if scene_obstacles is None:
-        scene_obstacles = avoidance.obstacles if avoidance is not None else ()
-    moving = [o for o in scene_obstacles if o.moving]
-    clearance = np.full((n, len(avoidance.obstacles) if avoidance else 0), np.inf)
-    avoid_terms = None
+    clearance = np.full((n, len(loop.clearance_m)), np.inf)
     log = np.empty((n, K.OUT_SIZE))  # one complete line per tick, written by the servo kernel
     saturated, parameter_ticks = np.zeros(n, dtype=bool), np.zeros(n, dtype=bool)
-    servo, evaluate, step = controller.servo_row, controller.evaluate_parameters, plant.step  # hot loop: bind once
-    wrench = plant.wrench_on_tool
-    next_parameters_s, terms = 0.0, None
+    tick = loop.tick  # hot loop: bind once
     for k in range(n):
-        t = k * servo_period_s
-        q, qd = plant.q, plant.qd
-        # Parameters are due when their period has come round; ticks come only on the servo grid,
-        # so at 125/40 Hz they are evaluated at the first tick at or after each 25 ms mark.
-        if t >= next_parameters_s - 1e-9:
-            terms = evaluate(q)
-            if avoidance is not None:
-                avoid_terms = avoidance.evaluate(q, task_time_s + t)
-            while next_parameters_s <= t + 1e-9:
-                next_parameters_s += parameter_period_s
-            parameter_ticks[k] = True
-        if avoidance is not None:
-            avoidance.torque(q, task_time_s + t, avoid_terms, obstacle_torque)
-            if avoid_terms is not None:
-                clearance[k] = avoid_terms.clearance_m
-        line = log[k]
-        saturated[k] = servo(terms, q, qd, wrench(), rows(k, t), compliance_row, state, obstacle_torque, line)
-        if before_step is not None:
-            before_step(k, t)
-        step(line[:6], steps)  # K.O_TAU == 0
-        if moving:  # the simulation's obstacles, where they are at the end of this step
-            move_obstacles(plant, moving, task_time_s + t + servo_period_s)
+        t = k * loop.period_s
+        hook = (lambda k=k, t=t: before_step(k, t)) if before_step is not None else None
+        saturated[k], parameter_ticks[k] = tick(task_time_s + t, rows(k, t), compliance_row, state, log[k], hook)
+        clearance[k] = loop.clearance_m
     return Trace(
         time_s=time_s,
         q_rad=log[:, K.O_Q : K.O_Q + 6],

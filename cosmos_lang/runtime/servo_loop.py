@@ -1,0 +1,99 @@
+"""`ServoLoop`: one servo tick of the two-rate architecture (Khatib 1987, section 10, figure 2).
+
+Each tick reads the joint state, evaluates the parameters (J, Lambda, mu, p
+and the obstacles' distances) if their period has come round, computes the
+torque from the setpoint row and holds it on the plant for one servo period.
+The plant steps at its own timestep; the servo period must be a whole number
+of plant steps. Both `run_two_rate` (fixed-length runs) and the plan executor
+(segments that end on conditions) drive the arm through this loop.
+"""
+
+from __future__ import annotations
+
+from typing import Callable, Sequence
+
+import numpy as np
+
+from cosmos_lang.control.avoidance import Avoidance
+from cosmos_lang.control.osc import OperationalSpaceController
+from cosmos_lang.errors import CosmosError
+from cosmos_lang.plant.plant import Plant
+from cosmos_lang.runtime.obstacle_scene import move_obstacles
+from cosmos_lang.setpoints.obstacles import Obstacle
+
+
+def servo_steps(plant: Plant, servo_rate_hz: float) -> int:
+    """Plant steps per servo period; the period must be a whole number of them."""
+    ratio = 1.0 / (servo_rate_hz * plant.timestep_s)
+    steps = int(round(ratio))
+    if steps < 1 or abs(ratio - steps) > 1e-9 * ratio:
+        raise CosmosError(
+            f"a servo rate of {servo_rate_hz:g} Hz is not a whole number of plant steps of {plant.timestep_s * 1e3:g} ms",
+            hint="choose a servo rate that divides the plant rate (e.g. 1000, 500, 250, 125 Hz at 1 ms)",
+        )
+    return steps
+
+
+class ServoLoop:
+    """The controller driving the plant, one servo tick per `tick` call, on the task's clock.
+
+    `avoidance` adds the obstacles' and joint limits' potentials; the moving ones of
+    `scene_obstacles` (default: the avoidance's) are moved in the simulation as the clock runs.
+    """
+
+    def __init__(
+        self,
+        plant: Plant,
+        controller: OperationalSpaceController,
+        avoidance: Avoidance | None = None,
+        scene_obstacles: Sequence[Obstacle] | None = None,
+    ):
+        self.plant, self.controller, self.avoidance = plant, controller, avoidance
+        config = controller.config
+        self.steps = servo_steps(plant, config.servo_rate_hz)
+        self.period_s = self.steps * plant.timestep_s  # [s] one servo tick
+        self.parameter_period_s = 1.0 / config.parameter_rate_hz
+        if scene_obstacles is None:
+            scene_obstacles = avoidance.obstacles if avoidance is not None else ()
+        self.moving = [o for o in scene_obstacles if o.moving]
+        self.obstacle_torque = np.zeros(6)
+        self.clearance_m = np.full(len(avoidance.obstacles) if avoidance is not None else 0, np.inf)
+        self.terms = None  # the parameter level's latest evaluation
+        self._avoid_terms = None
+        self._next_parameters_s = -np.inf  # the first tick evaluates them
+
+    def tick(
+        self,
+        t_s: float,
+        row: np.ndarray,
+        compliance_row: np.ndarray,
+        state: np.ndarray,
+        out: np.ndarray,
+        before_step: Callable[[], None] | None = None,
+    ) -> tuple[bool, bool]:
+        """One tick at task time `t_s`: `out` gets the tick's log line; returns (saturated, parameters evaluated)."""
+        plant = self.plant
+        q, qd = plant.q, plant.qd
+        # Parameters are due when their period has come round; ticks come only on the servo grid,
+        # so at 125/40 Hz they are evaluated at the first tick at or after each 25 ms mark.
+        evaluated = t_s >= self._next_parameters_s - 1e-9
+        if evaluated:
+            self.terms = self.controller.evaluate_parameters(q)
+            if self.avoidance is not None:
+                self._avoid_terms = self.avoidance.evaluate(q, t_s)
+                self.clearance_m = self._avoid_terms.clearance_m
+            if not np.isfinite(self._next_parameters_s):
+                self._next_parameters_s = t_s
+            while self._next_parameters_s <= t_s + 1e-9:
+                self._next_parameters_s += self.parameter_period_s
+        if self.avoidance is not None:
+            self.avoidance.torque(q, t_s, self._avoid_terms, self.obstacle_torque)
+        saturated = self.controller.servo_row(
+            self.terms, q, qd, plant.wrench_on_tool(), row, compliance_row, state, self.obstacle_torque, out
+        )
+        if before_step is not None:
+            before_step()
+        plant.step(out[:6], self.steps)  # K.O_TAU == 0
+        if self.moving:  # the simulation's obstacles, where they are at the end of this step
+            move_obstacles(plant, self.moving, t_s + self.period_s)
+        return saturated, evaluated
