@@ -46,13 +46,18 @@ from cosmos_lang.control.kernel_layout import (
     P_VLIMGAIN,
     S_BIAS,
     S_FD,
+    S_FREE,
     S_INT,
     S_SEL,
+    T_AINV,
+    T_J,
     T_LAM,
 )
 
 
 INTEGRATION_BAND = 0.3  # integrate only within 30 % of the desired force (+ 1 N)
+FREE_BELOW_N = 1.0  # [N, N m] force axes sensing less than this are out of contact (fully so below it)
+FREE_AFTER_S = 0.1  # [s] ...for this long (fully free after it)
 
 
 @njit(cache=True)
@@ -177,6 +182,114 @@ def external_force_decoupling(tool_wrench_world, weights, Rc, compliance, terms,
             expected[r] = acc
         else:
             expected[r] = Bh[r] if r < n_axes else 0.0
+
+
+@njit(cache=True)
+def force_axes_decoupling(tool_wrench_world, F_force_frame, weights, Rc, state, params, terms, task_dim, enabled, out, expected, scratch):
+    """Keep what moves the force axes off the position axes (adds to `out` and `expected`).
+
+    The force axes' commands and the contact's reaction on them leave a net wrench n (all of
+    the command in free space, ~0 pressing on a surface). It accelerates the end effector by
+    Lambda^-1 n, whose components on the position axes would swing them: a force axis that
+    loses its contact would drag the stiff axes along. A wrench C on the position axes alone
+    (frame axes; W their weights) with W Lambda^-1 (n + C) = 0 cancels that: C = W c, with
+    (W Lambda^-1 W + I - W) c = -W Lambda^-1 n. C has nothing along the force axes, so what
+    the arm presses on a surface is what the force loop commands. Pose task only (6 axes).
+
+    Lambda^-1 n is how the arm moves when nothing holds it: it holds only out of contact. In
+    contact the surface takes n, and C would push the position axes against it. So C is
+    weighted by how free the force axes are: free when they have sensed less than FREE_BELOW_N
+    (none from twice that on) for FREE_AFTER_S (a tool resting on a surface senses nothing
+    yet either; within that time its contact force has built up). Friction compensation is
+    told the same motion (n + C), once the axes are wholly free: a joint the force axis drags
+    is unstuck in free space, while no Coulomb push kicks a contact.
+    Adds C (world) into `out` and the free motion's wrench into `expected`.
+    """
+    if task_dim != 6 or not enabled:
+        return
+    n_f, n_w, r_f, c_f, c_w = scratch[0:6], scratch[6:12], scratch[12:18], scratch[18:24], scratch[24:30]
+    Li_w = scratch[30:66].reshape((6, 6))  # Lambda^-1 = J A^-1 J^T, world
+    M = scratch[66:102].reshape((6, 6))  # Lambda^-1 in the frame, then the system for c
+    tmp = scratch[102:138].reshape((6, 6))  # scratch: 138 floats
+    sensed_sq, force_axes = 0.0, False
+    for b in range(0, 6, 3):  # n in the frame: (1 - w) (-sensed) + the force command
+        for i in range(3):
+            a = b + i
+            g = -(Rc[0, i] * tool_wrench_world[b] + Rc[1, i] * tool_wrench_world[b + 1] + Rc[2, i] * tool_wrench_world[b + 2])
+            n_f[a] = (1.0 - weights[a]) * g + F_force_frame[a]
+            sensed_sq += ((1.0 - weights[a]) * g) ** 2
+            force_axes = force_axes or weights[a] < 1.0
+    sensed = np.sqrt(sensed_sq)
+    free_for_s = state[S_FREE]  # how long the axes had been free before this tick
+    state[S_FREE] = free_for_s + params[P_DT] if (force_axes and sensed < FREE_BELOW_N) else 0.0
+    free = min(1.0, max(0.0, 2.0 - sensed / FREE_BELOW_N), free_for_s / FREE_AFTER_S)
+    if free <= 0.0:
+        return
+    for b in range(0, 6, 3):
+        for i in range(3):
+            n_w[b + i] = Rc[i, 0] * n_f[b] + Rc[i, 1] * n_f[b + 1] + Rc[i, 2] * n_f[b + 2]
+    for j in range(6):  # tmp = A^-1 J^T
+        for c in range(6):
+            acc = 0.0
+            for k in range(6):
+                acc += terms[T_AINV + 6 * j + k] * terms[T_J + 6 * c + k]
+            tmp[j, c] = acc
+    for r in range(6):
+        for c in range(6):
+            acc = 0.0
+            for j in range(6):
+                acc += terms[T_J + 6 * r + j] * tmp[j, c]
+            Li_w[r, c] = acc
+    for a in range(6):  # into the frame, block by block
+        ba, ia = 3 * (a // 3), a % 3
+        for c in range(6):
+            bc, ic = 3 * (c // 3), c % 3
+            acc = 0.0
+            for r in range(3):
+                for s in range(3):
+                    acc += Rc[r, ia] * Li_w[ba + r, bc + s] * Rc[s, ic]
+            M[a, c] = acc
+    for a in range(6):  # r = W Lambda^-1 n, then M = W Lambda^-1 W + I - W
+        acc = 0.0
+        for c in range(6):
+            acc += M[a, c] * n_f[c]
+        r_f[a] = -weights[a] * acc
+    for a in range(6):
+        for c in range(6):
+            M[a, c] *= weights[a] * weights[c]
+        M[a, a] += 1.0 - weights[a]
+    for k in range(6):  # Gaussian elimination with partial pivoting: M c = r
+        p = k
+        for i in range(k + 1, 6):
+            if abs(M[i, k]) > abs(M[p, k]):
+                p = i
+        if abs(M[p, k]) < 1e-12:
+            return  # singular (an axis without inertia): leave the coupling
+        if p != k:
+            for c in range(6):
+                M[k, c], M[p, c] = M[p, c], M[k, c]
+            r_f[k], r_f[p] = r_f[p], r_f[k]
+        for i in range(k + 1, 6):
+            f = M[i, k] / M[k, k]
+            for c in range(k, 6):
+                M[i, c] -= f * M[k, c]
+            r_f[i] -= f * r_f[k]
+    for k in range(5, -1, -1):
+        acc = r_f[k]
+        for c in range(k + 1, 6):
+            acc -= M[k, c] * c_f[c]
+        c_f[k] = acc / M[k, k]
+    for a in range(6):
+        c_f[a] *= free * weights[a]
+    for b in range(0, 6, 3):
+        for i in range(3):
+            c_w[b + i] = Rc[i, 0] * c_f[b] + Rc[i, 1] * c_f[b + 1] + Rc[i, 2] * c_f[b + 2]
+    # Coulomb compensation takes any push as a direction: it is told n only once the axes are wholly
+    # free, fading in over a further FREE_AFTER_S (a step would be a torque step)
+    whole = min(1.0, max(0.0, free_for_s / FREE_AFTER_S - 1.0))
+    for r in range(6):
+        out[r] += c_w[r]
+        expected[r] += whole * (n_w[r] + c_w[r])
 
 
 @njit(cache=True)

@@ -23,7 +23,8 @@ the kernels read them.
 - state (STATE_SIZE), owned by the runtime, updated by the servo: per axis
   the selection blend, the force integrator, the setpoint offset and the
   desired wrench in effect (it fades with the blend when an axis returns to
-  position control); the sensor bias (sensor frame).
+  position control); the sensor bias (sensor frame); how long the force axes
+  have sensed no contact [s].
 - out (OUT_SIZE), one complete log line of a tick: tau, tau before
   saturation, error, F* (task coordinates), q, qd, tool position and
   rotation, sensed wrench (compliance frame), selection weights, obstacle
@@ -48,7 +49,7 @@ C_P, C_R, C_ATTACHED, C_SEL, C_KP, C_KV, C_DEV, C_FD, C_VLIM = 0, 3, 12, 13, 19,
 C_FKP, C_FKI, C_FKV, C_FLIM, C_TSW, C_DECOUPLE, COMPLIANCE_SIZE = 49, 50, 51, 52, 53, 54, 55
 
 # state
-S_SEL, S_INT, S_OFF, S_BIAS, S_FD, STATE_SIZE = 0, 6, 12, 18, 24, 30
+S_SEL, S_INT, S_OFF, S_BIAS, S_FD, S_FREE, STATE_SIZE = 0, 6, 12, 18, 24, 30, 31
 
 # out
 O_TAU, O_RAW, O_ERR, O_F, O_Q, O_QD, O_POS, O_ROT = 0, 6, 12, 18, 24, 30, 36, 39

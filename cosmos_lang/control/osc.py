@@ -37,7 +37,7 @@ from cosmos_lang.setpoints.compliance import Compliance
 from cosmos_lang.setpoints.motion import CartesianSample, CartesianTable, GoalAttraction
 from cosmos_lang.setpoints.task import ControllerConfig
 
-VELOCITY_LIMIT_GAIN_1_S = 100.0  # damping per unit mass beyond a force axis's velocity limit [1/s]
+VELOCITY_LIMIT_GAIN_1_S = 400.0  # damping per unit mass beyond a force axis's velocity limit [1/s]
 STATIC_RATE_RAD_S = 1e-3  # the arm counts as static (for taring the sensor) below this joint rate
 
 
@@ -212,6 +212,7 @@ class OperationalSpaceController:
         if previous is not None:
             for start in (K.S_SEL, K.S_INT, K.S_BIAS, K.S_FD):
                 state[start : start + 6] = previous[start : start + 6]
+            state[K.S_FREE] = previous[K.S_FREE]
         else:
             axes = (False,) * 6 if compliance is None else compliance.force_axes
             state[K.S_SEL : K.S_SEL + 6] = [0.0 if force else 1.0 for force in axes]

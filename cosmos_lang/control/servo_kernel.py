@@ -23,6 +23,7 @@ from numba import njit
 
 from cosmos_lang.control.compliance_kernel import (
     external_force_decoupling,
+    force_axes_decoupling,
     force_commands,
     frame_pose,
     sense_wrench,
@@ -85,7 +86,7 @@ from cosmos_lang.control.kernel_layout import (
 )
 from cosmos_lang.control.so3_kernel import estimate_pose, log3
 
-WORK_SIZE = 291  # the servo's scratch floats (offsets in servo_kernel)
+WORK_SIZE = 429  # the servo's scratch floats (offsets in servo_kernel)
 
 
 @njit(cache=True)
@@ -231,6 +232,7 @@ def servo_kernel(q, qd, wrench_raw, row, compliance, state, obstacle_torque, ter
     task_dim = 6 if task == TASK_POSE else (3 if task == TASK_POSITION else 5)
     enabled = params[P_DECOUPLE] != 0.0 and compliance[C_DECOUPLE] != 0.0
     external_force_decoupling(tool_wrench, weights, Rc, compliance, terms, task_dim, enabled, decoupling, yielding, work[207:273])
+    force_axes_decoupling(tool_wrench, F_force, weights, Rc, state, params, terms, task_dim, enabled, decoupling, yielding, work[291:429])
     _task_rows(task, terms, F_star_w, F)
     for i in range(6):
         F_force_w[i] += decoupling[i]

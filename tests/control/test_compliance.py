@@ -7,7 +7,7 @@ import pinocchio as pin
 import pytest
 
 from cosmos_lang.control import kernel_layout as K
-from cosmos_lang.control.osc import OperationalSpaceController
+from cosmos_lang.control.osc import VELOCITY_LIMIT_GAIN_1_S, OperationalSpaceController
 from cosmos_lang.geometry import Pose
 from cosmos_lang.geometry.transforms import rotx, rotz
 from cosmos_lang.setpoints import CartesianSample, ControllerConfig
@@ -93,6 +93,23 @@ def test_a_force_axis_applies_its_desired_force_through_the_operational_force(ar
     np.testing.assert_allclose(out.tau_unsaturated, arm.gravity(q) + J[:3].T @ [0.0, 0.0, -10.0], atol=1e-6)
 
 
+def test_in_contact_the_force_command_is_not_decoupled(arm):
+    """Pressing with the contact taking the force: no extra wrench on the position axes, whatever the history."""
+    controller = OperationalSpaceController(arm, ControllerConfig(**FREE))
+    q = GOOD[0]
+    terms = controller.evaluate_parameters(q)
+    T = arm.tool_pose(q)
+    down = Pose(tuple(T[:3, 3]), (0.0, 1.0, 0.0, 0.0))
+    press = Compliance(frame=down, force_axes=(False, False, True, False, False, False), wrench_N=(0, 0, 10.0, 0, 0, 0))
+    raw = flange_reading(arm, q, np.array([0.0, 0.0, -10.0]), T[:3, 3])
+    state = controller.new_state(press)
+    state[K.S_FREE] = 1.0  # it was free until now
+    out = controller.servo(terms, q, np.zeros(6), CartesianSample.at_rest(Pose.from_matrix(T)), wrench_raw=raw, compliance=press, state=state)
+    J = arm.tool_jacobian(q)
+    np.testing.assert_allclose(out.tau_unsaturated, arm.gravity(q) + J[:3].T @ [0.0, 0.0, -10.0], atol=1e-6)
+    assert state[K.S_FREE] == 0.0  # 10 N sensed: in contact
+
+
 def test_selection_changes_blend_over_the_switch_time(arm, controller):
     q = GOOD[0]
     terms = controller.evaluate_parameters(q)
@@ -116,7 +133,7 @@ def test_force_axes_run_no_faster_than_their_velocity_limit(arm):
     J = arm.tool_jacobian(q)
     qd = np.linalg.solve(J, [0, 0, 0.08, 0, 0, 0])  # 8 cm/s along z, 3 cm/s over the limit
     out = controller.servo(terms, q, qd, CartesianSample(T[:3, 3], T[:3, :3], J @ qd, np.zeros(6)), compliance=z)
-    assert out.F_star[2] == pytest.approx(-100.0 * 0.03, rel=1e-6)
+    assert out.F_star[2] == pytest.approx(-VELOCITY_LIMIT_GAIN_1_S * 0.03, rel=1e-6)
 
 
 def test_external_push_on_position_axes_acts_on_each_axis_alone(arm):
@@ -139,6 +156,38 @@ def test_external_push_on_position_axes_acts_on_each_axis_alone(arm):
     np.testing.assert_allclose(accelerations[True], [5.0 / Lambda[0, 0], 0, 0, 0, 0, 0], atol=1e-8)
     coupled = accelerations[False]
     assert np.abs(coupled[1:]).max() > 0.05 * abs(coupled[0])  # the coupling that decoupling removes
+
+
+def test_a_force_command_in_free_space_moves_its_axis_alone(arm):
+    """Out of contact, the force axis's command accelerates that axis only, not the position axes.
+
+    Independent statement: the extra wrench C on the position axes p solves
+    (Lambda^-1)_pp C_p = -(Lambda^-1 n)_p, so the acceleration Lambda^-1 (n + C) is zero on p.
+    """
+    q = GOOD[0]
+    T = arm.tool_pose(q)
+    raw = flange_reading(arm, q, np.zeros(3), T[:3, 3])  # nothing touches the tool
+    gains = ForceGains(kp=0.0, ki_1_s=0.0, kv_1_s=0.0)  # the command is the desired force alone
+    z = Compliance(force_axes=(False, False, True, False, False, False), wrench_N=(0, 0, 10.0, 0, 0, 0),
+                   stiffness_1_s2=(0,) * 6, damping_1_s=(0,) * 6, force_gains=gains)
+    accelerations = {}
+    for decouple in (True, False):
+        controller = OperationalSpaceController(arm, ControllerConfig(external_force_decoupling=decouple, **FREE))
+        terms = controller.evaluate_parameters(q)
+        state = controller.new_state(z)
+        state[K.S_FREE] = 1.0  # out of contact for a second already
+        out = controller.servo(terms, q, np.zeros(6), CartesianSample.at_rest(Pose.from_matrix(T)), wrench_raw=raw, compliance=z, state=state)
+        qdd = pin.aba(arm.model, arm.model.createData(), q, np.zeros(6), out.tau_unsaturated)
+        accelerations[decouple] = arm.tool_jacobian(q) @ qdd
+    J = arm.tool_jacobian(q)
+    inverse_mass = J @ np.linalg.solve(arm.mass_matrix(q), J.T)
+    n, p = np.array([0, 0, 10.0, 0, 0, 0]), [0, 1, 3, 4, 5]
+    C = np.zeros(6)
+    C[p] = -np.linalg.solve(inverse_mass[np.ix_(p, p)], (inverse_mass @ n)[p])
+    np.testing.assert_allclose(accelerations[True], inverse_mass @ (n + C), atol=1e-8)
+    np.testing.assert_allclose(accelerations[True][p], 0.0, atol=1e-8)
+    coupled = accelerations[False]
+    assert np.abs(np.delete(coupled, 2)).max() > 0.05 * abs(coupled[2])  # what the decoupling removes
 
 
 def test_position_axes_clip_their_error_at_the_maximum_deviation(arm, controller):
