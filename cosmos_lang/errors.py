@@ -59,3 +59,7 @@ class ResourceError(ModelError):
 
 class SimulationError(CosmosError):
     """The plant could not be stepped (diverged, invalid command)."""
+
+
+class RecordingError(CosmosError):
+    """A recording that cannot be written or read (missing, corrupt, another version)."""

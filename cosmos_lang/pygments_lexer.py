@@ -53,7 +53,7 @@ KEYWORDS = (
     # supervision, checks and control flow
     "guard", "expect", "if", "else", "while", "repeat", "print", "stop",
     # expressions
-    "or", "and", "not", "distance", "contact",
+    "or", "and", "not", "distance", "contact", "clearance", "position",
 )
 SHAPES = ("box", "cylinder", "cone", "sphere")
 BUILTINS = (
@@ -61,7 +61,7 @@ BUILTINS = (
     "min", "max", "abs", "sqrt",
 )
 # "tool" is also a predefined frame, but it is lexed as the keyword it is in the grammar.
-PREDEFINED = ("world", "pi", "qz", "qr", "qs", "qn")
+PREDEFINED = ("world", "pi", "qz", "qr", "qs", "qn", "qdown")
 
 
 class CosmosLexer(RegexLexer):

@@ -106,6 +106,13 @@ class WrenchReading:
 
 
 @dataclass(frozen=True)
+class PositionReading:
+    axis: str  # x, y or z
+    frame: FrameRef | None  # None: the world
+    span: Span
+
+
+@dataclass(frozen=True)
 class DistanceReading:
     target: "Expr"
     span: Span
@@ -116,8 +123,14 @@ class ContactReading:
     span: Span
 
 
+@dataclass(frozen=True)
+class ClearanceReading:
+    span: Span
+
+
 Expr = Union[
-    Quantity, String, Bool, Name, Call, Binary, Compare, Logic, Not, Negate, Vector, Here, WrenchReading, DistanceReading, ContactReading
+    Quantity, String, Bool, Name, Call, Binary, Compare, Logic, Not, Negate, Vector, Here, WrenchReading, DistanceReading, ContactReading,
+    ClearanceReading, PositionReading,
 ]
 
 

@@ -249,11 +249,21 @@ class Checker:
         value = plan.WrenchValue(e.kind, axis, self.frame_spec(e.frame, scope))
         return Reading(value, U.FORCE if e.kind == "force" else U.TORQUE)
 
+    def _eval_PositionReading(self, e: ast.PositionReading, scope):
+        if e.axis not in ("x", "y", "z"):
+            raise self.error(f"a position is along x, y or z, not {e.axis}", e.span)
+        if e.frame is not None and e.frame.kind == "tool":
+            raise self.error("the tool point is always at the tool frame's origin", e.frame.span, "give a fixed frame: position z in hole")
+        return Reading(plan.PositionValue(AXIS_INDEX[e.axis], self.frame_spec(e.frame, scope)), U.LENGTH)
+
     def _eval_DistanceReading(self, e: ast.DistanceReading, scope):
         return Reading(plan.DistanceValue(self.target(self.eval(e.target, scope), e.target.span)), U.LENGTH)
 
     def _eval_ContactReading(self, e: ast.ContactReading, scope):
         return Measured(plan.Contact())
+
+    def _eval_ClearanceReading(self, e: ast.ClearanceReading, scope):
+        return Reading(plan.ClearanceValue(), U.LENGTH)
 
     def target(self, value, span: Span) -> plan.Target:
         """A motion or distance target from a frame, a captured frame or joints."""

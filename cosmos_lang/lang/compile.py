@@ -21,7 +21,7 @@ from cosmos_lang.lang.check import Binding, Checker, Scope
 from cosmos_lang.lang.flow import MAX_UNROLLED, Flow
 from cosmos_lang.lang.parsing import parse
 from cosmos_lang.lang.physical import World
-from cosmos_lang.lang.source import CompileError, CompileErrors, Sources, Span
+from cosmos_lang.lang.source import CompileError, CompileErrors, Sources, Span, code_of
 from cosmos_lang.lang.values import CapturedFrame, Frame, Joints, Measured, Quantity, Reading
 from cosmos_lang.robot.params import ArmParams, load_arm_params
 from cosmos_lang.robot.puma560 import Puma560
@@ -54,6 +54,7 @@ class Compiler(Flow):
         self.calls: list[str] = []
         self.includes: list[Path] = []  # the files being included now (to find cycles)
         self.included: dict[Path, Span] = {}  # every file included, and where
+        self.include_sources: list[tuple[str, str]] = []
         self.nesting: list[Scope] = []
         self.world: World | None = None
         self.pose: Pose | None = None  # where the tool will be, when the compiler can know it
@@ -77,6 +78,7 @@ class Compiler(Flow):
             filename=self.filename,
             files=tuple(self.files),
             source=self.source,
+            include_sources=tuple(self.include_sources),
             tool=self.tool,
             start_q_rad=tuple(self.start_q),
             controller=ControllerConfig(gains=self.gains, servo_rate_hz=self.rates[0], parameter_rate_hz=self.rates[1]),
@@ -270,8 +272,8 @@ class Compiler(Flow):
             return
         if not isinstance(value, Measured):
             raise self.error(f"`expect` needs a condition, got {_type(value)}", s.condition.span)
-        text = self.sources.line(s.span) or "expect"
-        self.emit(plan.Expect(value.condition, text.strip(), s.span))
+        text = code_of(self.sources.line(s.span) or "expect")
+        self.emit(plan.Expect(value.condition, text, s.span))
 
     # ------------------------------------------------------------ control flow
     def print_(self, s: ast.Print, scope: Scope) -> None:

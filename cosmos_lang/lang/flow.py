@@ -82,6 +82,7 @@ class Flow:
         except (OSError, UnicodeDecodeError) as exc:
             raise self.error(f"cannot read '{s.path}' ({getattr(exc, 'strerror', None) or exc})", s.span) from None
         self.files.append(str(path))
+        self.include_sources.append((str(path), text))
         self.includes.append(path)
         try:
             program = parse(text, str(path), self.sources)

@@ -69,6 +69,10 @@ def _operand(v, unit: str = "") -> str:
         return f"{v.kind}{axis} in {_frame(v.frame)}"
     if isinstance(v, plan.DistanceValue):
         return f"distance to {target_text(v.target)}"
+    if isinstance(v, plan.ClearanceValue):
+        return "clearance"
+    if isinstance(v, plan.PositionValue):
+        return f"position {AXES[v.axis]} in {_frame(v.frame)}"
     if unit == "mm":
         return f"{1e3 * v:g} mm"
     return f"{v:g} {unit}".rstrip()

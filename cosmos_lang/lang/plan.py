@@ -21,7 +21,7 @@ import numpy as np
 
 from cosmos_lang.geometry.pose import Pose
 from cosmos_lang.geometry.shapes import PlacedShape
-from cosmos_lang.lang.source import Span
+from cosmos_lang.lang.source import Span, code_of
 from cosmos_lang.setpoints.compliance import Compliance
 from cosmos_lang.setpoints.motion import MotionLimits
 from cosmos_lang.setpoints.obstacles import Obstacle
@@ -93,6 +93,14 @@ class WrenchValue:
 
 
 @dataclass(frozen=True)
+class PositionValue:
+    """The tool point's coordinate along one axis of `frame`, from the frame's origin [m]."""
+
+    axis: int  # 0, 1, 2 for x, y, z
+    frame: FrameSpec
+
+
+@dataclass(frozen=True)
 class DistanceValue:
     """How far the tool point is from the target's position [m]."""
 
@@ -100,10 +108,15 @@ class DistanceValue:
 
 
 @dataclass(frozen=True)
+class ClearanceValue:
+    """The smallest distance between the arm (links and tool) and any obstacle [m]; inf without obstacles."""
+
+
+@dataclass(frozen=True)
 class Compare:
     op: str  # < <= > >= == !=
-    left: Union[WrenchValue, DistanceValue, float]
-    right: Union[WrenchValue, DistanceValue, float]
+    left: Union[WrenchValue, PositionValue, DistanceValue, ClearanceValue, float]
+    right: Union[WrenchValue, PositionValue, DistanceValue, ClearanceValue, float]
 
 
 @dataclass(frozen=True)
@@ -201,7 +214,7 @@ class Expect:
 
 @dataclass(frozen=True)
 class Print:
-    items: tuple[Union[str, WrenchValue, DistanceValue], ...]
+    items: tuple[Union[str, WrenchValue, PositionValue, DistanceValue, ClearanceValue], ...]
     span: Span
 
 
@@ -234,6 +247,7 @@ class Plan:
     filename: str
     files: tuple[str, ...]  # the program and its includes
     source: str  # the program's text
+    include_sources: tuple[tuple[str, str], ...]  # (file, text) of every included file
     tool: ToolSpec
     start_q_rad: tuple[float, ...]
     controller: ControllerConfig
@@ -244,6 +258,12 @@ class Plan:
 
     def segments(self) -> list[Segment]:
         return [i for i in self.instructions if isinstance(i, Segment)]
+
+    def source_line(self, span: Span) -> str:
+        """The line of source a span starts on, as written (stripped), or '' if unknown."""
+        texts = {self.filename: self.source, **dict(self.include_sources)}
+        lines = texts.get(span.filename, "").splitlines()
+        return code_of(lines[span.line - 1]) if 1 <= span.line <= len(lines) else ""
 
     def to_dict(self) -> dict:
         return _plain(self)

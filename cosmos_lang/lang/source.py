@@ -24,6 +24,17 @@ class Span:
 NO_SPAN = Span("<builtin>", 1, 1, 1, 1)
 
 
+def code_of(line: str) -> str:
+    """A source line without its comment (a # outside a string starts one) and surrounding blanks."""
+    quoted = False
+    for i, char in enumerate(line):
+        if char == '"':
+            quoted = not quoted
+        elif char == "#" and not quoted:
+            return line[:i].strip()
+    return line.strip()
+
+
 class CompileError(CosmosError):
     """One error in a program: `.filename`, `.line`, `.column` (1-based), `.message`, `.hint`."""
 

@@ -48,7 +48,7 @@ class Puma560:
         return self.params.name
 
     def named(self, name: str) -> np.ndarray:
-        """(6,) a named configuration (qz, qr, qs, qn) [rad]."""
+        """(6,) a named configuration (qz, qr, qs, qn, qdown) [rad]."""
         return self.params.configuration(name)
 
     def _q(self, q) -> np.ndarray:

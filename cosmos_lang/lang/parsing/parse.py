@@ -45,7 +45,8 @@ def _word(terminal: str) -> str:
 
 # Words that can start a value and a statement: listed in full they drown the hint, so they are named once.
 VALUE_STARTS = {"a name", "a number (with its unit: 20 mm, 90 deg, 10 N)", 'a string ("...")', "'('", "'-'", "'true'",
-                "'false'", "'here'", "'force'", "'moment'", "'distance'", "'contact'", "'not'"}
+                "'false'", "'here'", "'force'", "'moment'", "'distance'", "'contact'", "'not'",
+                "'clearance'", "'position'"}
 STATEMENT_STARTS = {"'tool'", "'start'", "'rates'", "'gains'", "'const'", "'let'", "'frame'", "'obstacle'", "'fixture'",
                     "'proc'", "'include'", "'move'", "'go'", "'approach'", "'depart'", "'wait'", "'here'", "'comply'",
                     "'guard'", "'expect'", "'if'", "'while'", "'repeat'", "'print'", "'stop'", "a name"}

@@ -341,8 +341,16 @@ class ToAst(Transformer):
     force_reading = _reading("force")
     moment_reading = _reading("moment")
 
+    def position_reading(self, meta, items):
+        axis = next(i for i in items if isinstance(i, str))
+        frame = next((i for i in items if isinstance(i, ast.FrameRef)), None)
+        return ast.PositionReading(axis, frame, self._span(meta))
+
     def distance_reading(self, meta, items):
         return ast.DistanceReading(items[0], self._span(meta))
 
     def contact_reading(self, meta, items):
         return ast.ContactReading(self._span(meta))
+
+    def clearance_reading(self, meta, items):
+        return ast.ClearanceReading(self._span(meta))

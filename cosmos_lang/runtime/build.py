@@ -1,0 +1,43 @@
+"""A plan's world made real: the plant (arm, tool, obstacles, fixtures), the controller and its avoidance."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from cosmos_lang.control.avoidance import Avoidance
+from cosmos_lang.control.osc import OperationalSpaceController
+from cosmos_lang.lang.plan import Plan
+from cosmos_lang.plant.plant import Plant
+from cosmos_lang.plant.scene import FIXTURE_RGBA, Scene, SceneObject
+from cosmos_lang.robot.params import ArmParams, load_arm_params
+from cosmos_lang.robot.puma560 import Puma560
+from cosmos_lang.robot.tools import sized_tool
+from cosmos_lang.runtime.obstacle_scene import move_obstacles, scene_objects
+
+
+@dataclass(eq=False)
+class Setup:
+    plan: Plan
+    params: ArmParams
+    scene: Scene
+    plant: Plant
+    arm: Puma560
+    controller: OperationalSpaceController
+    avoidance: Avoidance
+
+
+def build(plan: Plan, params: ArmParams | None = None) -> Setup:
+    """The simulated PUMA with the program's tool, obstacles (repulsive) and fixtures (touchable), at its start."""
+    params = params if params is not None else load_arm_params()
+    tool = sized_tool(params, plan.tool.name, **dict(plan.tool.options))
+    fixtures = tuple(SceneObject(f.name, f.parts, f.pose, rgba=FIXTURE_RGBA) for f in plan.fixtures)
+    scene = Scene(params=params, tool=tool, objects=scene_objects(plan.obstacles) + fixtures)
+    plant = Plant(scene)
+    plant.reset(q=np.array(plan.start_q_rad))
+    move_obstacles(plant, plan.obstacles, 0.0)  # where the moving ones are at the start
+    arm = Puma560(tool, params)
+    controller = OperationalSpaceController(arm, plan.controller)
+    avoidance = Avoidance(arm, plan.obstacles, plan.controller)
+    return Setup(plan, params, scene, plant, arm, controller, avoidance)

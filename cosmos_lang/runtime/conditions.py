@@ -1,0 +1,153 @@
+"""Plan conditions as functions of what the robot senses now, evaluated every servo tick.
+
+Conditions are level-triggered: a condition holds at a tick if it is true on
+that tick's measurement, whatever it was before (an `until force > 5 N` that
+starts in contact fires at once, not never). Forces and moments are those
+the robot applies to the environment, from the wrist sensor, moved to the
+tool point; a reading "in" a frame gives its components along that frame's
+axes (the moment still about the tool point).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Callable
+
+import numpy as np
+
+from cosmos_lang.geometry.pose import Pose
+from cosmos_lang.lang import plan
+from cosmos_lang.lang.plan import CONTACT_THRESHOLD_N
+from cosmos_lang.runtime.targets import resolve_pose
+
+
+@dataclass
+class Sensed:
+    """The measurement of one tick, and the run's memory conditions may refer to."""
+
+    wrench_world: np.ndarray  # (6,) robot on environment, world axes, moment about the tool point [N, N m]
+    position_m: np.ndarray  # (3,) tool point
+    rotation: np.ndarray  # (3, 3) R_world_tool
+    clearance_m: float = float("inf")  # smallest arm-obstacle distance, at the last parameter evaluation
+    captured: dict[str, Pose] = field(default_factory=dict)  # `here` poses
+    flags: dict[str, bool] = field(default_factory=dict)  # which labelled condition stopped its motion
+
+
+Predicate = Callable[[Sensed], bool]
+Reader = Callable[[Sensed], float]
+
+
+def _pose(frame: plan.FrameSpec) -> Callable[[Sensed], tuple[np.ndarray, np.ndarray]]:
+    """(R_world_frame, origin) of a fixed or captured frame, at this tick."""
+    if frame.kind == "world":
+        eye, zero = np.eye(3), np.zeros(3)
+        return lambda s: (eye, zero)
+    if frame.kind == "fixed":
+        R, p = frame.pose.rotation, frame.pose.position
+        return lambda s: (R, p)
+    name, right = frame.name, frame.pose
+
+    def captured(s: Sensed):
+        pose = s.captured[name] @ right
+        return pose.rotation, pose.position
+
+    return captured
+
+
+def _axes(frame: plan.FrameSpec) -> Callable[[Sensed], np.ndarray]:
+    """R_world_frame of a sensing frame, at this tick."""
+    if frame.kind == "world":
+        eye = np.eye(3)
+        return lambda s: eye
+    if frame.kind == "tool":
+        return lambda s: s.rotation
+    if frame.kind == "fixed":
+        R = frame.pose.rotation
+        return lambda s: R
+    name = frame.name
+    return lambda s: s.captured[name].rotation
+
+
+def reader(value) -> Reader:
+    """A function giving the value of a `WrenchValue` or `DistanceValue` (SI) at a tick."""
+    if isinstance(value, plan.WrenchValue):
+        start = 0 if value.kind == "force" else 3
+        axes, axis = _axes(value.frame), value.axis
+        if axis is None:
+            return lambda s: float(np.linalg.norm(s.wrench_world[start : start + 3]))
+        return lambda s: float(axes(s)[:, axis] @ s.wrench_world[start : start + 3])
+    if isinstance(value, plan.PositionValue):
+        pose, axis = _pose(value.frame), value.axis
+
+        def coordinate(s: Sensed) -> float:
+            R, origin = pose(s)
+            return float(R[:, axis] @ (s.position_m - origin))
+
+        return coordinate
+    if isinstance(value, plan.DistanceValue):
+        target = value.target
+        return lambda s: float(np.linalg.norm(resolve_pose(target, s.captured).position - s.position_m))
+    if isinstance(value, plan.ClearanceValue):
+        return lambda s: s.clearance_m
+    number = float(value)
+    return lambda s: number
+
+
+_OPS = {
+    "<": np.less,
+    "<=": np.less_equal,
+    ">": np.greater,
+    ">=": np.greater_equal,
+}
+
+
+def predicate(condition) -> Predicate:
+    """A function telling whether `condition` (a plan condition) holds at a tick."""
+    if isinstance(condition, bool):
+        return lambda s: condition
+    if isinstance(condition, plan.Compare):
+        left, right, op = reader(condition.left), reader(condition.right), _OPS[condition.op]
+        return lambda s: bool(op(left(s), right(s)))
+    if isinstance(condition, plan.Flag):
+        name = condition.name
+        return lambda s: s.flags.get(name, False)
+    if isinstance(condition, plan.Contact):
+        return lambda s: float(np.linalg.norm(s.wrench_world[:3])) > CONTACT_THRESHOLD_N
+    if isinstance(condition, plan.Negation):
+        operand = predicate(condition.operand)
+        return lambda s: not operand(s)
+    if isinstance(condition, plan.Logic):
+        a, b = predicate(condition.left), predicate(condition.right)
+        if condition.op == "and":
+            return lambda s: a(s) and b(s)
+        return lambda s: a(s) or b(s)
+    raise TypeError(f"not a plan condition: {condition!r}")
+
+
+def observed(condition, sensed: Sensed) -> str:
+    """The measured values a condition compared, in words (for messages: `force z in tool = 5.2 N`)."""
+    parts: list[str] = []
+
+    def visit(c):
+        if isinstance(c, plan.Compare):
+            for side in (c.left, c.right):
+                if isinstance(side, plan.WrenchValue):
+                    unit = "N" if side.kind == "force" else "N m"
+                    axis = "" if side.axis is None else " " + "xyz"[side.axis]
+                    parts.append(f"{side.kind}{axis} = {reader(side)(sensed):.2f} {unit}")
+                elif isinstance(side, plan.DistanceValue):
+                    parts.append(f"distance = {reader(side)(sensed) * 1e3:.1f} mm")
+                elif isinstance(side, plan.PositionValue):
+                    parts.append(f"position {'xyz'[side.axis]} = {reader(side)(sensed) * 1e3:.1f} mm")
+                elif isinstance(side, plan.ClearanceValue):
+                    parts.append(f"clearance = {sensed.clearance_m * 1e3:.1f} mm")
+        elif isinstance(c, plan.Contact):
+            parts.append(f"|force| = {np.linalg.norm(sensed.wrench_world[:3]):.2f} N")
+        elif isinstance(c, plan.Logic):
+            visit(c.left)
+            visit(c.right)
+        elif isinstance(c, plan.Negation):
+            visit(c.operand)
+
+    visit(condition)
+    return ", ".join(parts)

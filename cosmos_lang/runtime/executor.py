@@ -1,0 +1,173 @@
+"""`Executor`: runs a plan on the simulated PUMA, instruction by instruction, tick by tick.
+
+Motion segments run through `run_segment` (segment_runner.py); the executor
+follows branches and jumps, captures poses, checks expectations, prints, and
+turns whatever ends the run (the end of the plan, `stop`, a failure, a fault,
+Ctrl-C) into a `RunResult` and a `Recording` of every tick so far.
+"""
+
+from __future__ import annotations
+
+import time
+from typing import Callable
+
+import numpy as np
+
+from cosmos_lang import __version__
+from cosmos_lang.control import kernel_layout as K
+from cosmos_lang.errors import CosmosError
+from cosmos_lang.geometry.pose import Pose
+from cosmos_lang.lang import plan as P
+from cosmos_lang.recording.recording import Recording
+from cosmos_lang.robot.params import ArmParams
+from cosmos_lang.runtime import outcome as O
+from cosmos_lang.runtime.build import build
+from cosmos_lang.runtime.conditions import Sensed, observed, predicate, reader
+from cosmos_lang.runtime.recorder import Recorder
+from cosmos_lang.runtime.segment_runner import SegmentRunner
+from cosmos_lang.runtime.servo_loop import ServoLoop
+
+DEFAULT_DURATION_LIMIT_S = 600.0  # [s] of simulated time: a run that has not ended by then is stopped
+
+
+class Executor:
+    """One run of `plan`. `on_tick(t, instruction, line)` is called every servo tick (progress display)."""
+
+    def __init__(
+        self,
+        plan: P.Plan,
+        *,
+        params: ArmParams | None = None,
+        duration_limit_s: float = DEFAULT_DURATION_LIMIT_S,
+        realtime: bool = False,
+        on_tick: Callable[[float, int, int], None] | None = None,
+        on_print: Callable[[str], None] | None = None,
+    ):
+        if not duration_limit_s > 0:
+            raise CosmosError(f"the duration limit must be > 0 s, got {duration_limit_s}")
+        self.plan = plan
+        self.setup = build(plan, params)
+        self.loop = ServoLoop(self.setup.plant, self.setup.controller, self.setup.avoidance, plan.obstacles)
+        self.recorder = Recorder(plan.obstacles)
+        self.on_print = on_print
+        self.runner = SegmentRunner(self, duration_limit_s, realtime, on_tick)
+        self.result = O.RunResult(program=plan.filename, status="success", message="")
+
+    # ------------------------------------------------------------ the run
+    def run(self) -> tuple[O.RunResult, Recording]:
+        """Run to the end (or the first failure); never raises for what happens on the robot."""
+        wall0 = time.perf_counter()
+        try:
+            self.runner.start()
+            self._instructions()
+        except KeyboardInterrupt:
+            self._fail("interrupted", "interrupted (Ctrl-C)", self.runner.instruction)
+        except CosmosError as error:
+            self._fail("failed", f"fault: {error.message}", self.runner.instruction, kind="fault")
+        except Exception as error:  # a bug of ours: say so, and still keep the recording
+            self._fail("failed", f"fault: internal error {type(error).__name__}: {error}", self.runner.instruction, kind="fault")
+        r = self.result
+        failed_expectations = [e for e in r.expectations if not e.passed]
+        if r.status == "success" and failed_expectations:
+            e = failed_expectations[0]
+            r.status, r.message = "failed", f"{len(failed_expectations)} expectation(s) failed, first at line {e.line}: {e.text}"
+        if r.status == "success" and not r.message:
+            r.message = f"done: {len(r.segments)} segments, {len(r.expectations)} expectations met"
+        r.simulated_s, r.wall_s = self.runner.t, time.perf_counter() - wall0
+        return r, self.recorder.recording([vars(e) for e in r.expectations], self._meta())
+
+    def _instructions(self) -> None:
+        instructions, pc = self.plan.instructions, 0
+        while pc < len(instructions):
+            instruction = instructions[pc]
+            self.runner.instruction = pc
+            if isinstance(instruction, P.Segment):
+                result = self.runner.run(pc, instruction)
+                self.result.segments.append(result)
+                if result.failed:
+                    status = "interrupted" if result.outcome == O.INTERRUPTED else "failed"
+                    self._fail(status, f"line {result.line}: {result.outcome}: {result.detail}", pc, record=False)
+                    return
+            elif isinstance(instruction, P.Branch):
+                if not predicate(instruction.condition)(self.runner.sensed):
+                    pc = instruction.target
+                    continue
+            elif isinstance(instruction, P.Jump):
+                pc = instruction.target
+                continue
+            elif isinstance(instruction, P.Capture):
+                self.runner.sensed.captured[instruction.name] = self.runner.measured_pose()
+                self._event("capture", pc, f"here {instruction.name}")
+            elif isinstance(instruction, P.Expect):
+                self._expect(pc, instruction)
+            elif isinstance(instruction, P.Print):
+                self._print(pc, instruction)
+            elif isinstance(instruction, P.Halt):
+                self._fail("failed", f"line {instruction.span.line}: the program stopped (`stop`)", pc, kind="stop")
+                return
+            pc += 1
+
+    # ------------------------------------------------------------ instructions
+    def _expect(self, pc: int, e: P.Expect) -> None:
+        sensed = self.runner.sensed
+        passed = bool(predicate(e.condition)(sensed))
+        result = O.ExpectationResult(e.span.line, e.text, passed, observed(e.condition, sensed), self.runner.t)
+        self.result.expectations.append(result)
+        self._event("expect", pc, f"{e.text}: {'ok' if passed else 'FAILED'} ({result.observed})", passed=passed)
+
+    def _print(self, pc: int, p: P.Print) -> None:
+        parts = []
+        for item in p.items:
+            if isinstance(item, str):
+                parts.append(item)
+            else:
+                value = reader(item)(self.runner.sensed)
+                if isinstance(item, (P.DistanceValue, P.ClearanceValue, P.PositionValue)):
+                    parts.append(f"{value * 1e3:.1f} mm")
+                else:
+                    parts.append(f"{value:.2f} {'N' if item.kind == 'force' else 'N m'}")
+        text = " ".join(parts)
+        self.result.printed.append(text)
+        self._event("print", pc, text)
+        if self.on_print is not None:
+            self.on_print(text)
+
+    # ------------------------------------------------------------ bookkeeping
+    def _event(self, kind: str, pc: int, message: str, **details) -> None:
+        line = self.plan.instructions[pc].span.line if 0 <= pc < len(self.plan.instructions) else 0
+        self.recorder.event(self.runner.t, kind, pc, line, message, **details)
+
+    def _fail(self, status: str, message: str, pc: int, kind: str | None = None, record: bool = True) -> None:
+        self.result.status, self.result.message = status, message
+        if record:
+            self._event(kind or status, pc, message)
+
+    def _meta(self) -> dict:
+        plan = self.plan
+        return {
+            "cosmos_version": __version__,
+            "program": plan.filename,
+            "source": plan.source,
+            "include_sources": [list(pair) for pair in plan.include_sources],
+            "plan": plan.to_dict(),
+            "obstacle_names": [o.name for o in plan.obstacles],
+            "fixture_names": [f.name for f in plan.fixtures],
+            "servo_rate_hz": plan.controller.servo_rate_hz,
+            "parameter_rate_hz": plan.controller.parameter_rate_hz,
+            "status": self.result.status,
+            "message": self.result.message,
+            "summary": self.result.to_dict(),
+        }
+
+
+def sensed_from(out: np.ndarray, sensed: Sensed) -> None:
+    """Update `sensed` in place from a tick's log line."""
+    sensed.wrench_world = out[K.O_WRENCH_WORLD : K.O_WRENCH_WORLD + 6].copy()
+    sensed.position_m = out[K.O_POS : K.O_POS + 3].copy()
+    sensed.rotation = out[K.O_ROT : K.O_ROT + 9].reshape(3, 3).copy()
+
+
+def measured(out: np.ndarray) -> Pose:
+    T = np.eye(4)
+    T[:3, :3], T[:3, 3] = out[K.O_ROT : K.O_ROT + 9].reshape(3, 3), out[K.O_POS : K.O_POS + 3]
+    return Pose.from_matrix(T)

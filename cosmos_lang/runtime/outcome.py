@@ -1,0 +1,79 @@
+"""What a run did: per segment, per expectation, and as a whole. Plain values, for the summary and JSON."""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass, field
+
+# how a segment ended
+REACHED = "reached"  # the motion arrived (or a dwell's time ran out)
+STOPPED = "stopped"  # an `until` condition fired
+TIMEOUT = "timeout"  # its timeout: handled by the program if labelled, else the run fails
+NOT_REACHED = "not reached"  # the motion did not arrive in time
+GUARD = "guard"  # a guard did not hold: the task stopped safely
+FAULT = "fault"  # the simulation or the runtime failed
+INTERRUPTED = "interrupted"  # Ctrl-C
+
+FAILURES = (NOT_REACHED, GUARD, FAULT, INTERRUPTED)
+
+
+@dataclass
+class SegmentResult:
+    instruction: int
+    line: int
+    statement: str  # the source line, as written
+    kind: str  # line, goal, joints, dwell
+    outcome: str
+    detail: str = ""  # which condition, how far off, what went wrong
+    label: str | None = None  # the flag it set, if any
+    start_s: float = 0.0
+    end_s: float = 0.0
+    max_error_mm: float = 0.0  # largest position error on the position-controlled axes
+    max_force_N: float = 0.0  # largest sensed force magnitude
+    min_clearance_mm: float = float("inf")  # smallest distance between the arm and any obstacle
+
+    @property
+    def duration_s(self) -> float:
+        return self.end_s - self.start_s
+
+    @property
+    def failed(self) -> bool:
+        return self.outcome in FAILURES or (self.outcome == TIMEOUT and self.label is None)
+
+
+@dataclass
+class ExpectationResult:
+    line: int
+    text: str
+    passed: bool
+    observed: str
+    time_s: float
+
+
+@dataclass
+class RunResult:
+    """The whole run. `status` is "success", "failed" (the task) or "interrupted"."""
+
+    program: str
+    status: str
+    message: str
+    segments: list[SegmentResult] = field(default_factory=list)
+    expectations: list[ExpectationResult] = field(default_factory=list)
+    printed: list[str] = field(default_factory=list)
+    simulated_s: float = 0.0
+    wall_s: float = 0.0
+    recording_path: str | None = None
+
+    @property
+    def ok(self) -> bool:
+        return self.status == "success"
+
+    @property
+    def realtime_factor(self) -> float:
+        return self.simulated_s / self.wall_s if self.wall_s > 0 else float("inf")
+
+    def to_dict(self) -> dict:
+        data = asdict(self)
+        data["realtime_factor"] = self.realtime_factor
+        for s, d in zip(self.segments, data["segments"]):
+            d["duration_s"] = s.duration_s
+        return data
