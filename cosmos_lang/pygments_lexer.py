@@ -26,10 +26,11 @@ from pygments.token import (
 __all__ = ["CosmosLexer"]
 
 # The grammar's UNIT terminal: longer units first, so that "N m" is not read as "N" then
-# a name "m"; a unit must not run on into a name, a "^" or a "/" ("mm/s" is not "mm").
+# a name "m"; a unit must not run on into a name or a "^", nor into "/" and a letter
+# ("mm/s" is one unit, "6 mm/2" is 6 mm divided by 2).
 UNIT = (
     r"(N[ \t]+m|mm/s\^2|cm/s\^2|m/s\^2|deg/s\^2|rad/s\^2|mm/s|cm/s|m/s|deg/s|rad/s"
-    r"|/s\^2|/s|mm|cm|m|deg|rad|N|ms|s|Hz|kg)(?![A-Za-z0-9_^/])"
+    r"|/s\^2|/s|mm|cm|m|deg|rad|N|ms|s|Hz|kg)(?![A-Za-z0-9_^]|/[A-Za-z^])"
 )
 NUMBER = r"(?:\d+\.\d*|\.\d+|\d+)(?:[eE][-+]?\d+)?"
 IDENTIFIER = r"[A-Za-z_][A-Za-z0-9_]*"

@@ -23,7 +23,7 @@ class Pose:
             raise ValueError("a Pose needs 3 position coordinates and 4 quaternion components")
         norm = np.linalg.norm(q)
         if not np.isfinite(norm) or norm < 1e-9:
-            raise ValueError(f"quaternion {tuple(q)} has no direction")
+            raise ValueError(f"the quaternion ({', '.join(f'{float(v):g}' for v in q)}) has no direction (its norm is 0)")
         q = q / norm
         if q[0] < 0:  # one representative per rotation, so equal poses compare equal
             q = -q

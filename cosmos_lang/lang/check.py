@@ -208,6 +208,8 @@ class Checker:
             if right.value == 0:
                 raise self.error("division by zero", e.right.span)
             return Quantity(left.value / right.value, left.dim / right.dim)
+        if isinstance(left, Quantity) and isinstance(right, Vector) and e.op == "*":
+            left, right = right, left  # a number times a vector scales it, from either side
         if isinstance(left, Vector) and isinstance(right, Quantity) and e.op in "*/":
             scale = right.value if e.op == "*" else 1.0 / right.value if right.value else None
             if scale is None:
@@ -239,7 +241,7 @@ class Checker:
         value = self._eval_Name(ast.Name(ref.name, ref.span), scope)
         if isinstance(value, CapturedFrame):
             return plan.FrameSpec("captured", value.right, value.name)
-        return plan.FrameSpec("fixed", self.expect_frame(value, "this frame", ref.span))
+        return plan.FrameSpec("fixed", self.expect_frame(value, f"`in {ref.name}`", ref.span))
 
     def _eval_WrenchReading(self, e: ast.WrenchReading, scope):
         if e.axis is not None and (e.kind == "force") == e.axis.startswith("r"):

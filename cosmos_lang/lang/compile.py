@@ -17,12 +17,13 @@ from cosmos_lang.geometry.pose import Pose
 from cosmos_lang.lang import ast, plan
 from cosmos_lang.lang import declarations as D
 from cosmos_lang.lang import units as U
-from cosmos_lang.lang.check import Binding, Checker, Scope
+from cosmos_lang.lang.ast import AXES
+from cosmos_lang.lang.check import BUILTINS, Binding, Checker, Scope
 from cosmos_lang.lang.flow import MAX_UNROLLED, Flow
-from cosmos_lang.lang.parsing import parse
+from cosmos_lang.lang.parsing import keywords, parse
 from cosmos_lang.lang.physical import World
 from cosmos_lang.lang.source import CompileError, CompileErrors, Sources, Span, code_of
-from cosmos_lang.lang.values import CapturedFrame, Frame, Joints, Measured, Quantity, Reading
+from cosmos_lang.lang.values import CapturedFrame, Frame, Joints, Measured, Procedure, Quantity, Reading, Vector
 from cosmos_lang.robot.params import ArmParams, load_arm_params
 from cosmos_lang.robot.puma560 import Puma560
 from cosmos_lang.robot.tools import sized_tool
@@ -55,6 +56,7 @@ class Compiler(Flow):
         self.includes: list[Path] = []  # the files being included now (to find cycles)
         self.included: dict[Path, Span] = {}  # every file included, and where
         self.include_sources: list[tuple[str, str]] = []
+        self.display_paths: dict[str, Path] = {}  # an included file's name in messages -> its path
         self.nesting: list[Scope] = []
         self.world: World | None = None
         self.pose: Pose | None = None  # where the tool will be, when the compiler can know it
@@ -196,6 +198,10 @@ class Compiler(Flow):
     def declare(self, name, kind, value, span, scope: Scope, runtime: bool = False) -> None:
         if scope.lookup(name) is not None and scope.lookup(name).kind == "builtin":
             raise self.error(f"'{name}' is a predefined name", span, "choose another name")
+        if name in BUILTINS:
+            raise self.error(f"'{name}' is a built-in function", span, "choose another name")
+        if name in keywords() and name not in AXES:
+            raise self.error(f"'{name}' is a word of the language", span, "choose another name")
         if name in scope.names:
             raise self.error(f"'{name}' is already declared", span, f"at {scope.names[name].span}")
         scope.names[name] = Binding(kind, value, span, self.depth)
@@ -282,8 +288,14 @@ class Compiler(Flow):
             value = self.checker.eval(expr, scope)
             if isinstance(value, Reading):
                 items.append(value.value)
+            elif isinstance(value, Measured):  # true or false at run time
+                items.append(plan.PrintCondition(value.condition))
+            elif isinstance(value, CapturedFrame):
+                items.append(plan.CapturedTarget(value.left, value.name, value.right))
             elif isinstance(value, str):
                 items.append(value)
+            elif isinstance(value, Procedure):
+                raise self.error(f"'{value.name}' is a procedure: call it, do not print it", expr.span)
             else:
                 items.append(_text(value))
         self.emit(plan.Print(tuple(items), s.span))
@@ -303,4 +315,6 @@ def _text(value) -> str:
         return f"frame at ({p[0]:.1f}, {p[1]:.1f}, {p[2]:.1f}) mm"
     if isinstance(value, Joints):
         return "joints(" + ", ".join(f"{np.degrees(q):.1f} deg" for q in value.q_rad) + ")"
+    if isinstance(value, Vector):
+        return "(" + ", ".join(_text(item) for item in value.items) + ")"
     return str(value).lower() if isinstance(value, bool) else str(value)

@@ -34,8 +34,9 @@ def tool_spec(decl: ast.ToolDecl, checker: Checker, scope: Scope, params: ArmPar
     options = []
     for option in decl.options:
         if option.name not in allowed:
-            names = ", ".join(allowed) or "none"
-            raise checker.error(f"the {decl.name} has no option '{option.name}'", option.span, f"its options: {names}")
+            if not allowed:
+                raise checker.error(f"the bare flange (`tool {decl.name}`) has no options", option.span, "choose a peg or a probe to size a tool")
+            raise checker.error(f"the {decl.name} has no option '{option.name}'", option.span, f"its options: {', '.join(allowed)}")
         value = checker.expect_positive(checker.eval(option.value, scope), allowed[option.name], f"the tool's {option.name}", option.span)
         options.append((option.name, value))
     if len({name for name, _ in options}) != len(options):
@@ -102,9 +103,13 @@ def gains(decl: ast.GainsDecl, checker: Checker, scope: Scope) -> TaskGains:
     if "bandwidth" not in given:
         raise checker.error("the gains need a bandwidth", decl.span, "gains bandwidth 10 rad/s ratio 1")
 
+    units = {o.name: getattr(o.value, "unit", None) for o in decl.options}
+
     def angular(name):
         value, span = given[name]
         if isinstance(value, Quantity) and value.dim == U.FREQUENCY:
+            if units.get(name) != "Hz":
+                raise checker.error(f"the {name} is an angular frequency: write it in rad/s (or Hz)", span, "gains bandwidth 10 rad/s")
             return 2.0 * np.pi * value.value  # Hz
         return checker.expect_positive(value, U.ANGULAR_SPEED, f"the {name}", span)
 
@@ -140,7 +145,8 @@ def object_decl(decl: ast.ObjectDecl, checker: Checker, scope: Scope):
     for option in decl.options:
         kind = "moving" if option.kind in ("velocity", "path") else option.kind
         if kind in seen:
-            raise checker.error(f"`{option.kind}` is given twice", option.span)
+            what = "an obstacle moves one way: `moving velocity` or `moving path`" if kind == "moving" else f"`{option.kind}` is given twice"
+            raise checker.error(what, option.span)
         seen.add(kind)
         if option.kind == "influence":
             rho0 = checker.expect_positive(checker.eval(option.values[0], scope), U.LENGTH, "the influence distance", option.span)
@@ -151,10 +157,13 @@ def object_decl(decl: ast.ObjectDecl, checker: Checker, scope: Scope):
         elif option.kind == "velocity":
             motion = ConstantVelocity(_velocity(checker.eval(option.values[0], scope), checker, option.values[0].span))
         else:
-            motion = _waypoints(option, checker, scope)
-    force, at = (repulsion[0], repulsion[1]) if repulsion else DEFAULT_REPULSION
-    if not at < rho0:
-        raise checker.error(f"the repulsion is given at {at * 1e3:g} mm, outside the influence distance", repulsion[2] if repulsion else decl.span)
+            motion = _waypoints(option, checker, scope, pose)
+    if repulsion is not None:
+        force, at = repulsion[0], repulsion[1]
+        if not at < rho0:
+            raise checker.error(f"the repulsion is given at {at * 1e3:g} mm, outside the influence distance ({rho0 * 1e3:g} mm)", repulsion[2])
+    else:  # the default: 50 N at 20 mm, or at a fifth of a smaller influence distance
+        force, at = DEFAULT_REPULSION[0], min(DEFAULT_REPULSION[1], 0.2 * rho0)
     return Obstacle(decl.name, tuple(parts), pose, rho0_m=rho0, eta=eta_for(force, at, rho0), motion=motion)
 
 
@@ -164,11 +173,12 @@ def _velocity(value, checker: Checker, span) -> tuple[float, float, float]:
     return tuple(i.value for i in value.items)
 
 
-def _waypoints(option: ast.ObjectOption, checker: Checker, scope: Scope) -> Waypoints:
+def _waypoints(option: ast.ObjectOption, checker: Checker, scope: Scope, at: Pose) -> Waypoints:
+    """The path's waypoints are frames in the obstacle's `at` frame."""
     times, poses = [], []
     for time_expr, frame_expr in zip(option.values[0::2], option.values[1::2]):
         times.append(checker.expect_dim(checker.eval(time_expr, scope), U.TIME, "a waypoint's time", time_expr.span))
-        poses.append(checker.expect_frame(checker.eval(frame_expr, scope), "a waypoint", frame_expr.span))
+        poses.append(at @ checker.expect_frame(checker.eval(frame_expr, scope), "a waypoint", frame_expr.span))
     if len(times) < 2 or any(b <= a for a, b in zip(times, times[1:])):
         raise checker.error("a path needs at least two waypoints at increasing times", option.span)
     return Waypoints(tuple(times), tuple(poses))
@@ -219,6 +229,8 @@ def compliance(block: ast.Comply, checker: Checker, scope: Scope, task_gains: Ta
                 raise checker.error("a stiffness cannot be negative", spec.values[0].span)
             if len(values) > 1:
                 kv[i] = checker.expect_positive(values[1], U.FREQUENCY, f"the damping on {spec.axis}", spec.values[1].span)
+            elif kp[i] > 0.0:
+                kv[i] = 2.0 * np.sqrt(kp[i])  # critically damped, as the task's own gains are
         elif spec.kind == "deviation":
             deviation[i] = checker.expect_positive(values[0], U.ANGLE if rotational else U.LENGTH, f"the deviation on {spec.axis}", spec.values[0].span)
     return Compliance(

@@ -12,8 +12,9 @@ from pathlib import Path
 
 from cosmos_lang.lang import ast, plan
 from cosmos_lang.lang import units as U
-from cosmos_lang.lang.check import Binding, Checker, Scope
-from cosmos_lang.lang.parsing import parse
+from cosmos_lang.lang.check import BUILTINS, Binding, Checker, Scope
+from cosmos_lang.lang.ast import AXES
+from cosmos_lang.lang.parsing import keywords, parse
 from cosmos_lang.lang.source import Span
 from cosmos_lang.lang.values import (
     CapturedFrame,
@@ -40,6 +41,8 @@ class Flow:
                 raise self.error(f"unknown parameter type '{param.type}'", param.span, hint)
             if param.name in names:
                 raise self.error(f"'{param.name}' is a parameter twice", param.span)
+            if (param.name in keywords() and param.name not in AXES) or param.name in BUILTINS:
+                raise self.error(f"'{param.name}' is a word of the language", param.span, "choose another name")
             names.add(param.name)
         self.declare(s.name, "proc", Procedure(s.name, s.params, s.body, scope), s.span, scope)
 
@@ -68,7 +71,8 @@ class Flow:
             raise self.error("`include` belongs at the top of the program", s.span)
         if self.root is None:
             raise self.error("this program has no folder to include from", s.span, "compile it from a file")
-        base = Path(s.span.filename).parent if s.span.filename != self.filename else self.root
+        including = self.display_paths.get(s.span.filename)  # None: the program itself
+        base = including.parent if including is not None else self.root
         path = (base / s.path).resolve()
         if not path.is_relative_to(self.root.resolve()):
             raise self.error(f"'{s.path}' is outside the program's folder", s.span, "a program may include only files in its own folder")
@@ -81,11 +85,14 @@ class Flow:
             text = path.read_text(encoding="utf-8")
         except (OSError, UnicodeDecodeError) as exc:
             raise self.error(f"cannot read '{s.path}' ({getattr(exc, 'strerror', None) or exc})", s.span) from None
-        self.files.append(str(path))
-        self.include_sources.append((str(path), text))
+        # named as the program is (relative to where it was given from), so messages read alike
+        shown = str(Path(self.filename).parent / path.relative_to(self.root.resolve()))
+        self.display_paths[shown] = path
+        self.files.append(shown)
+        self.include_sources.append((shown, text))
         self.includes.append(path)
         try:
-            program = parse(text, str(path), self.sources)
+            program = parse(text, shown, self.sources)
             self._statements(program.statements, scope, top=True)
         finally:
             self.includes.pop()

@@ -65,7 +65,7 @@ def _unit(v) -> str:
 
 def _operand(v, unit: str = "") -> str:
     if isinstance(v, plan.WrenchValue):
-        axis = "" if v.axis is None else f" {AXES[v.axis]}"
+        axis = "" if v.axis is None else f" {AXES[v.axis + (3 if v.kind == 'moment' else 0)]}"
         return f"{v.kind}{axis} in {_frame(v.frame)}"
     if isinstance(v, plan.DistanceValue):
         return f"distance to {target_text(v.target)}"
@@ -76,6 +76,16 @@ def _operand(v, unit: str = "") -> str:
     if unit == "mm":
         return f"{1e3 * v:g} mm"
     return f"{v:g} {unit}".rstrip()
+
+
+def _printed(item) -> str:
+    if isinstance(item, str):
+        return item
+    if isinstance(item, plan.PrintCondition):
+        return f"[{condition_text(item.condition)}]"
+    if isinstance(item, plan.CapturedTarget):
+        return f"[{item.name}]"
+    return _operand(item)
 
 
 def _segment(s: plan.Segment) -> str:
@@ -108,7 +118,7 @@ def instruction_text(i) -> str:
     if isinstance(i, plan.Expect):
         return i.text if i.text.startswith("expect") else f"expect {i.text}"
     if isinstance(i, plan.Print):
-        return "print  " + " ".join(x if isinstance(x, str) else _operand(x) for x in i.items)
+        return "print  " + " ".join(_printed(x) for x in i.items)
     if isinstance(i, plan.Halt):
         return "stop"
     return type(i).__name__

@@ -37,6 +37,10 @@ def _limits(options, checker, scope, kind: str) -> tuple[MotionLimits, str]:
                 values["w_max_rad_s"] = checker.expect_positive(value, U.ANGULAR_SPEED, "a joint move's speed", option.span)
             else:
                 values["v_max_m_s"] = checker.expect_positive(value, U.SPEED, "the speed", option.span)
+        elif option.name == "accel" and kind == "go_to":
+            raise checker.error("a goal has no acceleration limit: it is approached as an attractive pole", option.span, "limit its speed instead")
+        elif option.name == "turn" and kind == "joints":
+            raise checker.error("a joint move has one speed, for every joint: `speed`", option.span, "move joints to qn speed 30 deg/s")
         elif option.name == "accel":
             dim = U.ANGULAR_ACCELERATION if kind == "joints" else U.ACCELERATION
             number = checker.expect_positive(value, dim, "the acceleration", option.span)
@@ -97,12 +101,12 @@ def build_segment(compiler, s, scope) -> plan.Segment:
     if s.kind in ("move_to", "go_to"):
         target = _frame_target(compiler, value, s.target.span)
     elif s.kind == "approach":
-        distance = checker.expect_dim(checker.eval(s.distance, scope), U.LENGTH, "`approach ... by`", s.distance.span)
+        distance = checker.expect_positive(checker.eval(s.distance, scope), U.LENGTH, "`approach ... by`", s.distance.span)
         offset = Pose((0.0, 0.0, -distance))  # back along the target's approach axis (its z)
         target = _frame_target(compiler, value, s.target.span)
         target = plan.PoseTarget(target.pose @ offset) if isinstance(target, plan.PoseTarget) else plan.CapturedTarget(target.left, target.name, target.right @ offset)
     elif s.kind == "depart":
-        distance = checker.expect_dim(value, U.LENGTH, "`depart`", s.target.span)
+        distance = checker.expect_positive(value, U.LENGTH, "`depart`", s.target.span)
         target = plan.RelativeTarget(Pose((0.0, 0.0, -distance)), "tool")
     elif s.kind == "move_by":
         delta = checker.expect_frame(value, "`move by`", s.target.span)

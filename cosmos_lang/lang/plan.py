@@ -213,8 +213,17 @@ class Expect:
 
 
 @dataclass(frozen=True)
+class PrintCondition:
+    """A condition printed as true or false, as it is when the print runs."""
+
+    condition: "Condition"
+
+
+@dataclass(frozen=True)
 class Print:
-    items: tuple[Union[str, WrenchValue, PositionValue, DistanceValue, ClearanceValue], ...]
+    """Text, readings, conditions and captured poses, printed when the instruction runs."""
+
+    items: tuple[Union[str, WrenchValue, PositionValue, DistanceValue, ClearanceValue, PrintCondition, CapturedTarget], ...]
     span: Span
 
 

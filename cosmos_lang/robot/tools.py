@@ -40,7 +40,7 @@ def sized_tool(params: ArmParams, name: str, **options: float) -> Tool:
     tip = options.get("tip", next((p.shape.radius_m for p in base.parts if isinstance(p.shape, Sphere)), 0.0))
     rod_length = length - 2.0 * tip
     if rod_length <= 0.0:
-        raise ModelError(f"a {name} {length * 1e3:.0f} mm long cannot have a {tip * 1e3:.0f} mm tip radius")
+        raise ModelError(f"a {name} {length * 1e3:.0f} mm long cannot have a tip radius of {tip * 1e3:.0f} mm")
     shapes = [PlacedShape(Cylinder(radius, 0.5 * rod_length), Pose((0.0, 0.0, 0.5 * rod_length)))]
     if name == "probe":
         shapes.append(PlacedShape(Sphere(tip), Pose((0.0, 0.0, length - tip))))

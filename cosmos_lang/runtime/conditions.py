@@ -133,7 +133,7 @@ def observed(condition, sensed: Sensed) -> str:
             for side in (c.left, c.right):
                 if isinstance(side, plan.WrenchValue):
                     unit = "N" if side.kind == "force" else "N m"
-                    axis = "" if side.axis is None else " " + "xyz"[side.axis]
+                    axis = "" if side.axis is None else " " + ("r" if side.kind == "moment" else "") + "xyz"[side.axis]
                     parts.append(f"{side.kind}{axis} = {reader(side)(sensed):.2f} {unit}")
                 elif isinstance(side, plan.DistanceValue):
                     parts.append(f"distance = {reader(side)(sensed) * 1e3:.1f} mm")

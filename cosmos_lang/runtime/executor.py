@@ -26,6 +26,7 @@ from cosmos_lang.runtime.conditions import Sensed, observed, predicate, reader
 from cosmos_lang.runtime.recorder import Recorder
 from cosmos_lang.runtime.segment_runner import SegmentRunner
 from cosmos_lang.runtime.servo_loop import ServoLoop
+from cosmos_lang.runtime.targets import resolve_pose
 
 DEFAULT_DURATION_LIMIT_S = 600.0  # [s] of simulated time: a run that has not ended by then is stopped
 
@@ -120,6 +121,11 @@ class Executor:
         for item in p.items:
             if isinstance(item, str):
                 parts.append(item)
+            elif isinstance(item, P.PrintCondition):
+                parts.append(str(predicate(item.condition)(self.runner.sensed)).lower())
+            elif isinstance(item, P.CapturedTarget):
+                pose = resolve_pose(item, self.runner.sensed.captured)
+                parts.append("frame at (" + ", ".join(f"{1e3 * v:.1f}" for v in pose.position) + ") mm")
             else:
                 value = reader(item)(self.runner.sensed)
                 if isinstance(item, (P.DistanceValue, P.ClearanceValue, P.PositionValue)):

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import re
 from functools import lru_cache
 
 from lark import Lark, UnexpectedCharacters, UnexpectedInput, UnexpectedToken
@@ -31,6 +32,17 @@ WORDS = {
 def _parser() -> Lark:
     grammar = (data_dir("grammar") / "cosmos.lark").read_text(encoding="utf-8")
     return Lark(grammar, parser="lalr", lexer="contextual", propagate_positions=True, maybe_placeholders=False)
+
+
+@lru_cache(maxsize=1)
+def keywords() -> frozenset[str]:
+    """The grammar's words that look like names (move, tool, force, ...)."""
+    words = set()
+    for terminal in _parser().terminals:
+        pattern = terminal.pattern
+        if pattern.type == "str" and pattern.value.isidentifier():
+            words.add(pattern.value)
+    return frozenset(words)
 
 
 def _word(terminal: str) -> str:
@@ -79,6 +91,37 @@ def _end_of_text(text: str) -> tuple[int, int]:
     return 1, 1
 
 
+_NUMBER_THEN_WORD = re.compile(r"(?<![A-Za-z0-9_.])(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?[ \t]*([A-Za-z][A-Za-z0-9_/^]*)")
+UNITS_WRITTEN = "mm, cm, m; deg, rad; N, N m; s, ms; mm/s, m/s, deg/s, rad/s; mm/s^2; Hz, /s, /s^2; kg"
+
+
+def _likely_cause(text: str, line: int, column: int, filename: str, sources: Sources) -> CompileError | None:
+    """A clearer error for the usual causes of a syntax error at (line, column): an unknown unit, a stray timeout."""
+    lines = text.split("\n")
+    quantity = re.compile(_parser().get_terminal("QUANTITY").pattern.to_regexp())
+    for k in range(max(0, line - 2), min(line, len(lines))):
+        code = lines[k].split("#", 1)[0]
+        for match in _NUMBER_THEN_WORD.finditer(code):
+            word = match.group(3)
+            if k + 1 == line and match.start() + 1 > column:
+                break
+            if word in keywords() or word.split("/")[0] in keywords():
+                continue
+            known = quantity.match(code, match.start())
+            if known is not None and known.end() > match.start(3):
+                continue  # a unit, perhaps with more after it
+            start = match.start(3) + 1
+            span = Span(filename, k + 1, start, k + 1, start + len(word))
+            return sources.error(f"unknown unit '{word}'", span, f"the units: {UNITS_WRITTEN}")
+    before = lines[line - 1][: column - 1] if 0 < line <= len(lines) else ""
+    if re.search(r"\btimeout\s*$", before) and "until" not in before:
+        start = before.rindex("timeout") + 1
+        return sources.error(
+            "a timeout belongs to an `until`", Span(filename, line, start, line, start + 7), "until contact or timeout 3 s, or until timeout 3 s"
+        )
+    return None
+
+
 def _syntax_error(exc: UnexpectedInput, filename: str, sources: Sources, text: str) -> CompileError:
     line, column = max(exc.line, 1) if exc.line else 1, max(exc.column, 1) if exc.column else 1
     at_end = isinstance(exc, UnexpectedToken) and exc.token.type == "$END" or not isinstance(exc, (UnexpectedToken, UnexpectedCharacters))
@@ -98,7 +141,7 @@ def _syntax_error(exc: UnexpectedInput, filename: str, sources: Sources, text: s
         except UnexpectedInput:
             pass
     hint = _expected(expected) or None
-    return sources.error(f"unexpected {token}", span, hint)
+    return _likely_cause(text, line, column, filename, sources) or sources.error(f"unexpected {token}", span, hint)
 
 
 def _more_syntax_errors(text: str, first: UnexpectedInput, filename: str, sources: Sources) -> list[CompileError]:
