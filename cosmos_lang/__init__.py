@@ -11,7 +11,7 @@ __version__ = "0.1.0"
 
 from cosmos_lang.errors import CosmosError, ModelError
 
-__all__ = ["__version__", "CosmosError", "ModelError", "compile_file", "compile_source"]
+__all__ = ["__version__", "CosmosError", "ModelError", "compile_file", "compile_source", "load_recording", "run_file"]
 
 
 def compile_source(text: str, filename: str = "<input>", **options):
@@ -26,3 +26,24 @@ def compile_file(path):
     from cosmos_lang.lang.api import compile_file as compile_
 
     return compile_(path)
+
+
+def run_file(path, **options):
+    """Compile and run a `.cos` file on the simulated PUMA; returns its `Recording`.
+
+    Options: `record` (a path: the recording is also written there), `duration_limit_s`,
+    `realtime`. The run's outcome is in `recording.meta["status"]` ("success", "failed",
+    "interrupted") and `recording.meta["summary"]`. A program that does not compile raises
+    `CompileError`; what happens on the robot never raises.
+    """
+    from cosmos_lang.lang.api import compile_file as compile_
+    from cosmos_lang.runtime.api import run_plan
+
+    return run_plan(compile_(path), **options)[1]
+
+
+def load_recording(path):
+    """A recording written by a run (`cosmos_lang.recording.Recording`); never unpickles."""
+    from cosmos_lang.recording.recording import load_recording as load
+
+    return load(path)

@@ -17,6 +17,8 @@ simulated PUMA 560 (MuJoCo plant, pinocchio model)."""
 
 EPILOG = """\
 examples:
+  cosmos run programs/05_peg_in_hole.cos    run a program on the simulated PUMA, print a summary
+  cosmos plot runs/05_peg_in_hole-*.npz    plot a recorded run
   cosmos check programs/*.cos      parse and check programs: every error, with file:line:col
   cosmos compile prog.cos          the plan a program compiles to (--json for all of it)
   cosmos info                      the arm: joints, limits, configurations, tools
@@ -25,18 +27,18 @@ examples:
   cosmos validate --json v.json    measure the controller against the paper's claims
   cosmos bench                     time the controller against a bare mj_step
 
-exit codes: 0 success, 1 the task failed, 2 bad input or misuse."""
+exit codes: 0 success, 1 the task failed, 2 bad input or misuse, 130 interrupted."""
 
 
 def build_parser() -> argparse.ArgumentParser:
-    from cosmos_lang.cli import bench, check, hold, info, validate
+    from cosmos_lang.cli import bench, check, hold, info, plot, run, validate
 
     parser = argparse.ArgumentParser(
         prog="cosmos", description=DESCRIPTION, epilog=EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter
     )
     parser.add_argument("--version", action="version", version=f"cosmos {__version__}")
     commands = parser.add_subparsers(dest="command", metavar="COMMAND")
-    for module in (check, info, hold, validate, bench):
+    for module in (run, check, plot, info, hold, validate, bench):
         module.add_parser(commands)
     return parser
 

@@ -64,7 +64,8 @@ class Executor:
         except KeyboardInterrupt:
             self._fail("interrupted", "interrupted (Ctrl-C)", self.runner.instruction)
         except CosmosError as error:
-            self._fail("failed", f"fault: {error.message}", self.runner.instruction, kind="fault")
+            hint = f" ({error.hint})" if error.hint else ""
+            self._fail("failed", f"fault: {error.message}{hint}", self.runner.instruction, kind="fault")
         except Exception as error:  # a bug of ours: say so, and still keep the recording
             self._fail("failed", f"fault: internal error {type(error).__name__}: {error}", self.runner.instruction, kind="fault")
         r = self.result

@@ -14,6 +14,7 @@ import time
 import numpy as np
 
 from cosmos_lang.control import kernel_layout as K
+from cosmos_lang.control.osc import STATIC_RATE_RAD_S
 from cosmos_lang.errors import SimulationError
 from cosmos_lang.geometry.pose import Pose
 from cosmos_lang.lang import plan as P
@@ -29,6 +30,7 @@ SAFE_STOP_S = 0.5  # [s] a tripped guard: hold the pose (all axes position-contr
 RUNAWAY_FACTOR = 4.0  # a joint rate beyond this times the controller's joint-rate limit is a fault
 PENETRATION_FAULT_M = 0.010  # [m] deeper contact than this is a fault (the contact model is soft, not this soft)
 PENETRATION_CHECK_TICKS = 10
+SATURATION_FAULT_S = 1.0  # [s] motor torques at their limits this long, without a break, is a fault
 SETTLE_S = 0.05  # [s] the start configuration is held this long before the program's first instruction
 
 
@@ -53,6 +55,7 @@ class SegmentRunner:
         self.wall0 = None
         self._current = Compliance.position()
         self._ticks_since_contact_check = 0
+        self._saturated_since_s: float | None = None
 
     def start(self) -> None:
         """Hold the start configuration for SETTLE_S, then zero the wrist sensor (at rest, out of contact).
@@ -65,6 +68,18 @@ class SegmentRunner:
         self.ex.recorder.event(self.t, "settle", -1, 0, f"holding the start configuration for {SETTLE_S * 1e3:.0f} ms, zeroing the wrist sensor")
         for _ in range(max(1, int(round(SETTLE_S / self.period_s)))):
             self._tick(-1, 0, row, crow)
+            qd = self.out[K.O_QD : K.O_QD + 6]
+            if not np.all(np.isfinite(self.out[: K.O_WRENCH_WORLD + 6])) or np.max(np.abs(qd)) > self.rate_limit:
+                raise SimulationError(
+                    f"the arm did not hold its start configuration (joint rates up to {np.max(np.abs(qd)):.3g} rad/s "
+                    f"at t = {self.t:.3f} s): the gains are unstable at this servo rate",
+                    hint="kp dt^2 and kv dt must stay well below 1: e.g. gains bandwidth 10 rad/s at 1000 Hz",
+                )
+        if np.max(np.abs(self.plant.qd)) > STATIC_RATE_RAD_S:
+            raise SimulationError(
+                f"the arm is still moving after holding its start configuration for {SETTLE_S * 1e3:.0f} ms "
+                f"(joint rates up to {np.max(np.abs(self.plant.qd)):.3g} rad/s): the gains may be unstable"
+            )
         terms = self.controller.evaluate_parameters(self.plant.q)
         self.controller.tare(terms, self.plant.q, self.plant.qd, self.plant.wrench_on_tool(), self.state)
 
@@ -138,6 +153,13 @@ class SegmentRunner:
             j = int(np.argmax(np.abs(qd)))
             result.outcome, result.detail = O.FAULT, f"runaway: joint {j + 1} at {qd[j]:.1f} rad/s (t = {self.t:.3f} s)"
             return True
+        if self._saturated_since_s is not None and self.t - self._saturated_since_s >= SATURATION_FAULT_S:
+            result.outcome = O.FAULT
+            result.detail = (
+                f"the motor torques stayed at their limits for {SATURATION_FAULT_S:g} s (from t = {self._saturated_since_s:.2f} s): "
+                "the gains are too high for the servo rate, or the task asks more than the motors can give"
+            )
+            return True
         penetration = self._penetration()
         if penetration is not None:
             result.outcome, result.detail = O.FAULT, penetration
@@ -183,6 +205,10 @@ class SegmentRunner:
     # ------------------------------------------------------------ the tick
     def _tick(self, pc: int, line: int, row: np.ndarray, crow: np.ndarray) -> None:
         saturated, evaluated = self.loop.tick(self.t, row, crow, self.state, self.out)
+        if not saturated:
+            self._saturated_since_s = None
+        elif self._saturated_since_s is None:
+            self._saturated_since_s = self.t
         self.ex.recorder.tick(self.t, self.out, row, crow, pc, line, evaluated, saturated, self.loop.clearance_m)
         self.t += self.period_s
         s, out = self.sensed, self.out

@@ -1,0 +1,50 @@
+"""What `cosmos run` shows while it runs: a live line on a terminal, one line per segment otherwise."""
+
+from __future__ import annotations
+
+from rich.console import Console
+from rich.live import Live
+from rich.text import Text
+
+from cosmos_lang.lang.plan import Plan, Segment
+
+REFRESH_S = 0.1  # [s] of simulated time between updates of the live line
+
+
+class Progress:
+    """`tick(t, instruction, line)` every servo tick; `printed(text)` for the program's prints."""
+
+    def __init__(self, plan: Plan, console: Console, quiet: bool = False):
+        self.plan, self.console, self.quiet = plan, console, quiet
+        self.segments = sum(isinstance(i, Segment) for i in plan.instructions)
+        self.live = Live(console=console, transient=True, refresh_per_second=8) if console.is_terminal and not quiet else None
+        self.instruction, self.next_update_s, self.started = -1, 0.0, 0
+
+    def __enter__(self) -> Progress:
+        if self.live is not None:
+            self.live.__enter__()
+        return self
+
+    def __exit__(self, *exc) -> None:
+        if self.live is not None:
+            self.live.__exit__(*exc)
+
+    def _statement(self, pc: int) -> str:
+        span = self.plan.instructions[pc].span
+        return f"line {span.line}: {self.plan.source_line(span)}"
+
+    def tick(self, t_s: float, pc: int, line: int) -> None:
+        if pc != self.instruction:
+            self.instruction = pc
+            if pc >= 0:
+                self.started += 1
+                if self.live is None and not self.quiet:
+                    self.console.print(f"  {t_s:7.2f} s  {self._statement(pc)}")
+        if self.live is not None and t_s >= self.next_update_s:
+            self.next_update_s = t_s + REFRESH_S
+            where = self._statement(pc) if pc >= 0 else "holding the start configuration"
+            self.live.update(Text(f"  simulated {t_s:6.2f} s  segment {self.started}  {where}"))
+
+    def printed(self, text: str) -> None:
+        if not self.quiet:
+            self.console.print(f"  print: {text}")

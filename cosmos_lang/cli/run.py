@@ -1,0 +1,88 @@
+"""`cosmos run`: a program on the simulated PUMA, with a progress display, a summary and a recording."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from pathlib import Path
+
+from cosmos_lang.cli.common import console
+
+EXIT_OK, EXIT_FAILED, EXIT_USAGE, EXIT_INTERRUPTED = 0, 1, 2, 130
+RUNS_DIR = Path("runs")
+
+
+def add_parser(commands) -> None:
+    parser = commands.add_parser(
+        "run",
+        help="run a program on the simulated PUMA 560 and record it",
+        description="Compile a .cos program and execute its plan with the operational-space controller on the "
+        "simulated PUMA 560 (headless). Prints progress, then a summary: one row per motion segment (source "
+        "line, statement, outcome, duration, largest tracking error, largest force, smallest obstacle "
+        "clearance), the expectations, and the totals. The run is recorded (every servo tick) whatever "
+        "its outcome: by default to runs/<program>-<date>-<time>.npz in the current folder.",
+        epilog="exit codes: 0 the task succeeded, 1 it failed (a timeout, a guard, an expectation, a fault, "
+        "`stop`), 2 the program does not compile or the command is misused, 130 interrupted (Ctrl-C); "
+        "the recording is written in every case.",
+    )
+    parser.add_argument("file", metavar="FILE", help=".cos program")
+    parser.add_argument("--record", metavar="FILE", help="write the recording here (.npz; default: runs/<program>-<date>-<time>.npz)")
+    parser.add_argument("--no-record", action="store_true", help="do not write a recording")
+    parser.add_argument("--plot", metavar="FILE", help="also plot the run (PNG or PDF, from the file's extension)")
+    parser.add_argument("--json", metavar="FILE", help="also write the summary as JSON")
+    parser.add_argument("--realtime", action="store_true", help="pace the simulation at wall-clock speed")
+    parser.add_argument("--duration-limit", metavar="S", type=float, default=600.0,
+                        help="stop a run that has not ended after S seconds of simulated time (default: 600)")
+    parser.add_argument("-q", "--quiet", action="store_true", help="print only the outcome line (and errors)")
+    parser.set_defaults(run=run)
+
+
+def default_recording_path(program: Path) -> Path:
+    return RUNS_DIR / f"{program.stem}-{time.strftime('%Y%m%d-%H%M%S')}.npz"
+
+
+def run(args: argparse.Namespace) -> int:
+    from cosmos_lang.cli.progress import Progress
+    from cosmos_lang.cli.summary import render_summary
+    from cosmos_lang.lang.api import compile_file
+    from cosmos_lang.lang.source import CompileError, CompileErrors
+    from cosmos_lang.runtime.api import run_plan
+
+    program = Path(args.file)
+    if not program.is_file():
+        print(f"cosmos run: error: no such file: {program}", file=sys.stderr)
+        return EXIT_USAGE
+    if not args.duration_limit > 0:
+        print(f"cosmos run: error: --duration-limit must be > 0, got {args.duration_limit}", file=sys.stderr)
+        return EXIT_USAGE
+    try:
+        plan = compile_file(program)
+    except CompileErrors as errors:
+        print("\n".join(e.format() for e in errors.errors), file=sys.stderr)
+        return EXIT_USAGE
+    except CompileError as error:
+        print(error.format(), file=sys.stderr)
+        return EXIT_USAGE
+    record = None if args.no_record else Path(args.record) if args.record else default_recording_path(program)
+    out = console()
+    progress = Progress(plan, out, quiet=args.quiet)
+    with progress:
+        result, recording = run_plan(
+            plan, record=record, duration_limit_s=args.duration_limit, realtime=args.realtime,
+            on_tick=progress.tick, on_print=progress.printed,
+        )
+    if not args.quiet:
+        out.print(render_summary(result))
+    status = {"success": "ok", "failed": "FAILED", "interrupted": "INTERRUPTED"}[result.status]
+    out.print(f"{program}: {status}: {result.message}", soft_wrap=True)
+    if result.recording_path:
+        out.print(f"recording: {result.recording_path}  (cosmos plot {result.recording_path})", soft_wrap=True)
+    if args.json:
+        Path(args.json).write_text(json.dumps(result.to_dict(), indent=1, default=float))
+    if args.plot:
+        from cosmos_lang.plots.run_plot import plot_recording
+
+        out.print(f"plot: {plot_recording(recording, args.plot)}")
+    return {"success": EXIT_OK, "failed": EXIT_FAILED, "interrupted": EXIT_INTERRUPTED}[result.status]

@@ -1,0 +1,37 @@
+"""The table `cosmos run` ends with: segments, expectations, totals."""
+
+from __future__ import annotations
+
+import math
+
+from rich.console import Group
+from rich.table import Table
+from rich.text import Text
+
+from cosmos_lang.runtime.outcome import RunResult
+
+
+def _mm(value: float) -> str:
+    return "-" if not math.isfinite(value) else f"{value:.1f}"
+
+
+def render_summary(result: RunResult) -> Group:
+    segments = Table(title="segments", title_justify="left")
+    for header, justify in (("line", "right"), ("statement", "left"), ("outcome", "left"), ("time [s]", "right"),
+                            ("max error [mm]", "right"), ("max force [N]", "right"), ("min clearance [mm]", "right")):
+        segments.add_column(header, justify=justify, overflow="fold")
+    for s in result.segments:
+        outcome = s.outcome + (f" ({s.label})" if s.label else "") + (f": {s.detail}" if s.detail and s.failed else "")
+        error = "-" if s.kind == "goal" else f"{s.max_error_mm:.2f}"
+        segments.add_row(str(s.line), s.statement, outcome, f"{s.duration_s:.2f}", error, f"{s.max_force_N:.1f}", _mm(s.min_clearance_mm))
+    parts = [segments]
+    if result.expectations:
+        expectations = Table(title="expectations", title_justify="left")
+        for header in ("line", "expectation", "result", "measured"):
+            expectations.add_column(header, overflow="fold")
+        for e in result.expectations:
+            expectations.add_row(str(e.line), e.text, "ok" if e.passed else "FAILED", e.observed)
+        parts.append(expectations)
+    parts.append(Text(f"simulated {result.simulated_s:.2f} s in {result.wall_s:.2f} s of wall time "
+                      f"({result.realtime_factor:.1f}x real time)"))
+    return Group(*parts)

@@ -1,0 +1,64 @@
+"""Run-time conditions: level-triggered predicates over the sensed state, in the frames the program named."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from cosmos_lang.geometry.pose import Pose
+from cosmos_lang.geometry.transforms import rotx
+from cosmos_lang.lang import plan
+from cosmos_lang.runtime.conditions import Sensed, observed, predicate, reader
+
+DOWN = rotx(np.pi)[:3, :3]  # the tool pointing down
+
+
+def sensed(force=(0.0, 0.0, 0.0), moment=(0.0, 0.0, 0.0), position=(0.5, 0.0, 0.3), rotation=DOWN, **kw) -> Sensed:
+    return Sensed(np.array([*force, *moment], dtype=float), np.array(position), np.array(rotation), **kw)
+
+
+def test_a_force_along_a_tool_axis_is_its_component_in_tool_axes():
+    down_push = sensed(force=(0.0, 0.0, -7.0))  # robot pushes the environment down (world -z)
+    in_tool = reader(plan.WrenchValue("force", 2, plan.FrameSpec("tool")))
+    in_world = reader(plan.WrenchValue("force", 2, plan.FrameSpec("world")))
+    assert in_tool(down_push) == pytest.approx(7.0)  # tool z points down
+    assert in_world(down_push) == pytest.approx(-7.0)
+    magnitude = reader(plan.WrenchValue("force", None, plan.FrameSpec("world")))
+    assert magnitude(sensed(force=(3.0, 4.0, 0.0))) == pytest.approx(5.0)
+
+
+def test_moments_and_fixed_frames():
+    frame = Pose.from_matrix(rotx(np.pi / 2))  # its y axis is world z
+    about_y = reader(plan.WrenchValue("moment", 1, plan.FrameSpec("fixed", frame)))
+    assert about_y(sensed(moment=(0.0, 0.0, 2.0))) == pytest.approx(2.0)
+
+
+def test_position_is_the_coordinate_in_the_frame_from_its_origin():
+    mouth = Pose.from_matrix(np.block([[DOWN, np.array([[0.55], [-0.15], [0.25]])], [np.zeros((1, 3)), np.ones((1, 1))]]))
+    depth = reader(plan.PositionValue(2, plan.FrameSpec("fixed", mouth)))
+    assert depth(sensed(position=(0.55, -0.15, 0.21))) == pytest.approx(0.04)  # 40 mm into the hole (z down)
+    captured = reader(plan.PositionValue(0, plan.FrameSpec("captured", Pose(), "p")))
+    assert captured(sensed(position=(0.6, 0.0, 0.3), captured={"p": Pose((0.5, 0.0, 0.3))})) == pytest.approx(0.1)
+
+
+def test_conditions_are_level_triggered_and_combine():
+    pressing = plan.Compare(">", plan.WrenchValue("force", 2, plan.FrameSpec("tool")), 5.0)
+    holds = predicate(pressing)
+    assert holds(sensed(force=(0, 0, -6.0)))  # already pressing when the motion starts: it holds at once
+    assert not holds(sensed(force=(0, 0, -4.0)))
+    both = predicate(plan.Logic("and", pressing, plan.Negation(plan.Flag("late"))))
+    assert both(sensed(force=(0, 0, -6.0), flags={"late": False}))
+    assert not both(sensed(force=(0, 0, -6.0), flags={"late": True}))
+    contact = predicate(plan.Contact())
+    assert contact(sensed(force=(0, plan.CONTACT_THRESHOLD_N + 0.1, 0))) and not contact(sensed())
+
+
+def test_distance_and_clearance():
+    far = reader(plan.DistanceValue(plan.PoseTarget(Pose((0.5, 0.0, 0.0)))))
+    assert far(sensed(position=(0.5, 0.0, 0.3))) == pytest.approx(0.3)
+    assert reader(plan.ClearanceValue())(sensed(clearance_m=0.012)) == pytest.approx(0.012)
+
+
+def test_observed_names_the_values_compared():
+    c = plan.Compare("<", plan.WrenchValue("moment", 2, plan.FrameSpec("tool")), 1.0)
+    assert observed(c, sensed(moment=(0, 0, -0.5))) == "moment rz = 0.50 N m"
