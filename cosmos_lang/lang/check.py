@@ -19,8 +19,8 @@ from cosmos_lang.geometry.rotations import exp_so3
 from cosmos_lang.geometry.transforms import rotx, roty, rotz, rpy_matrix
 from cosmos_lang.lang import ast, plan
 from cosmos_lang.lang import units as U
-from cosmos_lang.lang.source import CompileError, Sources, Span
-from cosmos_lang.lang.values import CapturedFrame, Frame, Joints, Measured, Quantity, Reading, Vector, type_name
+from cosmos_lang.lang.source import CompileError, Reported, Sources, Span
+from cosmos_lang.lang.values import CapturedFrame, Failed, Frame, Joints, Measured, Quantity, Reading, Vector, type_name
 
 AXIS_INDEX = {"x": 0, "y": 1, "z": 2, "rx": 0, "ry": 1, "rz": 2}
 
@@ -129,6 +129,8 @@ class Checker:
 
     def _eval_Name(self, e: ast.Name, scope):
         binding = self.lookup(e.name, e.span, scope)
+        if isinstance(binding.value, Failed):
+            raise Reported(e.span)
         if binding.kind == "flag":
             return Measured(plan.Flag(e.name))
         if binding.kind == "object":

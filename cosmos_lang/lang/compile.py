@@ -22,8 +22,8 @@ from cosmos_lang.lang.check import BUILTINS, Binding, Checker, Scope
 from cosmos_lang.lang.flow import MAX_UNROLLED, Flow
 from cosmos_lang.lang.parsing import keywords, parse
 from cosmos_lang.lang.physical import World
-from cosmos_lang.lang.source import CompileError, CompileErrors, Sources, Span, code_of
-from cosmos_lang.lang.values import CapturedFrame, Frame, Joints, Measured, Procedure, Quantity, Reading, Vector
+from cosmos_lang.lang.source import CompileError, CompileErrors, Reported, Sources, Span, code_of
+from cosmos_lang.lang.values import CapturedFrame, Failed, Frame, Joints, Measured, Procedure, Quantity, Reading, Vector
 from cosmos_lang.robot.params import ArmParams, load_arm_params
 from cosmos_lang.robot.puma560 import Puma560
 from cosmos_lang.robot.tools import sized_tool
@@ -105,7 +105,8 @@ class Compiler(Flow):
             try:
                 self.statement(statement, scope, top)
             except CompileError as error:
-                self.errors.extend(error.errors if isinstance(error, CompileErrors) else [error])
+                found = error.errors if isinstance(error, CompileErrors) else [error]
+                self.errors.extend(e for e in found if not isinstance(e, Reported))
             if len(self.instructions) > MAX_UNROLLED:
                 raise self.checker.error(f"the program expands to more than {MAX_UNROLLED} instructions", statement.span, "loops and calls are unrolled at compile time; use fewer repetitions")
         del self.guards[saved_guards:]  # a guard holds to the end of its block
@@ -131,7 +132,13 @@ class Compiler(Flow):
         if isinstance(s, SETTINGS):
             self.setting(s, scope, top)
         elif isinstance(s, ast.Declare):
-            self.declare(s.name, s.kind, self.declared_value(s, scope), s.span, scope)
+            try:
+                value = self.declared_value(s, scope)
+            except CompileError:
+                if s.name not in scope.names:  # so that its uses do not repeat the error as 'unknown name'
+                    scope.names[s.name] = Binding(s.kind, Failed(), s.span, self.depth)
+                raise
+            self.declare(s.name, s.kind, value, s.span, scope)
         elif isinstance(s, ast.Assign):
             self.assign(s, scope)
         elif isinstance(s, ast.ObjectDecl):

@@ -73,6 +73,13 @@ class CompileError(CosmosError):
         }
 
 
+class Reported(CompileError):
+    """An expression used a name whose declaration already failed: its error is reported, not this one."""
+
+    def __init__(self, span: Span):
+        super().__init__("(a name whose declaration failed)", span)
+
+
 class CompileErrors(CompileError):
     """Several errors at once; it reads as its first one (`.filename`, `.line`, ...), all are in `.errors`."""
 

@@ -63,6 +63,11 @@ class Measured:
 
 
 @dataclass(frozen=True)
+class Failed:
+    """The value of a name whose declaration had an error (already reported)."""
+
+
+@dataclass(frozen=True)
 class Procedure:
     name: str
     params: tuple  # ast.Param

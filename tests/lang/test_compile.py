@@ -191,3 +191,13 @@ def test_source_text_cannot_include_without_a_folder(error_of):
 def test_unrolling_is_bounded(error_of):
     assert "more than" in error_of("repeat 20000 { wait 1 ms }").message
     assert "more than" in error_of("let k = 0\nwhile k < 1 { }").message
+
+
+def test_a_failed_declaration_is_one_error_not_one_per_use(errors_of):
+    errors = errors_of("frame a = trans(1 mm, 2 mm, 3)\nmove to a\nmove to a * rotx(10 deg)\nprint nope")
+    assert [(e.line, "bare number" in e.message or "unknown name 'nope'" in e.message) for e in errors] == [(1, True), (4, True)]
+
+
+def test_distance_to_takes_a_call(compile_ok):
+    [segment] = compile_ok(f"move to {A} until distance to trans(550 mm, -150 mm, 250 mm) < 1 mm").instructions
+    assert isinstance(segment.stops[0].condition.left, plan.DistanceValue)
