@@ -27,6 +27,7 @@ CHANNELS: dict[str, tuple[tuple, str, str]] = {
     "qd_rad_s": ((6,), "f8", "measured joint rates [rad/s]"),
     "tau_commanded_Nm": ((6,), "f8", "torque the controller commanded, after saturation [N m]"),
     "tau_unsaturated_Nm": ((6,), "f8", "torque before saturation [N m]"),
+    "tau_applied_Nm": ((6,), "f8", "torque the simulated motors applied (MuJoCo's actuator force) [N m]"),
     "saturated": ((), "?", "a torque limit clipped the command"),
     "position_m": ((3,), "f8", "tool point in the world (controller's model) [m]"),
     "rotation": ((3, 3), "f8", "R_world_tool"),

@@ -33,7 +33,7 @@ class Recorder:
             self._arrays[name] = bigger
 
     def tick(self, t_s: float, out: np.ndarray, row: np.ndarray, compliance_row: np.ndarray, instruction: int, line: int,
-             parameter_tick: bool, saturated: bool, clearance_m: np.ndarray) -> None:
+             parameter_tick: bool, saturated: bool, clearance_m: np.ndarray, tau_applied_Nm: np.ndarray) -> None:
         """Log one servo tick: `out` is the kernel's log line, `row` the setpoint row it tracked."""
         if self.n == len(self._arrays["time_s"]):
             self._grow()
@@ -43,6 +43,7 @@ class Recorder:
         a["qd_rad_s"][i] = out[K.O_QD : K.O_QD + 6]
         a["tau_commanded_Nm"][i] = out[K.O_TAU : K.O_TAU + 6]
         a["tau_unsaturated_Nm"][i] = out[K.O_RAW : K.O_RAW + 6]
+        a["tau_applied_Nm"][i] = tau_applied_Nm
         a["saturated"][i] = saturated
         a["position_m"][i] = out[K.O_POS : K.O_POS + 3]
         a["rotation"][i] = out[K.O_ROT : K.O_ROT + 9].reshape(3, 3)

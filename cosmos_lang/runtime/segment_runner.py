@@ -31,6 +31,7 @@ RUNAWAY_FACTOR = 4.0  # a joint rate beyond this times the controller's joint-ra
 PENETRATION_FAULT_M = 0.010  # [m] deeper contact than this is a fault (the contact model is soft, not this soft)
 PENETRATION_CHECK_TICKS = 10
 SATURATION_FAULT_S = 1.0  # [s] motor torques at their limits this long, without a break, is a fault
+SATURATION_EVENT_S = 0.02  # [s] a stretch of saturation this long is an event of the recording
 SETTLE_S = 0.05  # [s] the start configuration is held this long before the program's first instruction
 
 
@@ -206,10 +207,14 @@ class SegmentRunner:
     def _tick(self, pc: int, line: int, row: np.ndarray, crow: np.ndarray) -> None:
         saturated, evaluated = self.loop.tick(self.t, row, crow, self.state, self.out)
         if not saturated:
+            if self._saturated_since_s is not None and self.t - self._saturated_since_s >= SATURATION_EVENT_S:
+                self.ex.recorder.event(self._saturated_since_s, "saturation", pc, line,
+                                       f"motor torques at their limits for {(self.t - self._saturated_since_s) * 1e3:.0f} ms")
             self._saturated_since_s = None
         elif self._saturated_since_s is None:
             self._saturated_since_s = self.t
-        self.ex.recorder.tick(self.t, self.out, row, crow, pc, line, evaluated, saturated, self.loop.clearance_m)
+        self.ex.recorder.tick(self.t, self.out, row, crow, pc, line, evaluated, saturated, self.loop.clearance_m,
+                              self.plant.applied_torque)
         self.t += self.period_s
         s, out = self.sensed, self.out
         s.wrench_world = out[K.O_WRENCH_WORLD : K.O_WRENCH_WORLD + 6].copy()
