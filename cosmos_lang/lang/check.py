@@ -80,10 +80,18 @@ class Checker:
             raise self.error(f"{what} needs {wanted}, got a bare number", span, f"write the unit: {U.NAMES[dim][1]}" if dim in U.NAMES else None)
         raise self.error(f"{what} needs {wanted}, got {type_name(value)}", span)
 
-    def expect_positive(self, value, dim: U.Dim, what: str, span: Span) -> float:
+    def expect_positive(self, value, dim: U.Dim, what: str, span: Span, at_most: float | None = None, unit: str | None = None) -> float:
+        """The SI number of a positive quantity, no larger than `at_most` (SI) if given; messages in `unit`."""
         number = self.expect_dim(value, dim, what, span)
         if not number > 0:
             raise self.error(f"{what} must be greater than zero", span)
+        if at_most is not None and number > at_most:
+            raise self.error(f"{what} must be at most {U.format_quantity(at_most, dim, unit)}", span, f"got {U.format_quantity(number, dim, unit)}")
+        return number
+
+    def expect_at_least(self, number: float, at_least: float, dim: U.Dim, what: str, span: Span, unit: str | None = None) -> float:
+        if number < at_least:
+            raise self.error(f"{what} must be at least {U.format_quantity(at_least, dim, unit)}", span, f"got {U.format_quantity(number, dim, unit)}")
         return number
 
     def expect_frame(self, value, what: str, span: Span) -> Pose:
@@ -113,7 +121,10 @@ class Checker:
         method = getattr(self, f"_eval_{type(expr).__name__}", None)
         if method is None:
             raise self.error("this is not a value", expr.span)
-        return method(expr, scope)
+        value = method(expr, scope)
+        if isinstance(value, Quantity) and not math.isfinite(value.value):
+            raise self.error("this value is out of range (it overflows to infinity or is not a number)", expr.span, "use a finite value")
+        return value
 
     def _eval_Quantity(self, e: ast.Quantity, scope):
         if e.unit is None:

@@ -19,7 +19,7 @@ from cosmos_lang.lang import declarations as D
 from cosmos_lang.lang import units as U
 from cosmos_lang.lang.ast import AXES
 from cosmos_lang.lang.check import BUILTINS, Binding, Checker, Scope
-from cosmos_lang.lang.flow import MAX_UNROLLED, Flow
+from cosmos_lang.lang.flow import MAX_UNROLLED, Flow, TooBig
 from cosmos_lang.lang.parsing import keywords, parse
 from cosmos_lang.lang.physical import World
 from cosmos_lang.lang.source import CompileError, CompileErrors, Reported, Sources, Span, code_of
@@ -58,6 +58,7 @@ class Compiler(Flow):
         self.include_sources: list[tuple[str, str]] = []
         self.display_paths: dict[str, Path] = {}  # an included file's name in messages -> its path
         self.nesting: list[Scope] = []
+        self.loop_passes = 0
         self.world: World | None = None
         self.pose: Pose | None = None  # where the tool will be, when the compiler can know it
         self.globals = Scope()
@@ -70,7 +71,10 @@ class Compiler(Flow):
     # ------------------------------------------------------------ driver
     def compile(self) -> plan.Plan:
         program = parse(self.source, self.filename, self.sources)
-        self.block(program.statements, self.globals, top=True)
+        try:
+            self.block(program.statements, self.globals, top=True)
+        except TooBig as error:
+            self.errors.append(error)
         if self.errors:
             unique: dict = {}  # a procedure's error once, not once per call
             for error in self.errors:
@@ -104,11 +108,13 @@ class Compiler(Flow):
         for statement in statements:
             try:
                 self.statement(statement, scope, top)
+            except TooBig:
+                raise
             except CompileError as error:
                 found = error.errors if isinstance(error, CompileErrors) else [error]
                 self.errors.extend(e for e in found if not isinstance(e, Reported))
             if len(self.instructions) > MAX_UNROLLED:
-                raise self.checker.error(f"the program expands to more than {MAX_UNROLLED} instructions", statement.span, "loops and calls are unrolled at compile time; use fewer repetitions")
+                raise self.too_big(f"the program expands to more than {MAX_UNROLLED} instructions", statement.span)
         del self.guards[saved_guards:]  # a guard holds to the end of its block
 
     def emit(self, instruction) -> int:

@@ -23,6 +23,15 @@ TOOL_OPTIONS = {  # tool -> its options and their dimensions
     "probe": {"length": U.LENGTH, "radius": U.LENGTH, "tip": U.LENGTH, "mass": U.MASS},
 }
 DEFAULT_RHO0_M = 0.10
+# Sanity bounds [SI]: far beyond any sensible task, near enough that the arithmetic stays finite.
+TOOL_OPTION_MAX = {"length": 1.0, "radius": 0.2, "tip": 0.1, "mass": 10.0}  # [m], [kg]
+MAX_INFLUENCE_M = 5.0
+MIN_REPULSION_DISTANCE_M = 1e-4
+MAX_FORCE_N = 1e4
+MAX_BANDWIDTH_RAD_S = 1000.0
+MAX_STIFFNESS_1_S2 = 1e6
+MAX_DAMPING_1_S = 1e4
+MIN_RATE_HZ = 1.0
 DEFAULT_REPULSION = (50.0, 0.02)  # [N] at [m]
 
 
@@ -37,7 +46,7 @@ def tool_spec(decl: ast.ToolDecl, checker: Checker, scope: Scope, params: ArmPar
             if not allowed:
                 raise checker.error(f"the bare flange (`tool {decl.name}`) has no options", option.span, "choose a peg or a probe to size a tool")
             raise checker.error(f"the {decl.name} has no option '{option.name}'", option.span, f"its options: {', '.join(allowed)}")
-        value = checker.expect_positive(checker.eval(option.value, scope), allowed[option.name], f"the tool's {option.name}", option.span)
+        value = checker.expect_positive(checker.eval(option.value, scope), allowed[option.name], f"the tool's {option.name}", option.span, TOOL_OPTION_MAX[option.name])
         options.append((option.name, value))
     if len({name for name, _ in options}) != len(options):
         raise checker.error("an option of the tool is given twice", decl.span)
@@ -67,8 +76,10 @@ def check_joint_limits(q, checker: Checker, span, params: ArmParams) -> None:
 
 
 def rates(decl: ast.RatesDecl, checker: Checker, scope: Scope, params: ArmParams) -> tuple[float, float]:
-    servo = checker.expect_positive(checker.eval(decl.servo, scope), U.FREQUENCY, "the servo rate", decl.servo.span)
+    servo = checker.expect_positive(checker.eval(decl.servo, scope), U.FREQUENCY, "the servo rate", decl.servo.span, 1.0 / params.timestep_s, "Hz")
     parameters = checker.expect_positive(checker.eval(decl.parameters, scope), U.FREQUENCY, "the parameter rate", decl.parameters.span)
+    checker.expect_at_least(servo, MIN_RATE_HZ, U.FREQUENCY, "the servo rate", decl.servo.span, "Hz")
+    checker.expect_at_least(parameters, MIN_RATE_HZ, U.FREQUENCY, "the parameter rate", decl.parameters.span, "Hz")
     steps = 1.0 / (servo * params.timestep_s)
     if abs(steps - round(steps)) > 1e-9 * steps or round(steps) < 1:
         rate = 1.0 / params.timestep_s
@@ -99,6 +110,8 @@ def gains(decl: ast.GainsDecl, checker: Checker, scope: Scope) -> TaskGains:
         kv = checker.expect_dim(given["damping"][0], U.FREQUENCY, "the damping", given["damping"][1])
         if kp < 0 or kv <= 0:
             raise checker.error("the stiffness must be >= 0 and the damping > 0", decl.span)
+        if kp > MAX_STIFFNESS_1_S2 or kv > MAX_DAMPING_1_S:
+            raise checker.error(f"the stiffness must be at most {MAX_STIFFNESS_1_S2:g} /s^2 and the damping at most {MAX_DAMPING_1_S:g} /s", decl.span)
         return TaskGains((kp,) * 6, (kv,) * 6)
     if "bandwidth" not in given:
         raise checker.error("the gains need a bandwidth", decl.span, "gains bandwidth 10 rad/s ratio 1")
@@ -110,11 +123,11 @@ def gains(decl: ast.GainsDecl, checker: Checker, scope: Scope) -> TaskGains:
         if isinstance(value, Quantity) and value.dim == U.FREQUENCY:
             if units.get(name) != "Hz":
                 raise checker.error(f"the {name} is an angular frequency: write it in rad/s (or Hz)", span, "gains bandwidth 10 rad/s")
-            return 2.0 * np.pi * value.value  # Hz
-        return checker.expect_positive(value, U.ANGULAR_SPEED, f"the {name}", span)
+            value = Quantity(2.0 * np.pi * value.value, U.ANGULAR_SPEED)  # from Hz
+        return checker.expect_positive(value, U.ANGULAR_SPEED, f"the {name}", span, MAX_BANDWIDTH_RAD_S, "rad/s")
 
     wn = angular("bandwidth")
-    zeta = checker.expect_positive(given["ratio"][0], U.NONE, "the damping ratio", given["ratio"][1]) if "ratio" in given else 1.0
+    zeta = checker.expect_positive(given["ratio"][0], U.NONE, "the damping ratio", given["ratio"][1], 100.0) if "ratio" in given else 1.0
     wr = angular("rotation bandwidth") if "rotation bandwidth" in given else wn
     return TaskGains.from_bandwidth(wn, zeta, wr)
 
@@ -149,10 +162,11 @@ def object_decl(decl: ast.ObjectDecl, checker: Checker, scope: Scope):
             raise checker.error(what, option.span)
         seen.add(kind)
         if option.kind == "influence":
-            rho0 = checker.expect_positive(checker.eval(option.values[0], scope), U.LENGTH, "the influence distance", option.span)
+            rho0 = checker.expect_positive(checker.eval(option.values[0], scope), U.LENGTH, "the influence distance", option.span, MAX_INFLUENCE_M)
         elif option.kind == "repel":
-            force = checker.expect_positive(checker.eval(option.values[0], scope), U.FORCE, "the repulsion", option.values[0].span)
+            force = checker.expect_positive(checker.eval(option.values[0], scope), U.FORCE, "the repulsion", option.values[0].span, MAX_FORCE_N)
             at = checker.expect_positive(checker.eval(option.values[1], scope), U.LENGTH, "the repulsion's distance", option.values[1].span)
+            checker.expect_at_least(at, MIN_REPULSION_DISTANCE_M, U.LENGTH, "the repulsion's distance", option.values[1].span)
             repulsion = (force, at, option.span)
         elif option.kind == "velocity":
             motion = ConstantVelocity(_velocity(checker.eval(option.values[0], scope), checker, option.values[0].span))
@@ -219,16 +233,18 @@ def compliance(block: ast.Comply, checker: Checker, scope: Scope, task_gains: Ta
                 wanted = "moment" if rotational else "force"
                 raise checker.error(f"axis {spec.axis} takes a {wanted}, not a {spec.kind}", spec.span)
             wrench[i] = checker.expect_dim(values[0], U.TORQUE if rotational else U.FORCE, f"the {spec.kind} on {spec.axis}", spec.values[0].span)
+            if abs(wrench[i]) > MAX_FORCE_N:
+                raise checker.error(f"the {spec.kind} on {spec.axis} must be at most {MAX_FORCE_N:g} in size", spec.values[0].span)
             limits[i] = checker.expect_positive(
                 values[1], U.ANGULAR_SPEED if rotational else U.SPEED, f"the velocity limit on {spec.axis}", spec.values[1].span
             )
             force_axes[i] = True
         elif spec.kind == "stiffness":
             kp[i] = checker.expect_dim(values[0], U.STIFFNESS_GAIN, f"the stiffness on {spec.axis}", spec.values[0].span)
-            if kp[i] < 0:
-                raise checker.error("a stiffness cannot be negative", spec.values[0].span)
+            if not 0 <= kp[i] <= MAX_STIFFNESS_1_S2:
+                raise checker.error(f"a stiffness is between 0 and {MAX_STIFFNESS_1_S2:g} /s^2", spec.values[0].span)
             if len(values) > 1:
-                kv[i] = checker.expect_positive(values[1], U.FREQUENCY, f"the damping on {spec.axis}", spec.values[1].span)
+                kv[i] = checker.expect_positive(values[1], U.FREQUENCY, f"the damping on {spec.axis}", spec.values[1].span, MAX_DAMPING_1_S)
             elif kp[i] > 0.0:
                 kv[i] = 2.0 * np.sqrt(kp[i])  # critically damped, as the task's own gains are
         elif spec.kind == "deviation":

@@ -15,7 +15,7 @@ from cosmos_lang.lang import units as U
 from cosmos_lang.lang.check import BUILTINS, Binding, Checker, Scope
 from cosmos_lang.lang.ast import AXES
 from cosmos_lang.lang.parsing import keywords, parse
-from cosmos_lang.lang.source import Span
+from cosmos_lang.lang.source import CompileError, Span
 from cosmos_lang.lang.values import (
     CapturedFrame,
     Frame,
@@ -27,6 +27,11 @@ from cosmos_lang.lang.values import (
 )
 
 MAX_UNROLLED = 10_000  # instructions a program may expand to (loops and calls unrolled)
+MAX_PASSES = 100_000  # loop passes in one compile, all loops together (empty bodies emit nothing)
+
+
+class TooBig(CompileError):
+    """The program's expansion exceeds a budget: compilation stops here (not one error per pass)."""
 
 
 class Flow:
@@ -128,8 +133,12 @@ class Flow:
             while condition:
                 count += 1
                 if count > MAX_UNROLLED:
-                    raise self.error(f"this loop runs more than {MAX_UNROLLED} times", s.span)
+                    raise self.error(f"this loop runs more than {MAX_UNROLLED} times", s.span, "its condition is known at compile time, so the loop is unrolled: did you mean a measured condition?")
+                self.count_pass(s.span)
+                errors = len(self.errors)
                 self.block(s.body, scope.child())
+                if len(self.errors) > errors:
+                    return  # every further pass would repeat the error, and the condition may hang on it
                 condition = self.condition(s.condition, scope, "`while`")
                 if isinstance(condition, Measured):
                     raise self.error("the loop's condition changed from fixed to measured", s.condition.span)
@@ -146,14 +155,27 @@ class Flow:
         self.instructions[branch] = plan.Branch(condition.condition, len(self.instructions), s.span)
         self.pose = None
 
+    def count_pass(self, span: Span) -> None:
+        self.loop_passes += 1
+        if self.loop_passes > MAX_PASSES:
+            raise self.too_big(f"the loops of this program run more than {MAX_PASSES} passes in all", span)
+
+    def too_big(self, message: str, span: Span) -> TooBig:
+        error = self.checker.error(message, span, "loops and calls are unrolled at compile time; use fewer repetitions")
+        return TooBig(error.message, error.span, error.hint, error.source_line)
+
     def repeat(self, s: ast.Repeat, scope: Scope) -> None:
         count = self.checker.eval(s.count, scope)
         if not (isinstance(count, Quantity) and count.dim == U.NONE and float(count.value).is_integer() and count.value >= 0):
             raise self.error("`repeat` needs a whole number of times, e.g. repeat 3 { ... }", s.count.span)
         for _ in range(int(count.value)):
+            self.count_pass(s.span)
+            errors = len(self.errors)
             self.block(s.body, scope.child())
+            if len(self.errors) > errors:
+                return  # every further pass would repeat the error
             if len(self.instructions) > MAX_UNROLLED:
-                raise self.error(f"the program expands to more than {MAX_UNROLLED} instructions", s.span)
+                raise self.too_big(f"the program expands to more than {MAX_UNROLLED} instructions", s.span)
 
 
 PARAM_TYPES = {

@@ -111,11 +111,11 @@ DISPLAY: dict[Dim, str] = {
 }
 
 
-def format_quantity(value_si: float, dim: Dim) -> str:
-    """`value_si` in the unit programs write it in: '20 mm', '90 deg', '3'."""
+def format_quantity(value_si: float, dim: Dim, unit: str | None = None) -> str:
+    """`value_si` in `unit`, or in the unit programs usually write it in: '20 mm', '90 deg', '3'."""
     if dim == NONE:
         return f"{value_si:g}"
-    unit = DISPLAY.get(dim)
+    unit = unit or DISPLAY.get(dim)
     if unit is None:
         return f"{value_si:g} ({describe(dim)}, SI)"
     return f"{value_si / UNITS[unit][0]:g} {unit}"

@@ -8,6 +8,7 @@ import numpy as np
 import pinocchio as pin
 
 from cosmos_lang.errors import CosmosError
+from cosmos_lang.robot.analytic_ik import puma_solutions
 from cosmos_lang.robot.puma560 import Puma560
 
 MAX_STEP_RAD = 0.3  # a Newton step larger than this leaves the region where the linearisation holds
@@ -64,9 +65,28 @@ def configuration_seeds(arm: Puma560) -> list[np.ndarray]:
     return seeds
 
 
+def closed_form_seeds(arm: Puma560, T_world_tool: np.ndarray, q_near_rad) -> list[np.ndarray]:
+    """The closed-form solutions for `T_world_tool` within the limits, nearest `q_near_rad` first."""
+    q0 = arm.named("qn")
+    T_6_tool = np.linalg.inv(arm.fkine(q0)) @ arm.tool_pose(q0)
+    T_world_6 = np.asarray(T_world_tool, dtype=float) @ np.linalg.inv(T_6_tool)
+    margin = 1e-9  # a pose made at a joint limit must not lose its solution to rounding
+    solutions = [np.clip(q, arm.q_min, arm.q_max) for q in puma_solutions(arm.params, T_world_6, arm.q_min - margin, arm.q_max + margin)]
+    return sorted(solutions, key=lambda q: float(np.linalg.norm(q - np.asarray(q_near_rad))))
+
+
 def reach(arm: Puma560, T_world_tool: np.ndarray, q_seed_rad, *, tolerance: float = 1e-9) -> np.ndarray | None:
-    """Joint angles for `T_world_tool`, trying the seed first and then every configuration; None if unreachable."""
-    for seed in [np.asarray(q_seed_rad, dtype=float), *configuration_seeds(arm)]:
+    """Joint angles for `T_world_tool`: from the seed if it converges there, else the closed-form
+    solution nearest the seed (polished numerically); None if there is none within the limits."""
+    def seeds():  # lazily: the first usually converges
+        yield np.asarray(q_seed_rad, dtype=float)
+        closed_form = closed_form_seeds(arm, T_world_tool, q_seed_rad)
+        if not closed_form:
+            return  # the closed form is exact: no solution within the limits, so none at all
+        yield from closed_form
+        yield from configuration_seeds(arm)
+
+    for seed in seeds():
         try:
             return inverse_kinematics(arm, T_world_tool, seed, tolerance=tolerance, max_iterations=120)
         except CosmosError:

@@ -122,3 +122,19 @@ def test_moments_and_distances_have_their_units(compile_ok, error_of):
     assert a.left.kind == "moment" and a.left.axis == 2 and a.right == 0.5  # the moment about z
     assert isinstance(b.left, plan.DistanceValue) and math.isclose(b.right, 2.0)
     assert "needs a moment" in error_of(f"move to {REACHABLE} until moment > 5 N").message
+
+
+@pytest.mark.parametrize(
+    "text, message",
+    [
+        ("let x = 1e300 mm * 1e300", "this value is out of range"),
+        ("obstacle o sphere radius 10 mm at world influence 10 m", "the influence distance must be at most 5000 mm"),
+        ("obstacle o sphere radius 10 mm at world repel 50 N at 0.01 mm", "the repulsion's distance must be at least 0.1 mm"),
+        ("tool peg(radius 1 m)", "the tool's radius must be at most 200 mm"),
+        ("rates servo 0.5 Hz parameters 0.5 Hz", "the servo rate must be at least 1 Hz"),
+        ("gains bandwidth 5000 rad/s", "the bandwidth must be at most 1000 rad/s"),
+        ("comply in tool with z force 1e5 N limit 10 mm/s { wait 1 s }", "the force on z must be at most 10000"),
+    ],
+)
+def test_values_far_outside_any_task_are_errors_not_overflows(error_of, text, message):
+    assert error_of(text).message.startswith(message)

@@ -125,6 +125,14 @@ def test_several_syntax_errors_are_reported_when_lines_can_be_skipped():
     assert [e.line for e in info.value.errors] == [1, 3]
 
 
+def test_an_unknown_unit_is_reported_once_and_the_next_error_is_still_found():
+    text = "tool peg\nmove to trans(600 mm, 0 mm, 300 mm) * rotx(180 dg)\nmove to trans(600 mm 0 mm, 300 mm)\n"
+    with pytest.raises(CompileErrors) as info:
+        parse(text, "t.cos")
+    found = [(e.line, e.column, e.message) for e in info.value.errors]
+    assert found == [(2, 48, "unknown unit 'dg'"), (3, 22, "unexpected '0 mm'")]
+
+
 def test_an_unbalanced_block_is_one_error_not_an_avalanche():
     with pytest.raises(CompileError) as info:
         parse("if true {\n  wait 1 s\n", "t.cos")

@@ -14,6 +14,7 @@ from cosmos_lang.lang.source import CompileError, CompileErrors, Sources, Span
 from cosmos_lang.resources import data_dir
 
 MAX_SOURCE_BYTES = 1_000_000  # a task program is a page or ten, not a megabyte
+MAX_RECOVERY_CHARS = 1_500_000  # text re-parsed in search of further syntax errors (a bound on the time)
 MAX_SYNTAX_ERRORS = 20
 
 # How the parser's terminals read in an error message.
@@ -150,23 +151,27 @@ def _more_syntax_errors(text: str, first: UnexpectedInput, filename: str, source
     LALR has no error recovery of its own. A line with balanced braces can be
     blanked without unbalancing the program, so the next error found is a
     real one, not an echo of the first; the search stops at the first line
-    that cannot be blanked, or at an error at the end of the file.
+    that cannot be blanked, or at an error at the end of the file, or when the
+    parses have read `MAX_RECOVERY_CHARS` (a large file with many errors).
     """
     lines, errors, exc = text.split("\n"), [], first
-    for _ in range(MAX_SYNTAX_ERRORS - 1):
+    for attempt in range(1, MAX_SYNTAX_ERRORS):
+        if attempt * len(text) > MAX_RECOVERY_CHARS:
+            break
         k = (exc.line or 1) - 1
         if not 0 <= k < len(lines) or lines[k].count("{") != lines[k].count("}") or lines[k].count("(") != lines[k].count(")"):
             break
         lines[k] = " " * len(lines[k])
+        blanked = "\n".join(lines)
         try:
-            _parser().parse("\n".join(lines))
+            _parser().parse(blanked)
             break
         except UnexpectedInput as again:
             if isinstance(again, UnexpectedToken) and again.token.type == "$END":
                 break
             if (again.line or 1) - 1 <= k:
                 break
-            errors.append(_syntax_error(again, filename, sources, text))
+            errors.append(_syntax_error(again, filename, sources, blanked))  # causes looked for in what was parsed
             exc = again
     return errors
 
