@@ -31,14 +31,14 @@ exit codes: 0 success, 1 the task failed, 2 bad input or misuse, 130 interrupted
 
 
 def build_parser() -> argparse.ArgumentParser:
-    from cosmos_lang.cli import bench, check, hold, info, plot, run, validate
+    from cosmos_lang.cli import bench, check, hold, info, plot, repl, replay, run, validate
 
     parser = argparse.ArgumentParser(
         prog="cosmos", description=DESCRIPTION, epilog=EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter
     )
     parser.add_argument("--version", action="version", version=f"cosmos {__version__}")
     commands = parser.add_subparsers(dest="command", metavar="COMMAND")
-    for module in (run, check, plot, info, hold, validate, bench):
+    for module in (run, check, plot, replay, repl, info, hold, validate, bench):
         module.add_parser(commands)
     return parser
 

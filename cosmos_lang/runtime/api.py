@@ -12,9 +12,15 @@ from cosmos_lang.runtime.outcome import RunResult
 
 
 def run_plan(plan: Plan, *, record: str | Path | None = None, duration_limit_s: float = DEFAULT_DURATION_LIMIT_S,
-             realtime: bool = False, on_tick=None, on_print=None) -> tuple[RunResult, Recording]:
-    """Execute `plan`; the recording is written to `record` (if given) whatever the outcome."""
-    executor = Executor(plan, duration_limit_s=duration_limit_s, realtime=realtime, on_tick=on_tick, on_print=on_print)
+             realtime: bool = False, speed: float | None = None, on_tick=None, on_print=None,
+             observers=()) -> tuple[RunResult, Recording]:
+    """Execute `plan`; the recording is written to `record` (if given) whatever the outcome.
+
+    `speed`: simulated seconds per wall-clock second (None: as fast as it goes; `realtime` is 1.0).
+    `observers`: objects with `tick(t_s, recorder)`, called every servo tick (a live view).
+    """
+    executor = Executor(plan, duration_limit_s=duration_limit_s, realtime=realtime, speed=speed, on_tick=on_tick,
+                        on_print=on_print, observers=observers)
     result, recording = executor.run()
     if record is not None:
         result.recording_path = str(recording.save(record))

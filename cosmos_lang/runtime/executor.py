@@ -21,7 +21,7 @@ from cosmos_lang.lang import plan as P
 from cosmos_lang.recording.recording import Recording
 from cosmos_lang.robot.params import ArmParams
 from cosmos_lang.runtime import outcome as O
-from cosmos_lang.runtime.build import build
+from cosmos_lang.runtime.build import Setup, build
 from cosmos_lang.runtime.conditions import Sensed, observed, predicate, reader
 from cosmos_lang.runtime.recorder import Recorder
 from cosmos_lang.runtime.segment_runner import SegmentRunner
@@ -32,7 +32,16 @@ DEFAULT_DURATION_LIMIT_S = 600.0  # [s] of simulated time: a run that has not en
 
 
 class Executor:
-    """One run of `plan`. `on_tick(t, instruction, line)` is called every servo tick (progress display)."""
+    """One run of `plan`.
+
+    `on_tick(t, instruction, line)` is called every servo tick (progress display);
+    so is `observer.tick(t, recorder)` for each of `observers` (a live view reads
+    `recorder.latest()` when it is time to draw). `speed` paces the run: simulated
+    seconds per wall-clock second (1.0 = real time; None, the default, as fast as
+    it goes; `realtime=True` is speed 1). `setup` runs the plan on an arm that
+    exists already (the REPL's): it is not reset, the clock starts at
+    `start_time_s`, and `settle=False` skips holding the start and zeroing the sensor.
+    """
 
     def __init__(
         self,
@@ -41,17 +50,27 @@ class Executor:
         params: ArmParams | None = None,
         duration_limit_s: float = DEFAULT_DURATION_LIMIT_S,
         realtime: bool = False,
+        speed: float | None = None,
         on_tick: Callable[[float, int, int], None] | None = None,
         on_print: Callable[[str], None] | None = None,
+        observers=(),
+        setup: Setup | None = None,
+        start_time_s: float = 0.0,
+        settle: bool = True,
     ):
         if not duration_limit_s > 0:
             raise CosmosError(f"the duration limit must be > 0 s, got {duration_limit_s}")
+        if speed is None and realtime:
+            speed = 1.0
+        if speed is not None and not speed > 0:
+            raise CosmosError(f"the speed must be > 0, got {speed}")
         self.plan = plan
-        self.setup = build(plan, params)
+        self.setup = setup if setup is not None else build(plan, params)
         self.loop = ServoLoop(self.setup.plant, self.setup.controller, self.setup.avoidance, plan.obstacles)
         self.recorder = Recorder(plan.obstacles)
         self.on_print = on_print
-        self.runner = SegmentRunner(self, duration_limit_s, realtime, on_tick)
+        self.settle = settle
+        self.runner = SegmentRunner(self, duration_limit_s, speed, on_tick, observers, start_time_s)
         self.result = O.RunResult(program=plan.filename, status="success", message="")
 
     # ------------------------------------------------------------ the run
@@ -59,7 +78,8 @@ class Executor:
         """Run to the end (or the first failure); never raises for what happens on the robot."""
         wall0 = time.perf_counter()
         try:
-            self.runner.start()
+            if self.settle:
+                self.runner.start()
             self._instructions()
         except KeyboardInterrupt:
             self._fail("interrupted", "interrupted (Ctrl-C)", self.runner.instruction)

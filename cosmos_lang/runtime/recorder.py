@@ -65,6 +65,12 @@ class Recorder:
                 a["obstacle_quat_wxyz"][i, j] = pose.quat_wxyz
         self.n += 1
 
+    def latest(self) -> dict[str, np.ndarray] | None:
+        """The last tick logged, channel by channel (copies), or None before the first."""
+        if self.n == 0:
+            return None
+        return {name: array[self.n - 1].copy() for name, array in self._arrays.items()}
+
     def event(self, t_s: float, kind: str, instruction: int, line: int, message: str, **details) -> dict:
         """Note something that happened (a segment started or ended, a condition fired, a fault)."""
         event = {"time_s": float(t_s), "kind": kind, "instruction": int(instruction), "line": int(line), "message": message, **details}

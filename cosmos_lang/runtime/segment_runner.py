@@ -38,12 +38,14 @@ SETTLE_S = 0.05  # [s] the start configuration is held this long before the prog
 class SegmentRunner:
     """The run's servo state across segments: clock, last log line, sensed values, flags, poses."""
 
-    def __init__(self, executor, duration_limit_s: float, realtime: bool, on_tick):
-        self.ex, self.duration_limit_s, self.realtime, self.on_tick = executor, duration_limit_s, realtime, on_tick
+    def __init__(self, executor, duration_limit_s: float, speed: float | None, on_tick, observers=(), start_time_s: float = 0.0):
+        self.ex, self.duration_limit_s, self.on_tick = executor, duration_limit_s, on_tick
+        self.speed = speed  # simulated seconds per wall-clock second; None: as fast as it goes
+        self.observers = tuple(observers)
         setup = executor.setup
         self.plant, self.arm, self.controller, self.loop = setup.plant, setup.arm, setup.controller, executor.loop
         self.period_s = self.loop.period_s
-        self.t = 0.0  # [s] task time
+        self.t = start_time_s  # [s] task time
         self.instruction = 0
         q = self.plant.q
         self.state = self.controller.new_state(None)
@@ -223,10 +225,12 @@ class SegmentRunner:
         s.clearance_m = float(np.min(self.loop.clearance_m)) if len(self.loop.clearance_m) else float("inf")
         if self.on_tick is not None:
             self.on_tick(self.t, pc, line)
-        if self.realtime:
+        for observer in self.observers:
+            observer.tick(self.t, self.ex.recorder)
+        if self.speed is not None:
             if self.wall0 is None:
-                self.wall0 = time.perf_counter() - self.t
-            ahead = self.t - (time.perf_counter() - self.wall0)
+                self.wall0, self.t_wall0 = time.perf_counter(), self.t
+            ahead = (self.t - self.t_wall0) / self.speed - (time.perf_counter() - self.wall0)
             if ahead > 0:
                 time.sleep(ahead)
 
