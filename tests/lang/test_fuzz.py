@@ -25,6 +25,7 @@ import signal
 import threading
 import warnings
 from contextlib import contextmanager
+from pathlib import Path
 
 import pytest
 from hypothesis import HealthCheck, given, settings
@@ -125,40 +126,7 @@ def expect_error(text: str, line: int | None = None, timeout_s: float = PATHOLOG
 # ====================================================================== seeds (each compiles, but the include one)
 
 SEEDS = {
-    "first_program": """\
-# a first program
-tool peg
-start at qn
-rates servo 1000 Hz parameters 250 Hz
-gains bandwidth 10 rad/s ratio 1
-const depth = 20 mm
-frame above = trans(600 mm, 0 mm, 400 mm) * rpy(180 deg, 0 deg, 0 deg)
-frame hole = above * trans(0 mm, 0 mm, 100 mm)
-obstacle post cylinder radius 40 mm length 300 mm at trans(500 mm, 200 mm, 150 mm) influence 100 mm repel 50 N at 20 mm
-fixture table box size(600 mm, 600 mm, 100 mm) at trans(600 mm, 0 mm, 450 mm)
-obstacle arch { box size(10 mm, 10 mm, 10 mm) at trans(0 mm, 0 mm, 1 mm) sphere radius 3 mm } at above moving velocity (0 mm/s, 10 mm/s, 0 mm/s)
-proc insert(h: frame, d: length) {
-  approach h by 50 mm speed 100 mm/s
-  move to h until force z in tool > 5 N as touched or timeout 3 s as late
-  if touched { print "touched" } else { stop }
-  comply in tool on tool with z force 10 N limit 20 mm/s,
-                             x stiffness 0 /s^2 damping 5 /s {
-    move by trans(0 mm, 0 mm, d) in tool speed 10 mm/s
-  }
-  depart 50 mm
-}
-insert(hole, depth)
-repeat 3 { go to above speed 200 mm/s }
-let k = 0
-while k < 3 { k = k + 1 }
-guard force < 50 N
-expect distance to above < 2 mm
-wait 500 ms
-wait until contact or timeout 1 s
-here p
-move joints to joints(0 deg, 90 deg, -90 deg, 0 deg, 0 deg, 0 deg)
-print "k is", k, 0.5 N m
-""",
+    "first_program": (Path(__file__).parent / "samples" / "every_construct.cos").read_text(encoding="utf-8"),
     "probe_and_compliance": """\
 # probe, direct gains, captured frames, moments
 tool probe(length 120 mm, radius 5 mm, tip 10 mm, mass 0.1 kg)
