@@ -159,6 +159,16 @@ class Plant:
             pairs.append((*names, float(contact.dist)))
         return pairs
 
+    def deepest_contact(self) -> tuple[str, str, float] | None:
+        """The contact with the smallest signed distance (geom, geom, [m]), or None without contacts."""
+        n = self._data.ncon
+        if n == 0:
+            return None
+        dist = self._data.contact.dist[:n]
+        k = int(np.argmin(dist))
+        names = (mujoco.mj_id2name(self.model, mujoco.mjtObj.mjOBJ_GEOM, g) or f"geom{g}" for g in self._data.contact.geom[k])
+        return (*names, float(dist[k]))
+
     def joint_limit_active(self) -> bool:
         """Whether MuJoCo's joint-limit constraint acts on any joint now (the arm is at a stop)."""
         types = self._data.efc_type[: self._data.nefc]

@@ -193,8 +193,8 @@ class SegmentRunner:
         if self.t >= self.duration_limit_s - 1e-9:
             result.outcome, result.detail = O.FAULT, f"the run reached its duration limit of {self.duration_limit_s:g} s"
             return True
-        if motion.kind == "dwell":
-            return False
+        if motion.kind == "dwell" or elapsed < min(motion.trajectory_s, motion.limit_s):
+            return False  # (the errors are computed only once they can end the segment)
         error = self._axis_errors(stiff)
         settled = error[0] < POSITION_TOLERANCE_M and error[1] < ROTATION_TOLERANCE_RAD and speed < SPEED_TOLERANCE_M_S
         if elapsed >= motion.trajectory_s and settled:
@@ -266,9 +266,10 @@ class SegmentRunner:
         if self._ticks_since_contact_check < PENETRATION_CHECK_TICKS:
             return None
         self._ticks_since_contact_check = 0
-        for a, b, dist in self.plant.contacts():
-            if dist < -PENETRATION_FAULT_M:
-                return f"{a} went {-dist * 1e3:.0f} mm into {b} (t = {self.t:.3f} s): the simulation cannot be trusted"
+        deepest = self.plant.deepest_contact()
+        if deepest is not None and deepest[2] < -PENETRATION_FAULT_M:
+            a, b, dist = deepest
+            return f"{a} went {-dist * 1e3:.0f} mm into {b} (t = {self.t:.3f} s): the simulation cannot be trusted"
         return None
 
     def _safe_stop(self, pc: int, line: int) -> None:

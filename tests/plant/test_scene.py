@@ -109,6 +109,10 @@ def test_the_arm_touches_the_floor_but_not_itself():
     assert plant.contacts() == []  # qn: no link touches another or the floor
     plant.set_state(np.radians([0, -45, -135, 0, 0, 0]))  # shoulder down, forearm folded: the wrist is below the floor
     assert any("floor" in pair[:2] for pair in plant.contacts())
+    deepest = plant.deepest_contact()
+    assert deepest == min(plant.contacts(), key=lambda c: c[2])  # the same contact as the full list's minimum
+    plant.set_state(np.radians([0, 45, -180, 0, 45, 0]))
+    assert plant.deepest_contact() is None
 
 
 def test_a_broken_world_file_names_the_file(tmp_path):
