@@ -76,7 +76,7 @@ def test_compile_of_a_bad_program_exits_1(capsys, tmp_path):
     bad = tmp_path / "bad.cos"
     bad.write_text("move to\n")
     code, _, err = run(capsys, "compile", str(bad))
-    assert code == 1 and "bad.cos:1:8: error: unexpected the end of the file" in err
+    assert code == 1 and "bad.cos:1:8: error: unexpected end of the file" in err
 
 
 def test_the_installed_command_checks_without_a_traceback(tmp_path):

@@ -85,9 +85,9 @@ def test_composite_objects_and_options():
 @pytest.mark.parametrize(
     "text, line, column, words",
     [
-        ("move to", 1, 8, "the end of the file"),
+        ("move to", 1, 8, "end of the file"),
         ("tool peg\nlet = 3", 2, 5, "expected a name"),
-        ("move to a speed  # no value\n\n", 1, 16, "the end of the file"),
+        ("move to a speed  # no value\n\n", 1, 16, "end of the file"),
         ("const c = (1 mm", 1, 16, "')'"),
         ("wait 2 s }", 1, 10, "'}'"),
         ("frame f = trans(1 mm, 2 mm, 3 mm) $", 1, 35, "'$'"),
@@ -157,3 +157,11 @@ def test_hostile_input_is_a_located_error(text, message):
 def test_bytes_that_are_not_utf8_are_an_error():
     with pytest.raises(CompileError, match="not UTF-8"):
         parse(b"wait 1 s \xff\xfe", "t.cos")
+
+
+def test_a_readings_axis_is_on_its_line():
+    program = parse("let x = 1\nprint force\nx = 2\nprint force z in tool, moment  rx, position x in world\n", "t.cos")
+    bare, assign, axes = program.statements[1:]
+    assert bare.items[0].axis is None and assign.name == "x"
+    assert [(r.kind, r.axis) for r in axes.items[:2]] == [("force", "z"), ("moment", "rx")]
+    assert axes.items[0].frame.kind == "tool" and axes.items[2].axis == "x"

@@ -92,8 +92,11 @@ def test_tokens_are_the_grammars_tokens(text: str) -> None:
     interactive.resume_parse()  # raises unless the text is a valid program
     tokens = quantities_joined(text)
     assert_lexes_cleanly(text)
-    assert [value for _, value in tokens] == [token.value for token in grammar_tokens]
-    assert [kind == "QUANTITY" for kind, _ in tokens] == [token.type == "QUANTITY" for token in grammar_tokens]
+    # the grammar reads `force z` as one token (an axis on the reading's line); the lexer colours its two words
+    words = [(token.type, word) for token in grammar_tokens
+             for word in (token.value.split() if token.type == "READING_AXIS" else [token.value])]
+    assert [value for _, value in tokens] == [word for _, word in words]
+    assert [kind == "QUANTITY" for kind, _ in tokens] == [kind == "QUANTITY" for kind, _ in words]
 
 
 def test_every_word_of_the_grammar_is_highlighted() -> None:

@@ -25,6 +25,7 @@ WORDS = {
     "COMPARE": "a comparison (<, >, ...)",
     "ADD_OP": "+ or -",
     "MUL_OP": "* or /",
+    "READING_AXIS": "a reading along an axis (force z, moment rx, position x)",
     "$END": "the end of the file",
 }
 
@@ -59,7 +60,7 @@ def _word(terminal: str) -> str:
 # Words that can start a value and a statement: listed in full they drown the hint, so they are named once.
 VALUE_STARTS = {"a name", "a number (with its unit: 20 mm, 90 deg, 10 N)", 'a string ("...")', "'('", "'-'", "'true'",
                 "'false'", "'here'", "'force'", "'moment'", "'distance'", "'contact'", "'not'",
-                "'clearance'", "'position'"}
+                "'clearance'", "'position'", "a reading along an axis (force z, moment rx, position x)"}
 STATEMENT_STARTS = {"'tool'", "'start'", "'rates'", "'gains'", "'const'", "'let'", "'frame'", "'obstacle'", "'fixture'",
                     "'proc'", "'include'", "'move'", "'go'", "'approach'", "'depart'", "'wait'", "'here'", "'comply'",
                     "'guard'", "'expect'", "'if'", "'while'", "'repeat'", "'print'", "'stop'", "a name"}
@@ -127,7 +128,7 @@ def _syntax_error(exc: UnexpectedInput, filename: str, sources: Sources, text: s
     line, column = max(exc.line, 1) if exc.line else 1, max(exc.column, 1) if exc.column else 1
     at_end = isinstance(exc, UnexpectedToken) and exc.token.type == "$END" or not isinstance(exc, (UnexpectedToken, UnexpectedCharacters))
     if at_end:
-        token, width = "the end of the file", 1
+        token, width = "end of the file", 1
         line, column = _end_of_text(text)
     elif isinstance(exc, UnexpectedToken):
         token, width = f"'{exc.token}'", max(1, len(str(exc.token)))

@@ -332,11 +332,17 @@ class ToAst(Transformer):
 
     def _reading(kind):  # noqa: N805
         def method(self, meta, items):
-            axis = next((i for i in items if isinstance(i, str)), None)
             frame = next((i for i in items if isinstance(i, ast.FrameRef)), None)
-            return ast.WrenchReading(kind, axis, frame, self._span(meta))
+            return ast.WrenchReading(kind, None, frame, self._span(meta))
 
         return method
+
+    def axis_reading(self, meta, items):
+        kind, axis = str(items[0]).split()
+        frame = next((i for i in items if isinstance(i, ast.FrameRef)), None)
+        if kind == "position":
+            return ast.PositionReading(axis, frame, self._span(meta))
+        return ast.WrenchReading(kind, axis, frame, self._span(meta))
 
     force_reading = _reading("force")
     moment_reading = _reading("moment")
