@@ -33,6 +33,12 @@ def add_parser(commands) -> None:
     parser.add_argument("--plot", metavar="FILE", help="also plot the run (PNG or PDF, from the file's extension)")
     parser.add_argument("--json", metavar="FILE", help="also write the summary as JSON")
     parser.add_argument("--realtime", action="store_true", help="pace the simulation at wall-clock speed")
+    parser.add_argument("--speed", metavar="X", type=float, default=None,
+                        help="pace the simulation at X simulated seconds per wall second (1 = real time; "
+                        "default: as fast as it goes, or real time with --viz)")
+    parser.add_argument("--viz", action="store_true",
+                        help="watch the run live in Meshcat (a server on 127.0.0.1; its URL is printed); "
+                        "paced to real time unless --speed says otherwise")
     parser.add_argument("--duration-limit", metavar="S", type=float, default=600.0,
                         help="stop a run that has not ended after S seconds of simulated time (default: 600)")
     parser.add_argument("-q", "--quiet", action="store_true", help="print only the outcome line (and errors)")
@@ -54,6 +60,9 @@ def run(args: argparse.Namespace) -> int:
     if not program.is_file():
         print(f"cosmos run: error: no such file: {program}", file=sys.stderr)
         return EXIT_USAGE
+    if args.speed is not None and not args.speed > 0:
+        print(f"cosmos run: error: --speed must be > 0, got {args.speed}", file=sys.stderr)
+        return EXIT_USAGE
     if not args.duration_limit > 0:
         print(f"cosmos run: error: --duration-limit must be > 0, got {args.duration_limit}", file=sys.stderr)
         return EXIT_USAGE
@@ -67,18 +76,26 @@ def run(args: argparse.Namespace) -> int:
         return EXIT_USAGE
     record = None if args.no_record else Path(args.record) if args.record else default_recording_path(program)
     out = console()
+    view = _live_view(plan, out) if args.viz else None
+    speed = args.speed if args.speed is not None else (1.0 if view is not None else None)
     progress = Progress(plan, out, quiet=args.quiet)
-    with progress:
-        result, recording = run_plan(
-            plan, record=record, duration_limit_s=args.duration_limit, realtime=args.realtime,
-            on_tick=progress.tick, on_print=progress.printed,
-        )
+    try:
+        with progress:
+            result, recording = run_plan(
+                plan, record=record, duration_limit_s=args.duration_limit, realtime=args.realtime, speed=speed,
+                on_tick=progress.tick, on_print=progress.printed, observers=() if view is None else (view,),
+            )
+    finally:
+        if view is not None:
+            view.close()
     if not args.quiet:
         out.print(render_summary(result))
     status = {"success": "ok", "failed": "FAILED", "interrupted": "INTERRUPTED"}[result.status]
     out.print(f"{program}: {status}: {result.message}", soft_wrap=True)
     if result.recording_path:
         out.print(f"recording: {result.recording_path}  (cosmos plot {result.recording_path})", soft_wrap=True)
+    if view is not None and result.recording_path:
+        out.print(f"the live view closed with the run; watch it again: cosmos replay {result.recording_path}", soft_wrap=True)
     if args.json:
         Path(args.json).write_text(json.dumps(result.to_dict(), indent=1, default=float))
     if args.plot:
@@ -86,3 +103,19 @@ def run(args: argparse.Namespace) -> int:
 
         out.print(f"plot: {plot_recording(recording, args.plot)}")
     return {"success": EXIT_OK, "failed": EXIT_FAILED, "interrupted": EXIT_INTERRUPTED}[result.status]
+
+
+def _live_view(plan, out):
+    """A live Meshcat view of `plan`, or None (said why) if it cannot start: the run goes on headless."""
+    from cosmos_lang.viz.errors import VizError
+
+    try:
+        from cosmos_lang.viz.live import LiveView
+
+        view = LiveView.start()
+        view.show_plan(plan)
+    except VizError as exc:
+        print(f"cosmos run: the live view is off: {exc}\n  running headless", file=sys.stderr)
+        return None
+    out.print(f"Meshcat live view: {view.url}  (127.0.0.1 only)", soft_wrap=True)
+    return view

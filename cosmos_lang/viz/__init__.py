@@ -1,0 +1,5 @@
+"""Meshcat visualisation of a plan, a live run and a recording (optional: needs the `meshcat` package).
+
+Data flows one way into here: a plan dict (or a recording's meta["plan"]) gives the scene,
+recorded rows give its state; nothing here touches the plant.
+"""
