@@ -18,7 +18,10 @@ simulated PUMA 560 (MuJoCo plant, pinocchio model)."""
 EPILOG = """\
 examples:
   cosmos run programs/05_peg_in_hole.cos    run a program on the simulated PUMA, print a summary
+  cosmos run programs/02_obstacle_course.cos --viz    ... and watch it live in Meshcat
   cosmos plot runs/05_peg_in_hole-*.npz    plot a recorded run
+  cosmos replay runs/05_peg_in_hole-*.npz --html run.html    the run as one HTML page
+  cosmos repl                      an interactive session on the simulated arm
   cosmos check programs/*.cos      parse and check programs: every error, with file:line:col
   cosmos compile prog.cos          the plan a program compiles to (--json for all of it)
   cosmos info                      the arm: joints, limits, configurations, tools

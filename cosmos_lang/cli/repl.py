@@ -1,15 +1,86 @@
-"""`cosmos repl`: placeholder while issue 7 is built (the helper writing it replaces this file)."""
+"""`cosmos repl [FILE]`: an interactive session on a persistent simulated PUMA (VAL's monitor, with COSMOS)."""
 
 from __future__ import annotations
 
+import argparse
 import sys
+
+from cosmos_lang.errors import CosmosError
+
+DESCRIPTION = """\
+An interactive session on a simulated PUMA 560 that stays where it is between inputs.
+Declarations (tool, frame, const, let, obstacle, fixture, proc, guard) and statements
+(move, go, approach, depart, wait, comply, if, repeat, print, expect) typed at the prompt
+are compiled and run at once; a line with an unclosed { continues on the next.
+Mistakes are shown as `cosmos check` shows them, and the session goes on; a motion that
+fails (a guard, a timeout, a fault, Ctrl-C) stops safely and the arm stays where it is.
+
+monitor commands (a line starting with one of these words):
+  where          the tool's pose (mm, deg), the joints (deg), the sensed wrench
+  here NAME      declare frame NAME at the tool's current pose
+  list           the declared names, by kind
+  show NAME      a name's value and its declaration
+  reset          the arm back at the start configuration
+  load FILE      add a program's declarations (not its motions)
+  save FILE      write the session as a .cos program (`cosmos run FILE` replays it)
+  record FILE    write the session's runs as one recording (cosmos replay / cosmos plot)
+  help           the commands; quit or exit (or Ctrl-D) ends the session
+
+History is kept in ~/.cosmos_history (or $COSMOS_HISTORY); Tab completes words and names.
+When stdin is not a terminal, inputs are read line by line (e.g. cosmos repl < steps.txt)."""
+
+EPILOG = """\
+examples:
+  cosmos repl                              start at qn with no tool
+  cosmos repl programs/05_peg_in_hole.cos  start from the program's tool, frames, fixtures (not its motions)
+  cosmos repl --viz                        ... with the live Meshcat view (127.0.0.1)"""
 
 
 def add_parser(commands) -> None:
-    parser = commands.add_parser("repl", help="(being built: issue 7)")
+    parser = commands.add_parser("repl", help="an interactive session on the simulated arm", description=DESCRIPTION,
+                                 epilog=EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("file", metavar="FILE", nargs="?", help=".cos program whose declarations the session starts from")
+    parser.add_argument("--viz", action="store_true", help="show the arm in a live Meshcat view (served on 127.0.0.1)")
+    parser.add_argument("--speed", type=float, default=None, metavar="X",
+                        help="simulated seconds per wall-clock second (default: as fast as it goes; 1 with --viz)")
     parser.set_defaults(run=run)
 
 
+def _start_view(session) -> object | None:
+    try:
+        from cosmos_lang.viz.live import LiveView
+    except ImportError as exc:
+        print(f"cosmos repl: the live view is not available ({exc}); going on without it", file=sys.stderr)
+        return None
+    try:
+        view = LiveView.start()
+    except CosmosError as exc:
+        print(f"cosmos repl: the live view did not start: {exc}; going on without it", file=sys.stderr)
+        return None
+    print(f"live view: {view.url}")
+    session.view = view
+    session.refresh_view(session.plan)
+    return view
+
+
 def run(args) -> int:
-    print("cosmos repl: not built yet", file=sys.stderr)
-    return 2
+    from cosmos_lang.lang.source import CompileError
+    from cosmos_lang.repl.input import make_reader
+    from cosmos_lang.repl.loop import repl
+    from cosmos_lang.repl.state import ReplSession
+
+    speed = args.speed if args.speed is not None else (1.0 if args.viz else None)
+    if speed is not None and not speed > 0:
+        print(f"cosmos repl: error: the speed must be > 0, got {speed}", file=sys.stderr)
+        return 2
+    try:
+        session = ReplSession(args.file, speed=speed)
+    except CompileError as error:
+        print(error.format(), file=sys.stderr)
+        return 2
+    view = _start_view(session) if args.viz else None
+    try:
+        return repl(session, make_reader(session))
+    finally:
+        if view is not None:
+            view.close()

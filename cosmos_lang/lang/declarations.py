@@ -25,6 +25,7 @@ TOOL_OPTIONS = {  # tool -> its options and their dimensions
 DEFAULT_RHO0_M = 0.10
 # Sanity bounds [SI]: far beyond any sensible task, near enough that the arithmetic stays finite.
 TOOL_OPTION_MAX = {"length": 1.0, "radius": 0.2, "tip": 0.1, "mass": 10.0}  # [m], [kg]
+TOOL_OPTION_MIN = {"length": 0.005, "radius": 0.001, "tip": 0.001, "mass": 0.001}  # [m], [kg]
 MAX_INFLUENCE_M = 5.0
 MIN_REPULSION_DISTANCE_M = 1e-4
 MAX_FORCE_N = 1e4
@@ -47,6 +48,7 @@ def tool_spec(decl: ast.ToolDecl, checker: Checker, scope: Scope, params: ArmPar
                 raise checker.error(f"the bare flange (`tool {decl.name}`) has no options", option.span, "choose a peg or a probe to size a tool")
             raise checker.error(f"the {decl.name} has no option '{option.name}'", option.span, f"its options: {', '.join(allowed)}")
         value = checker.expect_positive(checker.eval(option.value, scope), allowed[option.name], f"the tool's {option.name}", option.span, TOOL_OPTION_MAX[option.name])
+        checker.expect_at_least(value, TOOL_OPTION_MIN[option.name], allowed[option.name], f"the tool's {option.name}", option.span)
         options.append((option.name, value))
     if len({name for name, _ in options}) != len(options):
         raise checker.error("an option of the tool is given twice", decl.span)

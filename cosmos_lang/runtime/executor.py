@@ -40,7 +40,10 @@ class Executor:
     seconds per wall-clock second (1.0 = real time; None, the default, as fast as
     it goes; `realtime=True` is speed 1). `setup` runs the plan on an arm that
     exists already (the REPL's): it is not reset, the clock starts at
-    `start_time_s`, and `settle=False` skips holding the start and zeroing the sensor.
+    `start_time_s`, and `settle=False` skips holding the start and zeroing the sensor;
+    `resume` (what `carried()` returned after an earlier run on that arm) goes on from
+    that run's servo state: the sensor's bias, a selection blending out of a compliance
+    block in its frame, a force axis fading its desired wrench.
     """
 
     def __init__(
@@ -57,6 +60,7 @@ class Executor:
         setup: Setup | None = None,
         start_time_s: float = 0.0,
         settle: bool = True,
+        resume: tuple | None = None,
     ):
         if not duration_limit_s > 0:
             raise CosmosError(f"the duration limit must be > 0 s, got {duration_limit_s}")
@@ -71,7 +75,13 @@ class Executor:
         self.on_print = on_print
         self.settle = settle
         self.runner = SegmentRunner(self, duration_limit_s, speed, on_tick, observers, start_time_s)
+        if resume is not None:
+            self.runner.state, self.runner.compliance = resume
         self.result = O.RunResult(program=plan.filename, status="success", message="")
+
+    def carried(self) -> tuple:
+        """What a following run on the same arm resumes from (`Executor(..., resume=...)`)."""
+        return self.runner.state, self.runner.compliance
 
     # ------------------------------------------------------------ the run
     def run(self) -> tuple[O.RunResult, Recording]:

@@ -77,9 +77,9 @@ def test_ctrl_c_stops_the_run_exits_130_and_keeps_the_recording(tmp_path):
     program.write_text("tool peg\nstart at qdown\nwait 60 s\n")
     # a child of pytest may inherit SIGINT ignored (as under `&` in a shell): restore Python's handler first
     code = "import signal, sys; signal.signal(signal.SIGINT, signal.default_int_handler); sys.argv[0] = 'cosmos'; from cosmos_lang.cli.main import main; raise SystemExit(main())"
-    child = subprocess.Popen([sys.executable, "-c", code, "run", str(program), "--record", str(tmp_path / "r.npz")],
+    child = subprocess.Popen([sys.executable, "-c", code, "run", str(program), "--realtime", "--record", str(tmp_path / "r.npz")],
                              stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    time.sleep(5.0)  # under way: compiled, holding its 60 s wait
+    time.sleep(5.0)  # under way: compiled, holding its 60 s wait (paced at real time, so it is)
     assert child.poll() is None
     child.send_signal(signal.SIGINT)
     out, err = child.communicate(timeout=120)

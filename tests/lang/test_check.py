@@ -131,6 +131,7 @@ def test_moments_and_distances_have_their_units(compile_ok, error_of):
         ("obstacle o sphere radius 10 mm at world influence 10 m", "the influence distance must be at most 5000 mm"),
         ("obstacle o sphere radius 10 mm at world repel 50 N at 0.01 mm", "the repulsion's distance must be at least 0.1 mm"),
         ("tool peg(radius 1 m)", "the tool's radius must be at most 200 mm"),
+        ("tool peg(length 1e-320 mm)", "the tool's length must be at least 5 mm"),
         ("rates servo 0.5 Hz parameters 0.5 Hz", "the servo rate must be at least 1 Hz"),
         ("gains bandwidth 5000 rad/s", "the bandwidth must be at most 1000 rad/s"),
         ("comply in tool with z force 1e5 N limit 10 mm/s { wait 1 s }", "the force on z must be at most 10000"),

@@ -1,0 +1,121 @@
+"""The monitor commands (VAL's tradition): words at the start of a line that no statement starts with.
+
+`here` is also a statement of the language; at the prompt it is the monitor's
+(it declares a frame, usable by every later input and kept by `save`).
+A line is a command when its first word is one of COMMANDS and the next
+character is not `(` or `=` (a call or an assignment to a name so spelled).
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Callable
+
+from cosmos_lang.errors import CosmosError
+from cosmos_lang.recording.recording import load_recording
+from cosmos_lang.repl.state import ReplSession, where_text
+
+HELP = {
+    "where": "the tool's pose (mm, deg), the joints (deg), the sensed wrench (N, N m)",
+    "here NAME": "declare frame NAME at the tool's current pose",
+    "list": "the declared names, by kind",
+    "show NAME": "a name's value and its declaration",
+    "reset": "the arm back at the session's start configuration",
+    "load FILE": "add a program's tool, frames, obstacles, fixtures, procs and consts (not its motions)",
+    "save FILE": "write the session as a program that `cosmos run` runs",
+    "record FILE": "write the session's runs as a recording (.npz) for `cosmos replay` and `cosmos plot`",
+    "help": "this list",
+    "quit, exit": "end the session (also Ctrl-D)",
+}
+COMMANDS = ("where", "here", "list", "show", "reset", "load", "save", "record", "help", "quit", "exit")
+NAME = re.compile(r"[A-Za-z_][A-Za-z0-9_]*\Z")
+
+
+class Quit(Exception):
+    """`quit` / `exit`: the session ends."""
+
+
+@dataclass(frozen=True)
+class Command:
+    word: str
+    argument: str
+
+
+def command_of(text: str) -> Command | None:
+    """The monitor command `text` is, or None if it is a statement of the language."""
+    stripped = text.strip()
+    match = re.match(r"([a-z]+)(.*)\Z", stripped, re.S)
+    if match is None or match.group(1) not in COMMANDS:
+        return None
+    rest = match.group(2)
+    if rest and not rest[0].isspace():
+        return None
+    if rest.strip()[:1] in ("(", "="):
+        return None
+    return Command(match.group(1), rest.strip())
+
+
+def help_text() -> str:
+    width = max(len(k) for k in HELP)
+    lines = ["monitor commands:"] + [f"  {k:<{width}}  {v}" for k, v in HELP.items()]
+    lines += [
+        "anything else is the task language: declarations (tool, frame, const, let, obstacle, fixture, proc, guard)",
+        "and statements (move, go, approach, depart, wait, comply, if, while, repeat, print, expect), run at once.",
+        "a line with an unclosed { continues on the next; Ctrl-C stops a motion or clears the line; Ctrl-D ends.",
+    ]
+    return "\n".join(lines)
+
+
+def _need(argument: str, what: str, word: str) -> str:
+    if not argument:
+        raise CosmosError(f"`{word}` needs {what}", hint=f"e.g. `{word} {'p1' if what == 'a name' else 'session.cos'}`")
+    return argument
+
+
+def run_command(session: ReplSession, command: Command, write: Callable[[str], None]) -> None:
+    """Carry out a monitor command; user mistakes raise CosmosError (the loop shows them)."""
+    word, arg = command.word, command.argument
+    if word in ("quit", "exit"):
+        raise Quit()
+    if word == "help":
+        write(help_text())
+    elif word == "where":
+        write(where_text(session))
+    elif word == "here":
+        name = _need(arg, "a name", word)
+        if not NAME.match(name):
+            raise CosmosError(f"`here` needs a name, got {name!r}", hint="e.g. `here p1`")
+        write(session.here(name))
+    elif word == "list":
+        names = session.names()
+        if not names:
+            write("nothing declared yet")
+        for kind in sorted(names):
+            write(f"{kind:<9} {', '.join(sorted(names[kind]))}")
+    elif word == "show":
+        name = _need(arg, "a name", word)
+        text = session.show(name)
+        if text is None:
+            raise CosmosError(f"'{name}' is not declared in this session", hint="`list` shows the names")
+        write(text)
+    elif word == "reset":
+        session.reset()
+        write(where_text(session))
+    elif word == "load":
+        path = _need(arg, "a file", word)
+        added = session.load(path)
+        write(f"loaded {added} declarations from {path}")
+    elif word == "save":
+        path = _need(arg, "a file", word)
+        path = session.save(path)
+        write(f"saved the session to {path} (run it: cosmos run {path})")
+    elif word == "record":
+        path = Path(_need(arg, "a file", word))
+        recording = session.recording()
+        if recording is None:
+            raise CosmosError("nothing has run yet: there is nothing to record")
+        recording.save(path)
+        check = load_recording(path)
+        write(f"recorded {check.ticks} ticks ({check.time_s[-1] - check.time_s[0]:.2f} s) to {path}")

@@ -1,0 +1,241 @@
+"""`ReplSession`: the REPL's program and arm together; one input at a time, compiled then run.
+
+It keeps the history that `save` writes as a program (declarations and the
+statements that ran, in order; failed ones as comments) and the runs that
+`record` writes as one recording.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from cosmos_lang.errors import CosmosError
+from cosmos_lang.geometry.pose import Pose
+from cosmos_lang.lang.api import compile_file
+from cosmos_lang.lang.parsing import parse
+from cosmos_lang.lang.session import (
+    DECLARATIONS,
+    SETTINGS,
+    Compiled,
+    Declared,
+    SessionProgram,
+    blanked,
+    frame_literal,
+    joints_literal,
+    kind_and_name,
+    slice_text,
+)
+from cosmos_lang.lang.source import Sources
+from cosmos_lang.recording.recording import Recording
+from cosmos_lang.runtime.outcome import RunResult
+from cosmos_lang.runtime.session import ArmSession, Piece, concatenate
+
+
+@dataclass
+class Entry:
+    """One line (or block) of the saved program: its text, and the run it made (if any)."""
+
+    text: str
+    status: str = "declared"  # declared, ran, failed
+    recording: Recording | None = None
+    input_line: int = 0
+
+
+@dataclass
+class Outcome:
+    """What an input did: the run's result (None if nothing ran) and the lines its `print`s wrote."""
+
+    result: RunResult | None
+    printed: list[str] = field(default_factory=list)
+
+
+class ReplSession:
+    """The session: `execute(text)` compiles and runs an input; the monitor commands act on it."""
+
+    def __init__(self, file: str | Path | None = None, *, observers=(), speed: float | None = None):
+        self.program = SessionProgram()
+        self.started = time.strftime("%Y-%m-%d %H:%M:%S")  # names the session in what it saves
+        self.entries: list[Entry] = []
+        self.observers, self.speed = tuple(observers), speed
+        self.on_print = None
+        self.view = None  # a live view (cosmos_lang.viz.live.LiveView), if asked for
+        start_q = None
+        if file is not None:
+            start_q = compile_file(file).start_q_rad  # also: the whole file must compile
+            self._take_declarations(Path(file))
+        q = start_q if start_q is not None else _default_start()
+        compiled = self.program.compile("", q)
+        self.program.keep(compiled)
+        self.arm = ArmSession(compiled.plan)
+        self._plan = compiled.plan
+
+    def refresh_view(self, plan=None) -> None:
+        """Bring the live view up to date: the plan's scene and goals, the arm where it is."""
+        if self.view is None:
+            return
+        try:
+            if plan is not None:
+                self.view.show_plan(plan)
+            self.view.show_q(self.arm.q_rad)
+        except CosmosError:
+            pass  # a lost view never stops the session
+    @property
+    def plan(self):
+        """The plan of the last input compiled (its scene is the arm's)."""
+        return self._plan
+
+    # ------------------------------------------------------------ inputs
+    def compile(self, text: str) -> Compiled:
+        return self.program.compile(text, self.arm.q_rad)
+
+    def execute(self, text: str) -> Outcome:
+        """Compile `text` (CompileError on a mistake: nothing changes) and run it on the arm."""
+        compiled = self.compile(text)
+        self._plan = compiled.plan
+        body = _without_settings(text)
+        if not compiled.has_statements:
+            self.arm.use_scene(compiled.plan)  # a new tool or obstacle is there at once
+            self.refresh_view(compiled.plan)
+            self.program.keep(compiled)
+            if body.strip():
+                self.entries.append(Entry(body))
+            return Outcome(None)
+        printed: list[str] = []
+
+        def on_print(line: str) -> None:
+            printed.append(line)
+            if self.on_print is not None:
+                self.on_print(line)
+
+        self.refresh_view(compiled.plan)
+        observers = (*self.observers, self.view) if self.view is not None else self.observers
+        result, recording = self.arm.run(compiled.plan, on_print=on_print, observers=observers, speed=self.speed)
+        self.program.keep(compiled)  # what it declared stays, even if a motion failed
+        self.entries.append(Entry(body, "ran" if result.ok else "failed", recording, compiled.input_line))
+        return Outcome(result, printed)
+
+    # ------------------------------------------------------------ monitor commands
+    def tool_pose(self) -> Pose:
+        return Pose.from_matrix(self.arm.tool_pose())
+
+    def here(self, name: str) -> str:
+        """Declare frame `name` at the tool's current pose; returns the declaration."""
+        pose = self.tool_pose()
+        text = f"frame {name} = {frame_literal(pose.position_m, pose.quat_wxyz)}"
+        self.execute(text)
+        return text
+
+    def reset(self) -> None:
+        """The arm back at the session's start configuration, at rest."""
+        self.arm.reset(self._plan)
+        self.refresh_view()
+        self.entries.append(Entry(f"move joints to {joints_literal(self.arm.start_q_rad)}   # reset"))
+
+    def load(self, path: str | Path) -> int:
+        """Add a file's settings and declarations (not its motions); returns how many were added."""
+        compile_file(path)  # every error of the file, with its own lines
+        before = dict(self.program.settings), list(self.program.declarations)
+        n_entries = len(self.entries)
+        added = self._take_declarations(Path(path))
+        try:
+            compiled = self.program.compile("", self.arm.q_rad)
+        except CosmosError:
+            self.program.settings, self.program.declarations = before
+            del self.entries[n_entries:]
+            raise
+        if compiled.plan.instructions:
+            self.program.settings, self.program.declarations = before
+            del self.entries[n_entries:]
+            raise CosmosError(f"{path}: its included files have motions; the REPL loads declarations only")
+        self.program.keep(compiled)
+        self.arm.use_scene(compiled.plan)
+        self._plan = compiled.plan
+        return added
+
+    def _take_declarations(self, path: Path) -> int:
+        text = path.read_text(encoding="utf-8")
+        if self.program.root is None:
+            self.program.root = path.resolve().parent
+        added = 0
+        for s in parse(text, str(path), Sources()).statements:
+            if type(s) in SETTINGS:
+                self.program.settings[SETTINGS[type(s)]] = slice_text(text, s.span)
+            elif isinstance(s, DECLARATIONS):
+                decl = Declared(*kind_and_name(s), slice_text(text, s.span))
+                self.program.declarations.append(decl)
+                self.entries.append(Entry(decl.text))
+                added += 1
+        return added
+
+    def program_text(self) -> tuple[str, list[int]]:
+        """The session as a program, and the line each entry starts on."""
+        lines = [f"# COSMOS REPL session of {self.started}"]
+        lines += [self.program.settings[k] for k in ("tool", "rates", "gains") if k in self.program.settings]
+        lines.append(f"start at {joints_literal(self.arm.start_q_rad)}")
+        starts = []
+        for entry in self.entries:
+            starts.append(len(lines) + 1)
+            text = entry.text.strip("\n")
+            if entry.status == "failed":
+                lines.append("# failed in the session (left out):")
+                starts[-1] += 1
+                text = "\n".join("# " + line for line in text.splitlines())
+            lines += text.splitlines()
+        return "\n".join(lines) + "\n", starts
+
+    def save(self, path: str | Path) -> Path:
+        path = Path(path)
+        text, _ = self.program_text()
+        try:
+            path.write_text(text, encoding="utf-8")
+        except OSError as exc:
+            raise CosmosError(f"cannot write {path}: {exc.strerror}") from None
+        return path
+
+    def recording(self) -> Recording | None:
+        """Every run of the session so far, as one recording; None if nothing ran."""
+        text, starts = self.program_text()
+        pieces = [Piece(e.recording, e.input_line, start) for e, start in zip(self.entries, starts) if e.recording is not None]
+        if not pieces:
+            return None
+        failed = sum(e.status == "failed" for e in self.entries)
+        return concatenate(pieces, program="repl-session.cos", source=text, start_q_rad=self.arm.start_q_rad,
+                           status="failed" if failed else "success",
+                           message=f"REPL session: {len(pieces)} runs, {failed} failed")
+
+    def names(self) -> dict[str, list[str]]:
+        return self.program.names()
+
+    def show(self, name: str) -> str | None:
+        return self.program.show(name)
+
+
+def _default_start():
+    from cosmos_lang.robot.params import load_arm_params
+
+    return tuple(load_arm_params().configuration("qn"))
+
+
+def _without_settings(text: str) -> str:
+    """The input without its tool / rates / gains lines (the saved program has them at its top)."""
+    program = parse(text, "<input>", Sources())
+    text_ = blanked(text, [s.span for s in program.statements if type(s) in SETTINGS])
+    return "\n".join(line for line in text_.splitlines() if line.strip())
+
+
+def where_text(session: ReplSession) -> str:
+    """The tool pose (mm, deg), the joints (deg) and the sensed wrench (N, N m)."""
+    T = session.arm.tool_pose()
+    R = T[:3, :3]
+    rpy = np.degrees([np.arctan2(R[2, 1], R[2, 2]), np.arcsin(-np.clip(R[2, 0], -1, 1)), np.arctan2(R[1, 0], R[0, 0])])
+    f = session.arm.wrench_world
+    return "\n".join((
+        "tool   (" + ", ".join(f"{1e3 * v:.1f}" for v in T[:3, 3]) + ") mm  rpy(" + ", ".join(f"{v:.1f}" for v in rpy) + ") deg",
+        "joints (" + ", ".join(f"{np.degrees(v):.2f}" for v in session.arm.q_rad) + ") deg",
+        "force  (" + ", ".join(f"{v:.2f}" for v in f[:3]) + f") N  |f| = {np.linalg.norm(f[:3]):.2f} N   "
+        "moment (" + ", ".join(f"{v:.3f}" for v in f[3:]) + ") N m   (world axes)",
+    ))

@@ -1,0 +1,46 @@
+"""The tutorial's REPL section: its command table is complete and its transcript is what the REPL prints."""
+
+from __future__ import annotations
+
+import io
+import re
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from cosmos_lang import load_recording
+from cosmos_lang.cli.main import main
+from cosmos_lang.repl.commands import COMMANDS
+
+DOC = (Path(__file__).resolve().parents[2] / "docs" / "tutorial.md").read_text()
+SECTION = DOC[DOC.index("## The REPL"):]
+TRANSCRIPT = re.search(r"```text\n\$ cosmos repl\n(.*?)cosmos> \^D\n```", SECTION, re.S).group(1).splitlines()
+NUMBER = re.compile(r"-?\d+\.\d+")
+
+
+def test_the_section_lists_every_monitor_command():
+    table = re.findall(r"^\| `([a-z]+)", SECTION, re.M) + re.findall(r"`quit`, `(exit)`", SECTION)
+    assert set(table) == set(COMMANDS)
+
+
+@pytest.mark.slow
+def test_the_transcript_is_what_the_repl_prints(monkeypatch, capsys, tmp_path):
+    inputs = [re.sub(r"^(cosmos|   \.\.\.)> ", "", line) for line in TRANSCRIPT if re.match(r"(cosmos|   \.\.\.)> ", line)]
+    expected = [line for line in TRANSCRIPT if not re.match(r"(cosmos|   \.\.\.)> ", line)]
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.setattr(sys, "stdin", io.StringIO("\n".join(inputs) + "\n"))
+    assert main(["repl"]) == 0
+    shown = [line for line in capsys.readouterr().out.splitlines() if line]
+    assert [NUMBER.sub("#", line) for line in shown] == [NUMBER.sub("#", line) for line in expected]
+    for got, want in zip(shown, expected):  # the figures agree to the last digit shown, give or take a little
+        for a, b in zip(NUMBER.findall(got), NUMBER.findall(want)):
+            assert float(a) == pytest.approx(float(b), abs=0.05 + 0.002 * abs(float(b))), (got, want)
+    assert main(["run", "demo.cos", "--record", "run.npz", "-q"]) == 0
+    # the saved program does what the session did: same path, same forces (the session carries the
+    # servo state from one input to the next, so leaving the comply block does not snap back)
+    session, program = load_recording("demo.npz"), load_recording("run.npz")
+    np.testing.assert_allclose(session.position_m[-1], program.position_m[-1], atol=1e-3)
+    for rec in (session, program):
+        assert rec.wrench_frame[:, 2].min() > -4.0 and 10.0 < rec.wrench_frame[:, 2].max() < 12.0
