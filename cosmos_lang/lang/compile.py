@@ -34,7 +34,9 @@ SETTINGS = (ast.ToolDecl, ast.StartDecl, ast.RatesDecl, ast.GainsDecl)
 
 
 class Compiler(Flow):
-    def __init__(self, filename: str, source: str, root: Path | None, params: ArmParams | None = None):
+    def __init__(self, filename: str, source: str, root: Path | None, params: ArmParams | None = None,
+                 flags: tuple[str, ...] = ()):
+        """`flags`: labels set by an earlier run on the same arm (the REPL), known here as flags."""
         self.params = params if params is not None else load_arm_params()
         self.sources = Sources()
         self.checker = Checker(self.sources)
@@ -67,6 +69,9 @@ class Compiler(Flow):
         for name, q in self.params.configurations_rad.items():
             g[name] = Binding("builtin", Joints(tuple(q)), Span("<builtin>", 1, 1, 1, 1))
         g["pi"] = Binding("builtin", Quantity(float(np.pi), U.NONE), Span("<builtin>", 1, 1, 1, 1))
+        for label in flags:
+            g[label] = Binding("flag", None, Span("<earlier input>", 1, 1, 1, 1))
+            self.flags.append(label)
 
     # ------------------------------------------------------------ driver
     def compile(self) -> plan.Plan:

@@ -133,7 +133,8 @@ class SessionProgram:
         prefix = self.prefix(np.clip(np.asarray(q_rad, dtype=float), lower, upper), settings)
         input_line = prefix.count("\n") + 1
         compiled_text = prefix + body + "\n"
-        compiler = Compiler(SESSION, compiled_text, self.root, self.params)
+        earlier_flags = tuple(n for n, b in self.bindings.items() if b.kind == "flag")  # `until ... as NAME` of earlier inputs
+        compiler = Compiler(SESSION, compiled_text, self.root, self.params, flags=earlier_flags)
         try:
             plan = compiler.compile()
         except CompileError as error:

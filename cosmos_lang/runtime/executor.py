@@ -43,7 +43,8 @@ class Executor:
     `start_time_s`, and `settle=False` skips holding the start and zeroing the sensor;
     `resume` (what `carried()` returned after an earlier run on that arm) goes on from
     that run's servo state: the sensor's bias, a selection blending out of a compliance
-    block in its frame, a force axis fading its desired wrench.
+    block in its frame, a force axis fading its desired wrench; `flags` are the labels
+    earlier runs set (`until ... as NAME`), as the program's `if NAME` will read them.
     """
 
     def __init__(
@@ -61,6 +62,7 @@ class Executor:
         start_time_s: float = 0.0,
         settle: bool = True,
         resume: tuple | None = None,
+        flags: dict[str, bool] | None = None,
     ):
         if not duration_limit_s > 0:
             raise CosmosError(f"the duration limit must be > 0 s, got {duration_limit_s}")
@@ -77,6 +79,8 @@ class Executor:
         self.runner = SegmentRunner(self, duration_limit_s, speed, on_tick, observers, start_time_s)
         if resume is not None:
             self.runner.state, self.runner.compliance = resume
+        if flags:
+            self.runner.sensed.flags.update(flags)
         self.result = O.RunResult(program=plan.filename, status="success", message="")
 
     def carried(self) -> tuple:

@@ -59,6 +59,7 @@ class ArmSession:
         self.setup: Setup = self._build(plan, self.start_q_rad)
         self._key = scene_key(plan)
         self._carried = None  # (servo state, compliance) at the end of the last run on this plant
+        self.flags: dict[str, bool] = {}  # the labels of `until ... as NAME` that runs have set (or cleared)
 
     def _build(self, plan: Plan, q_rad) -> Setup:
         setup = build(plan, self.params)
@@ -98,9 +99,11 @@ class ArmSession:
         self.use_scene(plan)
         # go on from the last run as one program would (the sensor's bias, a compliance block's blend)
         executor = Executor(plan, setup=self.setup, start_time_s=self.t_s, settle=not self.settled, on_print=on_print,
-                            observers=observers, speed=speed, duration_limit_s=duration_limit_s, resume=self._carried)
+                            observers=observers, speed=speed, duration_limit_s=duration_limit_s, resume=self._carried,
+                            flags=self.flags)
         result, recording = executor.run()
         self._carried = executor.carried()
+        self.flags = dict(executor.runner.sensed.flags)
         self.settled = True
         if recording.ticks:
             self.t_s = float(recording.time_s[-1]) + executor.loop.period_s

@@ -120,3 +120,16 @@ def test_load_adds_declarations_and_a_bad_file_changes_nothing(session, tmp_path
     with pytest.raises(CompileError, match="already declared"):
         session.load(clash)
     assert session.names() == {"frame": ["above"], "const": ["d"], "object": ["post"]} and len(session.entries) == 3
+
+
+def test_a_flag_set_by_one_input_is_tested_by_the_next(session):
+    session.execute("fixture table box size(500 mm, 700 mm, 40 mm) at trans(550 mm, -150 mm, 230 mm)")
+    session.execute("move to above")  # 100 mm over the table top (z 250 mm)
+    touch = session.execute("move by trans(0 mm, 0 mm, 150 mm) in tool speed 20 mm/s until force z in tool > 3 N as touched")
+    assert touch.result.segments[-1].label == "touched"
+    assert session.execute('if touched { print "yes" } else { print "no" }').result.printed == ["yes"]
+    assert session.execute("move by trans(0 mm, 0 mm, -40 mm) in tool speed 50 mm/s").result.ok  # away, up
+    # a miss clears it: the same label, a motion that ends before touching
+    assert session.execute("move by trans(0 mm, 0 mm, 10 mm) in tool speed 20 mm/s until force z in tool > 3 N as touched").result.ok
+    assert session.execute('if touched { print "yes" } else { print "no" }').result.printed == ["no"]
+    assert session.names()["flag"] == ["touched"]
