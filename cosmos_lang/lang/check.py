@@ -66,6 +66,7 @@ class Checker:
 
     def __init__(self, sources: Sources):
         self.sources = sources
+        self.tool_pose_at = None  # q [rad] -> the tool point's Pose there (set by the compiler, which has the arm)
 
     def error(self, message: str, span: Span, hint: str | None = None) -> CompileError:
         return self.sources.error(message, span, hint)
@@ -272,7 +273,12 @@ class Checker:
         return Reading(plan.PositionValue(AXIS_INDEX[e.axis], self.frame_spec(e.frame, scope)), U.LENGTH)
 
     def _eval_DistanceReading(self, e: ast.DistanceReading, scope):
-        return Reading(plan.DistanceValue(self.target(self.eval(e.target, scope), e.target.span)), U.LENGTH)
+        target = self.target(self.eval(e.target, scope), e.target.span)
+        if isinstance(target, plan.JointTarget):
+            if self.tool_pose_at is None:
+                raise self.error("`distance to` needs a frame here, not joints", e.target.span)
+            target = plan.PoseTarget(self.tool_pose_at(target.q_rad))  # where the tool point is at those joints
+        return Reading(plan.DistanceValue(target), U.LENGTH)
 
     def _eval_ContactReading(self, e: ast.ContactReading, scope):
         return Measured(plan.Contact())

@@ -40,6 +40,7 @@ class Compiler(Flow):
         self.params = params if params is not None else load_arm_params()
         self.sources = Sources()
         self.checker = Checker(self.sources)
+        self.checker.tool_pose_at = lambda q_rad: Pose.from_matrix(self.ensure_world().arm.tool_pose(np.array(q_rad)))
         self.filename, self.source, self.root = filename, source, root
         self.errors: list[CompileError] = []
         self.instructions: list[plan.Instruction] = []

@@ -62,6 +62,7 @@ class ReplSession:
         self.entries: list[Entry] = []
         self.observers, self.speed = tuple(observers), speed
         self.on_print = None
+        self.on_result = None  # called with each segment's and expectation's result as it comes
         self.view = None  # a live view (cosmos_lang.viz.live.LiveView), if asked for
         start_q = None
         if file is not None:
@@ -113,7 +114,8 @@ class ReplSession:
 
         self.refresh_view(compiled.plan)
         observers = (*self.observers, self.view) if self.view is not None else self.observers
-        result, recording = self.arm.run(compiled.plan, on_print=on_print, observers=observers, speed=self.speed)
+        result, recording = self.arm.run(compiled.plan, on_print=on_print, on_result=self.on_result, observers=observers,
+                                         speed=self.speed)
         self.program.keep(compiled)  # what it declared stays, even if a motion failed
         self.entries.append(Entry(body, "ran" if result.ok else "failed", recording, compiled.input_line))
         return Outcome(result, printed)

@@ -34,7 +34,8 @@ DEFAULT_DURATION_LIMIT_S = 600.0  # [s] of simulated time: a run that has not en
 class Executor:
     """One run of `plan`.
 
-    `on_tick(t, instruction, line)` is called every servo tick (progress display);
+    `on_tick(t, instruction, line)` is called every servo tick (progress display),
+    `on_result` with each segment's and expectation's result as it comes;
     so is `observer.tick(t, recorder)` for each of `observers` (a live view reads
     `recorder.latest()` when it is time to draw). `speed` paces the run: simulated
     seconds per wall-clock second (1.0 = real time; None, the default, as fast as
@@ -57,6 +58,7 @@ class Executor:
         speed: float | None = None,
         on_tick: Callable[[float, int, int], None] | None = None,
         on_print: Callable[[str], None] | None = None,
+        on_result: Callable[[object], None] | None = None,
         observers=(),
         setup: Setup | None = None,
         start_time_s: float = 0.0,
@@ -75,6 +77,7 @@ class Executor:
         self.loop = ServoLoop(self.setup.plant, self.setup.controller, self.setup.avoidance, plan.obstacles)
         self.recorder = Recorder(plan.obstacles)
         self.on_print = on_print
+        self.on_result = on_result  # each SegmentResult and ExpectationResult as it comes (the REPL's report)
         self.settle = settle
         self.runner = SegmentRunner(self, duration_limit_s, speed, on_tick, observers, start_time_s)
         if resume is not None:
@@ -120,6 +123,8 @@ class Executor:
             if isinstance(instruction, P.Segment):
                 result = self.runner.run(pc, instruction)
                 self.result.segments.append(result)
+                if self.on_result is not None:
+                    self.on_result(result)
                 if result.failed:
                     status = "interrupted" if result.outcome == O.INTERRUPTED else "failed"
                     self._fail(status, f"line {result.line}: {result.outcome}: {result.detail}", pc, record=False)
@@ -149,6 +154,8 @@ class Executor:
         passed = bool(predicate(e.condition)(sensed))
         result = O.ExpectationResult(e.span.line, e.text, passed, observed(e.condition, sensed), self.runner.t)
         self.result.expectations.append(result)
+        if self.on_result is not None:
+            self.on_result(result)
         self._event("expect", pc, f"{e.text}: {'ok' if passed else 'FAILED'} ({result.observed})", passed=passed)
 
     def _print(self, pc: int, p: P.Print) -> None:

@@ -93,12 +93,13 @@ class ArmSession:
         self.settled = False
         self.wrench_world = np.zeros(6)
 
-    def run(self, plan: Plan, *, on_print=None, observers=(), speed: float | None = None,
+    def run(self, plan: Plan, *, on_print=None, on_result=None, observers=(), speed: float | None = None,
             duration_limit_s: float = DEFAULT_DURATION_LIMIT_S) -> tuple[RunResult, Recording]:
         """Run `plan` on the arm as it is; never raises for what happens on the robot."""
         self.use_scene(plan)
         # go on from the last run as one program would (the sensor's bias, a compliance block's blend)
         executor = Executor(plan, setup=self.setup, start_time_s=self.t_s, settle=not self.settled, on_print=on_print,
+                            on_result=on_result,
                             observers=observers, speed=speed, duration_limit_s=duration_limit_s, resume=self._carried,
                             flags=self.flags)
         result, recording = executor.run()

@@ -139,3 +139,17 @@ def test_moments_and_distances_have_their_units(compile_ok, error_of):
 )
 def test_values_far_outside_any_task_are_errors_not_overflows(error_of, text, message):
     assert error_of(text).message.startswith(message)
+
+
+def test_distance_to_joints_is_the_distance_to_the_tool_point_there(compile_ok):
+    from cosmos_lang.robot.puma560 import Puma560
+    from cosmos_lang.robot.tools import sized_tool
+    from cosmos_lang.robot.params import load_arm_params
+
+    plan_ = compile_ok("tool peg\nexpect distance to qdown < 2 mm\n")
+    target = plan_.instructions[0].condition.left.target
+    params = load_arm_params()
+    arm = Puma560(sized_tool(params, "peg"), params)
+    T = arm.tool_pose(params.configuration("qdown"))  # the arm model's forward kinematics, independently
+    assert isinstance(target, plan.PoseTarget)
+    np.testing.assert_allclose(target.pose.position_m, T[:3, 3], atol=1e-12)
