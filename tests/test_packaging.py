@@ -1,4 +1,4 @@
-"""A non-editable install into a fresh virtual environment finds its data (sim/, grammar/)."""
+"""A non-editable install into a fresh virtual environment finds its data (sim/, grammar/) and runs a program end to end."""
 
 from __future__ import annotations
 
@@ -47,3 +47,9 @@ def test_wheel_in_a_fresh_venv_loads_the_model(tmp_path):
     info = sh(venv / "bin" / "cosmos", "info", cwd=work)
     assert str(Path(package) / "sim" / "puma560.toml") in info
     sh(venv / "bin" / "cosmos", "hold", "qn", "--seconds", "0.1", cwd=work)
+    # the whole pipeline from the installed package: grammar, compiler, runtime, recording, Meshcat export
+    (work / "tiny.cos").write_text("tool peg\nstart at qdown\nmove by trans(0 mm, 0 mm, 10 mm) in tool\nexpect distance to qdown > 5 mm\n")
+    sh(venv / "bin" / "cosmos", "check", "tiny.cos", cwd=work)
+    sh(venv / "bin" / "cosmos", "run", "tiny.cos", "-q", "--record", "tiny.npz", cwd=work)
+    sh(venv / "bin" / "cosmos", "replay", "tiny.npz", "--html", "tiny.html", cwd=work)
+    assert (work / "tiny.html").stat().st_size > 100_000  # the viewer's script is inlined
