@@ -127,7 +127,47 @@ def run_bench(repeats: int = 7, task_repeats: int = 5) -> list[BenchRow]:
         BenchRow("speed-up over the peer", peer_us / full_us, "x", None),
         BenchRow("real-time factor of the 10 s task", rtf_median, "sim s / wall s", None, ">= 40", bool(rtf_median >= 40)),
     ]
-    return rows + contact_rows(max(3, repeats // 2))
+    return rows + contact_rows(max(3, repeats // 2)) + program_rows(step_us, full_us, max(3, task_repeats // 2))
+
+
+# A task program as `cosmos run` executes it: guarded approach, a 10 N press, a slide (as programs/04).
+PROGRAM = """tool probe
+start at qdown
+fixture table box size(500 mm, 700 mm, 40 mm) at trans(550 mm, -150 mm, 230 mm)
+frame surface = trans(500 mm, -300 mm, 250 mm) * rotx(180 deg)
+guard force < 40 N
+move to surface * trans(0 mm, 0 mm, -50 mm) speed 200 mm/s
+move to surface * trans(0 mm, 0 mm, 20 mm) speed 20 mm/s until force z in surface > 3 N as touched
+comply in surface with z force 10 N limit 20 mm/s {
+    wait 1 s
+    move by trans(0 mm, 200 mm, 0 mm) in world speed 50 mm/s profile smooth
+}
+depart 50 mm
+"""
+
+
+def program_rows(step_us: float, loop_us: float, repeats: int) -> list[BenchRow]:
+    """The interpreter around the controller: conditions, guards, checks and the recorder, every tick."""
+    from cosmos_lang.lang.api import compile_source
+    from cosmos_lang.runtime.executor import Executor
+
+    plan = compile_source(PROGRAM, "bench.cos")
+    per_ms, rtf = [], []
+    for _ in range(repeats):
+        executor = Executor(plan)  # the plant and the controller are built outside the timing
+        start = time.perf_counter()
+        result, _ = executor.run()
+        wall = time.perf_counter() - start
+        if not result.ok:
+            raise RuntimeError(f"the bench program failed: {result.message}")
+        per_ms.append(wall / (result.simulated_s * 1e3) * 1e6)
+        rtf.append(result.simulated_s / wall)
+    us, factor = statistics.median(per_ms), statistics.median(rtf)
+    return [
+        BenchRow("a task program under cosmos run (approach, press 10 N, slide): one simulated ms", us, "us", us / step_us),
+        BenchRow("  the same, as a multiple of the controller loop alone (10 s task above)", us / loop_us, "x", None),
+        BenchRow("real-time factor of that program", factor, "sim s / wall s", None, ">= 5", bool(factor >= 5)),
+    ]
 
 
 def contact_rows(repeats: int) -> list[BenchRow]:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -17,18 +18,20 @@ class Pose:
     quat_wxyz: tuple[float, float, float, float] = (1.0, 0.0, 0.0, 0.0)
 
     def __post_init__(self) -> None:
-        p = tuple(float(v) for v in self.position_m)
-        q = np.asarray(self.quat_wxyz, dtype=float)
-        if len(p) != 3 or q.shape != (4,):
+        # plain floats, no numpy: poses are made every servo tick (moving obstacles), so this stays cheap
+        try:
+            p = tuple(float(v) for v in self.position_m)
+            q = tuple(float(v) for v in self.quat_wxyz)
+        except (TypeError, ValueError):
+            raise ValueError("a Pose needs 3 position coordinates and 4 quaternion components") from None
+        if len(p) != 3 or len(q) != 4:
             raise ValueError("a Pose needs 3 position coordinates and 4 quaternion components")
-        norm = np.linalg.norm(q)
-        if not np.isfinite(norm) or norm < 1e-9:
-            raise ValueError(f"the quaternion ({', '.join(f'{float(v):g}' for v in q)}) has no direction (its norm is 0)")
-        q = q / norm
-        if q[0] < 0:  # one representative per rotation, so equal poses compare equal
-            q = -q
+        norm = math.sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3])
+        if not math.isfinite(norm) or norm < 1e-9:
+            raise ValueError(f"the quaternion ({', '.join(f'{v:g}' for v in q)}) has no direction (its norm is 0)")
+        sign = -1.0 if q[0] < 0 else 1.0  # one representative per rotation, so equal poses compare equal
         object.__setattr__(self, "position_m", p)
-        object.__setattr__(self, "quat_wxyz", tuple(float(v) for v in q))
+        object.__setattr__(self, "quat_wxyz", tuple(sign * v / norm for v in q))
 
     @classmethod
     def from_matrix(cls, T: np.ndarray) -> Pose:

@@ -10,6 +10,8 @@ axes (the moment still about the tool point).
 
 from __future__ import annotations
 
+import math
+
 from dataclasses import dataclass, field
 from typing import Callable
 
@@ -74,7 +76,7 @@ def reader(value) -> Reader:
         start = 0 if value.kind == "force" else 3
         axes, axis = _axes(value.frame), value.axis
         if axis is None:
-            return lambda s: float(np.linalg.norm(s.wrench_world[start : start + 3]))
+            return lambda s: math.hypot(*s.wrench_world[start : start + 3])
         return lambda s: float(axes(s)[:, axis] @ s.wrench_world[start : start + 3])
     if isinstance(value, plan.PositionValue):
         pose, axis = _pose(value.frame), value.axis
@@ -112,7 +114,7 @@ def predicate(condition) -> Predicate:
         name = condition.name
         return lambda s: s.flags.get(name, False)
     if isinstance(condition, plan.Contact):
-        return lambda s: float(np.linalg.norm(s.wrench_world[:3])) > CONTACT_THRESHOLD_N
+        return lambda s: math.hypot(*s.wrench_world[:3]) > CONTACT_THRESHOLD_N
     if isinstance(condition, plan.Negation):
         operand = predicate(condition.operand)
         return lambda s: not operand(s)

@@ -1,7 +1,11 @@
 """`Recorder`: the executor's per-tick log, grown as the run goes, turned into a `Recording` at the end.
 
 Everything is kept from the first tick, so a run that fails (a fault, a
-guard, Ctrl-C) still yields its recording up to that point.
+guard, Ctrl-C) still yields its recording up to that point. Each tick stores
+the controller's raw lines (its log line, the setpoint row, the force
+setpoint and selection) with a few scalars; the channels of the recording
+(`CHANNELS`) are decoded from them when asked for, so logging costs a handful
+of copies per servo tick.
 """
 
 from __future__ import annotations
@@ -12,64 +16,45 @@ from cosmos_lang.control import kernel_layout as K
 from cosmos_lang.recording.recording import CHANNELS, Recording
 from cosmos_lang.setpoints.obstacles import Obstacle
 
+# per tick: time, instruction, line, parameter tick, saturated
+_T, _INSTRUCTION, _LINE, _PARAMETERS, _SATURATED, _SCALARS = 0, 1, 2, 3, 4, 5
+
 
 class Recorder:
     def __init__(self, obstacles: tuple[Obstacle, ...], capacity: int = 4096):
         self.obstacles = obstacles
         self.k = len(obstacles)
         self.n = 0
-        self._arrays = {name: self._empty(name, capacity) for name in CHANNELS}
+        self._out = np.zeros((capacity, K.OUT_SIZE))
+        self._row = np.zeros((capacity, K.ROW_SIZE))
+        self._force = np.zeros((capacity, 12))  # the compliance row's desired wrench and selection
+        self._scalars = np.zeros((capacity, _SCALARS))
+        self._tau_applied = np.zeros((capacity, 6))
+        self._clearance = np.zeros((capacity, self.k))
         self.events: list[dict] = []
-        self._static_poses = [None if o.moving else o.pose for o in obstacles]
-
-    def _empty(self, name: str, capacity: int) -> np.ndarray:
-        shape, dtype, _ = CHANNELS[name]
-        return np.zeros((capacity, *(self.k if d == "k" else d for d in shape)), dtype=dtype)
 
     def _grow(self) -> None:
-        for name, array in self._arrays.items():
-            bigger = self._empty(name, 2 * len(array))
+        for name in ("_out", "_row", "_force", "_scalars", "_tau_applied", "_clearance"):
+            array = getattr(self, name)
+            bigger = np.zeros((2 * len(array), *array.shape[1:]))
             bigger[: len(array)] = array
-            self._arrays[name] = bigger
+            setattr(self, name, bigger)
 
     def tick(self, t_s: float, out: np.ndarray, row: np.ndarray, compliance_row: np.ndarray, instruction: int, line: int,
              parameter_tick: bool, saturated: bool, clearance_m: np.ndarray, tau_applied_Nm: np.ndarray) -> None:
         """Log one servo tick: `out` is the kernel's log line, `row` the setpoint row it tracked."""
-        if self.n == len(self._arrays["time_s"]):
+        if self.n == len(self._out):
             self._grow()
-        a, i = self._arrays, self.n
-        a["time_s"][i] = t_s
-        a["q_rad"][i] = out[K.O_Q : K.O_Q + 6]
-        a["qd_rad_s"][i] = out[K.O_QD : K.O_QD + 6]
-        a["tau_commanded_Nm"][i] = out[K.O_TAU : K.O_TAU + 6]
-        a["tau_unsaturated_Nm"][i] = out[K.O_RAW : K.O_RAW + 6]
-        a["tau_applied_Nm"][i] = tau_applied_Nm
-        a["saturated"][i] = saturated
-        a["position_m"][i] = out[K.O_POS : K.O_POS + 3]
-        a["rotation"][i] = out[K.O_ROT : K.O_ROT + 9].reshape(3, 3)
-        a["desired_position_m"][i] = row[K.R_P : K.R_P + 3]
-        a["desired_rotation"][i] = row[K.R_R : K.R_R + 9].reshape(3, 3)
-        a["error"][i] = out[K.O_ERR : K.O_ERR + 6]
-        a["wrench_frame"][i] = out[K.O_WRENCH : K.O_WRENCH + 6]
-        a["wrench_world"][i] = out[K.O_WRENCH_WORLD : K.O_WRENCH_WORLD + 6]
-        a["desired_wrench"][i] = compliance_row[K.C_FD : K.C_FD + 6] * (1.0 - compliance_row[K.C_SEL : K.C_SEL + 6])
-        a["selection"][i] = out[K.O_SEL : K.O_SEL + 6]
-        a["instruction"][i] = instruction
-        a["line"][i] = line
-        a["parameter_tick"][i] = parameter_tick
+        i = self.n
+        self._out[i] = out
+        self._row[i] = row
+        self._force[i, :6] = compliance_row[K.C_FD : K.C_FD + 6]
+        self._force[i, 6:] = compliance_row[K.C_SEL : K.C_SEL + 6]
+        self._scalars[i] = (t_s, instruction, line, parameter_tick, saturated)
+        self._tau_applied[i] = tau_applied_Nm
         if self.k:
-            a["clearance_m"][i] = clearance_m
-            for j, obstacle in enumerate(self.obstacles):
-                pose = self._static_poses[j] or obstacle.pose_at(t_s)[0]
-                a["obstacle_position_m"][i, j] = pose.position_m
-                a["obstacle_quat_wxyz"][i, j] = pose.quat_wxyz
+            self._clearance[i] = clearance_m
         self.n += 1
-
-    def latest(self) -> dict[str, np.ndarray] | None:
-        """The last tick logged, channel by channel (copies), or None before the first."""
-        if self.n == 0:
-            return None
-        return {name: array[self.n - 1].copy() for name, array in self._arrays.items()}
 
     def event(self, t_s: float, kind: str, instruction: int, line: int, message: str, **details) -> dict:
         """Note something that happened (a segment started or ended, a condition fired, a fault)."""
@@ -77,6 +62,52 @@ class Recorder:
         self.events.append(event)
         return event
 
+    def channels(self, start: int = 0, stop: int | None = None) -> dict[str, np.ndarray]:
+        """Ticks [start, stop) as the recording's channels (new arrays)."""
+        stop = self.n if stop is None else stop
+        out, row, s = self._out[start:stop], self._row[start:stop], self._scalars[start:stop]
+        n, k = len(out), self.k
+        c = {
+            "time_s": s[:, _T].copy(),
+            "q_rad": out[:, K.O_Q : K.O_Q + 6].copy(),
+            "qd_rad_s": out[:, K.O_QD : K.O_QD + 6].copy(),
+            "tau_commanded_Nm": out[:, K.O_TAU : K.O_TAU + 6].copy(),
+            "tau_unsaturated_Nm": out[:, K.O_RAW : K.O_RAW + 6].copy(),
+            "tau_applied_Nm": self._tau_applied[start:stop].copy(),
+            "saturated": s[:, _SATURATED] != 0.0,
+            "position_m": out[:, K.O_POS : K.O_POS + 3].copy(),
+            "rotation": out[:, K.O_ROT : K.O_ROT + 9].reshape(n, 3, 3).copy(),
+            "desired_position_m": row[:, K.R_P : K.R_P + 3].copy(),
+            "desired_rotation": row[:, K.R_R : K.R_R + 9].reshape(n, 3, 3).copy(),
+            "error": out[:, K.O_ERR : K.O_ERR + 6].copy(),
+            "wrench_frame": out[:, K.O_WRENCH : K.O_WRENCH + 6].copy(),
+            "wrench_world": out[:, K.O_WRENCH_WORLD : K.O_WRENCH_WORLD + 6].copy(),
+            # the force setpoint where the selection gives the axis to force control
+            "desired_wrench": self._force[start:stop, :6] * (1.0 - self._force[start:stop, 6:]),
+            "selection": out[:, K.O_SEL : K.O_SEL + 6].copy(),
+            "instruction": s[:, _INSTRUCTION].astype("i4"),
+            "line": s[:, _LINE].astype("i4"),
+            "parameter_tick": s[:, _PARAMETERS] != 0.0,
+            "clearance_m": self._clearance[start:stop].copy(),
+            "obstacle_position_m": np.zeros((n, k, 3)),
+            "obstacle_quat_wxyz": np.zeros((n, k, 4)),
+        }
+        for j, obstacle in enumerate(self.obstacles):  # where each was: its pose is a function of time
+            if obstacle.moving:
+                poses = [obstacle.pose_at(t)[0] for t in c["time_s"]]
+            else:
+                poses = [obstacle.pose] * n
+            if n:
+                c["obstacle_position_m"][:, j] = [p.position_m for p in poses]
+                c["obstacle_quat_wxyz"][:, j] = [p.quat_wxyz for p in poses]
+        assert set(c) == set(CHANNELS), set(c) ^ set(CHANNELS)
+        return {name: array.astype(CHANNELS[name][1], copy=False) for name, array in c.items()}
+
+    def latest(self) -> dict[str, np.ndarray] | None:
+        """The last tick logged, channel by channel, or None before the first."""
+        if self.n == 0:
+            return None
+        return {name: array[0] for name, array in self.channels(self.n - 1, self.n).items()}
+
     def recording(self, expectations: list[dict], meta: dict) -> Recording:
-        channels = {name: array[: self.n].copy() for name, array in self._arrays.items()}
-        return Recording(channels, list(self.events), list(expectations), dict(meta))
+        return Recording(self.channels(), list(self.events), list(expectations), dict(meta))

@@ -9,6 +9,7 @@ whether the motion is done (reached and settled, or a dwell's time is up).
 
 from __future__ import annotations
 
+import math
 import time
 
 import numpy as np
@@ -127,7 +128,7 @@ class SegmentRunner:
                 k += 1
                 elapsed = k * self.period_s
                 self._measure(result)
-                speed = float(np.linalg.norm(self.sensed.position_m - previous)) / self.period_s
+                speed = math.hypot(*(self.sensed.position_m - previous)) / self.period_s
                 previous = self.sensed.position_m.copy()
                 ended = self._checks(pc, segment, motion, result, stops, guards, timeout, elapsed, stiff, speed)
                 if ended:
@@ -235,12 +236,12 @@ class SegmentRunner:
                 time.sleep(ahead)
 
     def _measure(self, result: O.SegmentResult) -> None:
-        result.max_force_N = max(result.max_force_N, float(np.linalg.norm(self.sensed.wrench_world[:3])))
+        result.max_force_N = max(result.max_force_N, math.hypot(*self.sensed.wrench_world[:3]))
         if len(self.loop.clearance_m):
             result.min_clearance_mm = min(result.min_clearance_mm, float(np.min(self.loop.clearance_m)) * 1e3)
         weights = self.out[K.O_SEL : K.O_SEL + 3]
         if np.all(weights > 0.5):
-            result.max_error_mm = max(result.max_error_mm, float(np.linalg.norm(self.out[K.O_ERR : K.O_ERR + 3])) * 1e3)
+            result.max_error_mm = max(result.max_error_mm, math.hypot(*self.out[K.O_ERR : K.O_ERR + 3]) * 1e3)
 
     def _stiff_axes(self, compliance: Compliance, crow: np.ndarray) -> np.ndarray:
         """Which compliance-frame axes must settle: position-controlled with a stiffness."""

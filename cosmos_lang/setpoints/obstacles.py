@@ -31,10 +31,15 @@ class ConstantVelocity:
 
     def pose(self, start: Pose, t_s: float) -> tuple[Pose, np.ndarray]:
         """(pose, twist [v; w]) at time `t_s`."""
+        twist = np.concatenate([self.velocity_m_s, self.angular_rad_s])
+        if not any(self.angular_rad_s):  # a translation only (the usual case, and every tick: keep it cheap)
+            p = start.position_m
+            v = self.velocity_m_s
+            return Pose((p[0] + v[0] * t_s, p[1] + v[1] * t_s, p[2] + v[2] * t_s), start.quat_wxyz), twist
         T = start.matrix()
         T[:3, :3] = exp_so3(np.asarray(self.angular_rad_s) * t_s) @ T[:3, :3]
         T[:3, 3] += np.asarray(self.velocity_m_s) * t_s
-        return Pose.from_matrix(T), np.concatenate([self.velocity_m_s, self.angular_rad_s])
+        return Pose.from_matrix(T), twist
 
 
 @dataclass(frozen=True)
