@@ -16,20 +16,21 @@ import pytest
 PACKAGE = Path(__file__).resolve().parents[1] / "cosmos_lang"
 
 # rank of each subpackage (or top-level module) of cosmos_lang; equal ranks may not import each other
-RANKS = {
+RANKS = {  # the pipeline's order: source -> AST -> check -> plan -> control -> plant -> recording -> replay
     "errors": 0,
     "resources": 1, "platform_info": 1, "geometry": 1,
-    "robot": 2,
-    "plant": 3, "setpoints": 3,
-    "control": 4,
-    "lang": 5, "pygments_lexer": 5,
-    "recording": 6,
-    "runtime": 7,
-    "validation": 8, "bench": 8, "plots": 8,
-    "viz": 9,
-    "repl": 10,
-    "cli": 11,
-    "__init__": 12,  # the public API: run_file, compile_file, load_recording
+    "robot": 2,  # the arm model, which the checker (reach) and the controller both use
+    "setpoints": 3,  # the plain values a plan hands to the controller
+    "lang": 4, "pygments_lexer": 4,  # source -> AST -> checked program -> plan
+    "control": 5,
+    "plant": 6,
+    "recording": 7,
+    "runtime": 8,
+    "validation": 9, "bench": 9, "plots": 9,
+    "viz": 10,
+    "repl": 11,
+    "cli": 12,
+    "__init__": 13,  # the public API: run_file, compile_file, load_recording
 }
 ALLOWED = {("runtime", "__init__"), ("cli", "__init__")}  # for cosmos_lang.__version__ (recordings, --version)
 MUTATING_MUJOCO = re.compile(r"\bmujoco\.(mj_step|mj_step1|mj_step2|mj_forward|mj_kinematics|mj_resetData|mj_setState|mj_resetDataKeyframe)\s*\(")
