@@ -17,7 +17,7 @@ fails (a guard, a timeout, a fault, Ctrl-C) stops safely and the arm stays where
 
 monitor commands (a line starting with one of these words):
   where          the tool's pose (mm, deg), the joints (deg), the sensed wrench
-  here NAME      declare frame NAME at the tool's current pose
+  here NAME      declare frame NAME at the tool's current pose (again: it moves there)
   list           the declared names, by kind
   show NAME      a name's value and its declaration
   reset          the arm back at the start configuration

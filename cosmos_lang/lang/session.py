@@ -9,6 +9,7 @@ plan's instructions. Errors are reported against the input's own lines.
 
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -52,6 +53,7 @@ class Compiled:
     has_statements: bool  # it has something to run (motions, prints, expectations, ...)
     bindings: dict  # name -> Binding, every name declared after this input
     input_line: int  # the line of the compiled text the input starts on
+    redefined: tuple[str, ...] = ()  # values declared again: the input assigns them, the first declaration becomes a `let`
 
 
 def joints_literal(q_rad) -> str:
@@ -71,6 +73,28 @@ def slice_text(text: str, span: Span) -> str:
         return lines[span.line - 1][span.column - 1 : span.end_column - 1]
     body = [lines[span.line - 1][span.column - 1 :], *lines[span.line : span.end_line - 1], lines[span.end_line - 1][: span.end_column - 1]]
     return "\n".join(body)
+
+
+VALUE_KINDS = ("frame", "const", "let")  # what a later input may declare again (objects and procs it may not)
+_VALUE_KEYWORD = re.compile(r"^(\s*)(frame|const|let)\b")
+
+
+def as_let(text: str) -> str:
+    """A value's declaration made a variable: `frame a = ...` -> `let a = ...` (so that it may be assigned)."""
+    return _VALUE_KEYWORD.sub(r"\1let", text, count=1)
+
+
+def redefinitions(text: str, program: ast.Program, declared: set[str]) -> tuple[str, tuple[str, ...]]:
+    """`text` with each declaration of an already declared value turned into an assignment (`NAME = ...`)."""
+    lines, names = text.split("\n"), []
+    targets = [s for s in program.statements if isinstance(s, ast.Declare) and s.kind in VALUE_KINDS and s.name in declared]
+    for s in sorted(targets, key=lambda s: (s.span.line, s.span.column), reverse=True):
+        start, value = s.span, s.value.span
+        head = lines[start.line - 1][: start.column - 1]
+        tail = lines[value.line - 1][value.column - 1 :]
+        lines[start.line - 1 : value.line] = [f"{head}{s.name} = {tail}"]
+        names.append(s.name)
+    return "\n".join(lines), tuple(reversed(names))
 
 
 def kind_and_name(s) -> tuple[str, str]:
@@ -97,16 +121,20 @@ class SessionProgram:
     root: Path | None = None  # the folder `include`s of loaded files read from
     params: ArmParams | None = None
 
-    def prefix(self, q_rad, settings: dict | None = None) -> str:
+    def prefix(self, q_rad, settings: dict | None = None, variables: tuple[str, ...] = ()) -> str:
         settings = self.settings if settings is None else settings
         lines = [settings[k] for k in SCENE_KINDS if k in settings]
         lines.append(f"start at {joints_literal(q_rad)}")
-        lines += [d.text for d in self.declarations]
+        lines += [as_let(d.text) if d.name in variables and d.kind in VALUE_KINDS else d.text for d in self.declarations]
         return "\n".join(lines) + "\n"
 
     def compile(self, text: str, q_rad) -> Compiled:
         """Compile `text` as the next input, with the arm at `q_rad`; raises CompileError(s) on its lines."""
         program = parse(text, INPUT, Sources())  # syntax errors, on the input's own lines
+        values = {d.name for d in self.declarations if d.kind in VALUE_KINDS}
+        text, redefined = redefinitions(text, program, values)
+        if redefined:
+            program = parse(text, INPUT, Sources())
         settings = dict(self.settings)
         kept: list[Declared] = []
         has_statements = False
@@ -130,7 +158,7 @@ class SessionProgram:
         # the compiler checks the start against the joint limits; an arm a hair past one (after a
         # fault) must not block every input, and the runtime uses the plant's joints anyway
         lower, upper = ([getattr(link, k) for link in self.params.links] for k in ("q_min_rad", "q_max_rad"))
-        prefix = self.prefix(np.clip(np.asarray(q_rad, dtype=float), lower, upper), settings)
+        prefix = self.prefix(np.clip(np.asarray(q_rad, dtype=float), lower, upper), settings, redefined)
         input_line = prefix.count("\n") + 1
         compiled_text = prefix + body + "\n"
         earlier_flags = tuple(n for n, b in self.bindings.items() if b.kind == "flag")  # `until ... as NAME` of earlier inputs
@@ -141,11 +169,14 @@ class SessionProgram:
             errors = error.errors if isinstance(error, CompileErrors) else [error]
             raise CompileErrors([_relocated(e, input_line, text) for e in errors]) from None
         bindings = {n: b for n, b in compiler.globals.names.items() if b.kind != "builtin"}
-        return Compiled(plan, text, settings, tuple(kept), has_statements, bindings, input_line)
+        return Compiled(plan, text, settings, tuple(kept), has_statements, bindings, input_line, redefined)
 
     def keep(self, compiled: Compiled) -> None:
         """The input ran (or had nothing to run): keep what it declared."""
         self.settings = dict(compiled.settings)
+        self.declarations = [Declared(d.kind if d.name not in compiled.redefined or d.kind not in VALUE_KINDS else "let",
+                                      d.name, as_let(d.text) if d.name in compiled.redefined and d.kind in VALUE_KINDS else d.text)
+                             for d in self.declarations]
         self.declarations += list(compiled.declarations)
         self.bindings = dict(compiled.bindings)
 

@@ -19,7 +19,7 @@ from cosmos_lang.repl.state import ReplSession, where_text
 
 HELP = {
     "where": "the tool's pose (mm, deg), the joints (deg), the sensed wrench (N, N m)",
-    "here NAME": "declare frame NAME at the tool's current pose",
+    "here NAME": "declare frame NAME at the tool's current pose (again: NAME moves there)",
     "list": "the declared names, by kind",
     "show NAME": "a name's value and its declaration",
     "reset": "the arm back at the session's start configuration",

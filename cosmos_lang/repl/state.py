@@ -7,6 +7,8 @@ statements that ran, in order; failed ones as comments) and the runs that
 
 from __future__ import annotations
 
+import re
+
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -97,7 +99,9 @@ class ReplSession:
         """Compile `text` (CompileError on a mistake: nothing changes) and run it on the arm."""
         compiled = self.compile(text)
         self._plan = compiled.plan
-        body = _without_settings(text)
+        body = _without_settings(compiled.text)  # a value declared again is an assignment now
+        if compiled.redefined:  # ... and its first declaration, in the saved program too, a `let`
+            self.entries = [Entry(_as_variables(e.text, compiled.redefined), e.status, e.recording, e.input_line) for e in self.entries]
         if not compiled.has_statements:
             self.arm.use_scene(compiled.plan)  # a new tool or obstacle is there at once
             self.refresh_view(compiled.plan)
@@ -220,6 +224,13 @@ def _default_start():
     from cosmos_lang.robot.params import load_arm_params
 
     return tuple(load_arm_params().configuration("qn"))
+
+
+def _as_variables(text: str, names: tuple[str, ...]) -> str:
+    """`frame NAME = ...` / `const NAME = ...` lines of `text` as `let NAME = ...`, for each of `names`."""
+    for name in names:
+        text = re.sub(rf"^(\s*)(frame|const)(\s+{re.escape(name)}\s*=)", r"\1let\3", text, flags=re.M)
+    return text
 
 
 def _without_settings(text: str) -> str:

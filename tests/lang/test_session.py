@@ -42,8 +42,8 @@ def test_an_error_points_at_the_input_line_with_a_caret():
     assert error.format().splitlines()[1:3] == ["    move to trans(600, 0 mm, 300 mm)", "                  ^~~"]
     with pytest.raises(CompileError, match="unknown name 'b'"):
         session.compile("move to b", QDOWN)
-    with pytest.raises(CompileError, match="already declared"):
-        session.compile("frame a = world", QDOWN)
+    with pytest.raises(CompileError, match="'a' holds a frame, not a length"):  # declared again: the same kind of value
+        session.compile("frame a = 5 mm", QDOWN)
 
 
 def test_start_and_include_are_refused_with_a_hint():
@@ -89,3 +89,24 @@ def test_an_arm_a_hair_past_a_joint_limit_can_still_be_moved():
     q[2] = params.links[2].q_min_rad - np.radians(0.3)  # e.g. where a fault left it
     compiled = SessionProgram().compile("move joints to qdown", q)
     assert compiled.plan.start_q_rad[2] == pytest.approx(params.links[2].q_min_rad, abs=1e-8)
+
+
+def test_a_value_declared_again_is_assigned_and_what_was_made_from_it_keeps_its_value():
+    session = SessionProgram()
+    session.keep(session.compile("tool peg\nframe a = trans(550 mm, 0 mm, 300 mm) * rotx(180 deg)\nframe b = a * trans(0 mm, 0 mm, 10 mm)", QDOWN))
+    again = session.compile("frame a = trans(500 mm, 100 mm, 300 mm) * rotx(180 deg)\nmove to a\nmove to b", QDOWN)
+    assert again.redefined == ("a",) and again.text.startswith("a = trans(500 mm")
+    first, second = (s.target.pose.position_m for s in again.plan.segments())
+    np.testing.assert_allclose(first, (0.5, 0.1, 0.3), atol=1e-12)  # the new a
+    np.testing.assert_allclose(second, (0.55, 0.0, 0.29), atol=1e-12)  # b, made from the old a (rotx(180): z down)
+    session.keep(again)
+    assert [d.text.split()[0] for d in session.declarations if d.name in ("a", "b")] == ["let", "frame", "a"]  # a, b, a = ...
+    assert session.compile("move to a", QDOWN).plan.segments()[0].target.pose.position_m == pytest.approx((0.5, 0.1, 0.3))
+
+
+def test_objects_and_procedures_are_still_declared_once():
+    session = SessionProgram()
+    session.keep(session.compile("obstacle ball sphere radius 20 mm at trans(0 mm, 500 mm, 300 mm)", QDOWN))
+    with pytest.raises(CompileError) as caught:
+        session.compile("obstacle ball sphere radius 30 mm at trans(0 mm, 500 mm, 300 mm)", QDOWN)
+    assert "already declared" in caught.value.errors[0].message

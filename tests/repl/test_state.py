@@ -133,3 +133,16 @@ def test_a_flag_set_by_one_input_is_tested_by_the_next(session):
     assert session.execute("move by trans(0 mm, 0 mm, 10 mm) in tool speed 20 mm/s until force z in tool > 3 N as touched").result.ok
     assert session.execute('if touched { print "yes" } else { print "no" }').result.printed == ["no"]
     assert session.names()["flag"] == ["touched"]
+
+
+def test_here_again_moves_the_frame_and_the_saved_program_says_so(session, tmp_path):
+    session.execute("move to above")
+    session.here("spot")
+    session.execute("move by trans(0 mm, 0 mm, 20 mm) in world")  # up 20 mm, to z = 370 mm
+    session.here("spot")  # VAL's HERE: the point moves
+    session.execute("move by trans(0 mm, 0 mm, -20 mm) in world\nmove to spot")
+    assert session.tool_pose().position_m[2] == pytest.approx(0.370, abs=1.5e-3)  # the second spot, not the first
+    text = session.save(tmp_path / "s.cos").read_text()
+    assert text.count("let spot = ") == 1 and text.count("\nspot = ") == 1
+    plan = compile_file(tmp_path / "s.cos")
+    assert plan.segments()[-1].target.pose.position_m[2] == pytest.approx(0.370, abs=1.5e-3)
