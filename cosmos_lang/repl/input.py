@@ -105,11 +105,13 @@ class PromptReader:
 
 def words(session) -> list[str]:
     """What Tab completes: the language's words, the predefined names, the monitor commands, declared names."""
+    from cosmos_lang.lang.check import BUILTINS
     from cosmos_lang.lang.parsing import keywords
     from cosmos_lang.repl.commands import COMMANDS
+    from cosmos_lang.robot.params import load_arm_params
 
-    predefined = ["world", "pi", "qn", "qz", "qr", "qs", "qdown", "trans", "rotx", "roty", "rotz", "rpy", "rot", "quat",
-                  "inverse", "joints", "peg", "probe", "none"]
+    params = load_arm_params()
+    predefined = ["world", "pi", *BUILTINS, *params.configurations_rad, *params.tools]
     declared = [n for names in session.names().values() for n in names]
     return sorted(set(keywords()) | set(predefined) | set(COMMANDS) | set(declared))
 
