@@ -16,15 +16,7 @@ Mistakes are shown as `cosmos check` shows them, and the session goes on; a moti
 fails (a guard, a timeout, a fault, Ctrl-C) stops safely and the arm stays where it is.
 
 monitor commands (a line starting with one of these words):
-  where          the tool's pose (mm, deg), the joints (deg), the sensed wrench
-  here NAME      declare frame NAME at the tool's current pose (again: it moves there)
-  list           the declared names, by kind
-  show NAME      a name's value and its declaration
-  reset          the arm back at the start configuration
-  load FILE      add a program's declarations (not its motions)
-  save FILE      write the session as a .cos program (`cosmos run FILE` replays it)
-  record FILE    write the session's runs as one recording (cosmos replay / cosmos plot)
-  help           the commands; quit or exit (or Ctrl-D) ends the session
+{commands}
 
 History is kept in ~/.cosmos_history (or $COSMOS_HISTORY); Tab completes words and names.
 When stdin is not a terminal, inputs are read line by line (e.g. cosmos repl < steps.txt)."""
@@ -37,7 +29,10 @@ examples:
 
 
 def add_parser(commands) -> None:
-    parser = commands.add_parser("repl", help="an interactive session on the simulated arm", description=DESCRIPTION,
+    from cosmos_lang.repl.help import command_lines
+
+    description = DESCRIPTION.replace("{commands}", "\n".join(command_lines()))
+    parser = commands.add_parser("repl", help="an interactive session on the simulated arm", description=description,
                                  epilog=EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("file", metavar="FILE", nargs="?", help=".cos program whose declarations the session starts from")
     parser.add_argument("--viz", action="store_true", help="show the arm in a live Meshcat view (served on 127.0.0.1)")

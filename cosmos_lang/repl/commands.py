@@ -15,21 +15,9 @@ from typing import Callable
 
 from cosmos_lang.errors import CosmosError
 from cosmos_lang.recording.recording import load_recording
+from cosmos_lang.repl.help import COMMANDS, HELP, command_lines
 from cosmos_lang.repl.state import ReplSession, where_text
 
-HELP = {
-    "where": "the tool's pose (mm, deg), the joints (deg), the sensed wrench (N, N m)",
-    "here NAME": "declare frame NAME at the tool's current pose (again: NAME moves there)",
-    "list": "the declared names, by kind",
-    "show NAME": "a name's value and its declaration",
-    "reset": "the arm back at the session's start configuration",
-    "load FILE": "add a program's tool, frames, obstacles, fixtures, procs and consts (not its motions)",
-    "save FILE": "write the session as a program that `cosmos run` runs",
-    "record FILE": "write the session's runs as a recording (.npz) for `cosmos replay` and `cosmos plot`",
-    "help": "this list",
-    "quit, exit": "end the session (also Ctrl-D)",
-}
-COMMANDS = ("where", "here", "list", "show", "reset", "load", "save", "record", "help", "quit", "exit")
 NAME = re.compile(r"[A-Za-z_][A-Za-z0-9_]*\Z")
 
 
@@ -58,8 +46,7 @@ def command_of(text: str) -> Command | None:
 
 
 def help_text() -> str:
-    width = max(len(k) for k in HELP)
-    lines = ["monitor commands:"] + [f"  {k:<{width}}  {v}" for k, v in HELP.items()]
+    lines = ["monitor commands:", *command_lines()]
     lines += [
         "anything else is the task language: declarations (tool, frame, const, let, obstacle, fixture, proc, guard)",
         "and statements (move, go, approach, depart, wait, comply, if, while, repeat, print, expect), run at once.",
