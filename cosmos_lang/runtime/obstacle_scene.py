@@ -5,10 +5,8 @@ from __future__ import annotations
 from typing import Sequence
 
 from cosmos_lang.plant.plant import Plant
-from cosmos_lang.plant.scene import SceneObject
+from cosmos_lang.plant.scene import OBSTACLE_RGBA, SceneObject
 from cosmos_lang.setpoints.obstacles import Obstacle
-
-OBSTACLE_RGBA = (0.80, 0.20, 0.20, 0.55)
 
 
 def scene_objects(obstacles: Sequence[Obstacle], rgba=OBSTACLE_RGBA) -> tuple[SceneObject, ...]:
