@@ -39,6 +39,9 @@ def add_parser(commands) -> None:
     parser.add_argument("--viz", action="store_true",
                         help="watch the run live in Meshcat (a server on 127.0.0.1; its URL is printed); "
                         "paced to real time unless --speed says otherwise")
+    parser.add_argument("--viz-wait", metavar="S", type=float, default=None,
+                        help="with --viz, wait up to S seconds for a browser to open the view before the run starts "
+                        "(default: 30 on a terminal, 0 otherwise)")
     parser.add_argument("--duration-limit", metavar="S", type=float, default=600.0,
                         help="stop a run that has not ended after S seconds of simulated time (default: 600)")
     parser.add_argument("-q", "--quiet", action="store_true", help="print only the outcome line (and errors)")
@@ -77,6 +80,8 @@ def run(args: argparse.Namespace) -> int:
     record = None if args.no_record else Path(args.record) if args.record else default_recording_path(program)
     out = console()
     view = _live_view(plan, out) if args.viz else None
+    if view is not None:
+        _wait_for_browser(view, args.viz_wait, out)
     speed = args.speed if args.speed is not None else (1.0 if view is not None else None)
     progress = Progress(plan, out, quiet=args.quiet)
     try:
@@ -119,3 +124,14 @@ def _live_view(plan, out):
         return None
     out.print(f"Meshcat live view: {view.url}  (127.0.0.1 only)", soft_wrap=True)
     return view
+
+
+def _wait_for_browser(view, wait_s: float | None, out) -> None:
+    """Hold the start until a page shows the view (so it is seen from the start), or `wait_s` passes."""
+    if wait_s is None:
+        wait_s = 30.0 if sys.stdout.isatty() else 0.0
+    if wait_s <= 0:
+        return
+    out.print(f"waiting up to {wait_s:g} s for a browser to open it (--viz-wait 0 starts at once)", soft_wrap=True)
+    if not view.wait_for_browser(wait_s):
+        out.print("no browser yet: starting; a page opened later catches up", soft_wrap=True)

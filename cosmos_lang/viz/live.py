@@ -108,6 +108,19 @@ class LiveView:
         poses = body_poses(self._view.params, q_rad)
         self._guarded(lambda: [place(self._vis[ROOT][name], T) for name, T in poses.items()])
 
+    def wait_for_browser(self, timeout_s: float, poll_s: float = 0.1) -> bool:
+        """Wait until a browser page is connected (True) or `timeout_s` has passed (False)."""
+        deadline = time.monotonic() + timeout_s
+        while True:
+            try:
+                if self._window is not None and self._window.clients() > 0:
+                    return True
+            except VizError:
+                return False
+            if time.monotonic() >= deadline:
+                return False
+            time.sleep(poll_s)
+
     def static_html(self) -> str:
         """The scene as it is now, as a standalone page."""
         return self._window.get_scene()

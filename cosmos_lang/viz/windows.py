@@ -73,6 +73,14 @@ class ServerWindow:
         except zmq.ZMQError as exc:
             raise VizError(f"the Meshcat server stopped answering ({exc})") from None
 
+    def clients(self) -> int:
+        """How many browser pages are connected to the server now."""
+        try:
+            self.zmq_socket.send(b"clients")
+            return int(self.zmq_socket.recv().decode())
+        except zmq.ZMQError as exc:
+            raise VizError(f"the Meshcat server stopped answering ({exc})") from None
+
     def get_scene(self) -> str:
         try:
             self.zmq_socket.send(b"get_scene")
@@ -179,6 +187,12 @@ def _bridge_class():
             app = super().make_app()
             app.listen = functools.partial(app.listen, address=HOST)  # find_available_port calls app.listen(port)
             return app
+
+        def handle_zmq(self, frames):
+            if frames[0] == b"clients":  # ours: how many pages are open (a run may wait for the first)
+                self.zmq_socket.send(str(len(self.websocket_pool)).encode())
+                return
+            super().handle_zmq(frames)
 
     return LoopbackBridge
 

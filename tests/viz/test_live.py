@@ -107,3 +107,20 @@ def test_a_server_that_dies_is_reported_once_and_the_run_goes_on(scene_plan, mon
         assert err.count("the live view stopped") == 1 and "going on without it" in err
     finally:
         view.close()
+
+
+def test_a_run_can_wait_for_the_first_browser_page(view):
+    import asyncio
+
+    import tornado.websocket
+
+    assert view.wait_for_browser(0.2) is False  # nobody has opened the page
+
+    async def open_page() -> bool:
+        page = await tornado.websocket.websocket_connect(view.url.replace("http://", "ws://").replace("/static/", "/"))
+        try:  # the page's websocket is what the server counts; wait in a thread, as a run does
+            return await asyncio.get_running_loop().run_in_executor(None, view.wait_for_browser, 5.0)
+        finally:
+            page.close()
+
+    assert asyncio.run(open_page()) is True
