@@ -98,6 +98,8 @@ def run_command(session: ReplSession, command: Command, write: Callable[[str], N
         path = _need(arg, "a file", word)
         path = session.save(path)
         write(f"saved the session to {path} (run it: cosmos run {path})")
+        for warning in session.save_warnings():
+            write(f"note: {warning}")
     elif word == "record":
         path = Path(_need(arg, "a file", word))
         recording = session.recording()

@@ -62,6 +62,7 @@ class ReplSession:
         self.program = SessionProgram()
         self.started = time.strftime("%Y-%m-%d %H:%M:%S")  # names the session in what it saves
         self.entries: list[Entry] = []
+        self.tool_changes: list[tuple[str, str]] = []  # (old, new) tool settings changed after a motion had run
         self.observers, self.speed = tuple(observers), speed
         self.on_print = None
         self.on_result = None  # called with each segment's and expectation's result as it comes
@@ -99,6 +100,9 @@ class ReplSession:
         """Compile `text` (CompileError on a mistake: nothing changes) and run it on the arm."""
         compiled = self.compile(text)
         self._plan = compiled.plan
+        old_tool, new_tool = self.program.settings.get("tool", "tool none"), compiled.settings.get("tool", "tool none")
+        if new_tool != old_tool and any(e.recording is not None for e in self.entries):
+            self.tool_changes.append((old_tool, new_tool))  # a program has one tool: `save` will say so
         body = _without_settings(compiled.text)  # a value declared again is an assignment now
         if compiled.redefined:  # ... and its first declaration, in the saved program too, a `let`
             self.entries = [Entry(_as_variables(e.text, compiled.redefined), e.status, e.recording, e.input_line) for e in self.entries]
@@ -192,6 +196,11 @@ class ReplSession:
                 text = "\n".join("# " + line for line in text.splitlines())
             lines += text.splitlines()
         return "\n".join(lines) + "\n", starts
+
+    def save_warnings(self) -> list[str]:
+        """What the saved program cannot say as the session did it."""
+        return [f"the session changed `{old}` to `{new}` after motions had run; the saved program has one tool, "
+                f"`{self.program.settings.get('tool', 'tool none')}`, for all of them" for old, new in self.tool_changes[-1:]]
 
     def save(self, path: str | Path) -> Path:
         path = Path(path)

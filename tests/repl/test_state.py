@@ -146,3 +146,13 @@ def test_here_again_moves_the_frame_and_the_saved_program_says_so(session, tmp_p
     assert text.count("let spot = ") == 1 and text.count("\nspot = ") == 1
     plan = compile_file(tmp_path / "s.cos")
     assert plan.segments()[-1].target.pose.position_m[2] == pytest.approx(0.370, abs=1.5e-3)
+
+
+def test_saving_after_a_tool_change_says_the_program_has_one_tool(session, tmp_path):
+    assert session.save_warnings() == []
+    session.execute("tool probe")  # before any motion: nothing to say
+    assert session.save_warnings() == []
+    session.execute("move by trans(0 mm, 0 mm, 10 mm) in tool")
+    session.execute("tool peg")
+    [warning] = session.save_warnings()
+    assert "`tool probe` to `tool peg`" in warning and "one tool, `tool peg`" in warning
