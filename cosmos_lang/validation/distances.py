@@ -24,7 +24,7 @@ COAL_GJK_TOLERANCE = 1e-9  # tighter (1e-12) and coal's GJK sometimes stops far 
 COAL_TOLERANCE_M = 5e-9  # coal's own accuracy at that setting (ours matches brute force to 1e-15)
 
 
-def _coal_shape(kind: int, dims: np.ndarray):
+def coal_shape(kind: int, dims: np.ndarray):
     """coal takes full lengths; its cone's apex is at +length/2, like ours."""
     if kind == BOX:
         return coal.Box(*(2.0 * dims))
@@ -72,11 +72,11 @@ def check(kind_name: str, cases: int, seed: int = 0) -> DistanceCheck:
         T_capsule = coal.Transform3s(rotation_aligning_z(b - a), 0.5 * (a + b))
         T_shape = coal.Transform3s(R, p)
         if rho > 1e-6:
-            distance = coal.distance(_coal_shape(kind, dims), T_shape, coal.Capsule(radius, length), T_capsule, request, coal.DistanceResult())
+            distance = coal.distance(coal_shape(kind, dims), T_shape, coal.Capsule(radius, length), T_capsule, request, coal.DistanceResult())
             errors.append(abs(rho - distance))
         if abs(rho) > 1e-6:  # within GJK's reach of contact, the sign is not coal's to decide
             collision = coal.CollisionResult()
-            coal.collide(_coal_shape(kind, dims), T_shape, coal.Capsule(radius, length), T_capsule, coal.CollisionRequest(), collision)
+            coal.collide(coal_shape(kind, dims), T_shape, coal.Capsule(radius, length), T_capsule, coal.CollisionRequest(), collision)
             signed += 1
             agree += int(collision.isCollision() == (rho < 0))
     return DistanceCheck(kind_name, cases, len(errors), float(max(errors, default=0.0)), agree, signed)

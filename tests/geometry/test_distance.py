@@ -34,6 +34,7 @@ from cosmos_lang.geometry.distance import (
     capsule_distance,
     point_signed_distance,
 )
+from cosmos_lang.validation.distances import coal_shape  # coal's conventions for our primitives
 
 KINDS = (BOX, CYLINDER, CONE, SPHERE, CAPSULE)
 NAMES = {BOX: "box", CYLINDER: "cylinder", CONE: "cone", SPHERE: "sphere", CAPSULE: "capsule"}
@@ -338,19 +339,6 @@ def brute_force_sd(kind, dims, a, b):
                 best, best_t = d, t
         h = (hi - lo) / 200
     return best
-
-
-def coal_shape(kind, dims):
-    """coal takes full side lengths and full lengths; its cone has the apex at +length/2, like ours."""
-    if kind == BOX:
-        return coal.Box(*(2.0 * dims))
-    if kind == CYLINDER:
-        return coal.Cylinder(dims[0], 2.0 * dims[1])
-    if kind == CONE:
-        return coal.Cone(dims[0], dims[1])
-    if kind == SPHERE:
-        return coal.Sphere(dims[0])
-    return coal.Capsule(dims[0], 2.0 * dims[1])
 
 
 def z_to(v):
