@@ -121,6 +121,23 @@ def sense_wrench(wrench_raw, position, rotation, origin, Rc, state, params, fram
 
 
 @njit(cache=True)
+def _lambda_u_world(Rc, u, h, terms, n_axes, Ru, Lu_world, h_world):
+    """Frame-axis vectors u, h to the world (per 3-block rotation Rc); Lu_world = Lambda (R u) on the task rows.
+
+    `Ru` is scratch (6 floats): the tick allocates nothing."""
+    for b in range(0, 6, 3):
+        for i in range(3):
+            Ru[b + i] = Rc[i, 0] * u[b] + Rc[i, 1] * u[b + 1] + Rc[i, 2] * u[b + 2]
+            h_world[b + i] = Rc[i, 0] * h[b] + Rc[i, 1] * h[b + 1] + Rc[i, 2] * h[b + 2]
+    for r in range(6):
+        acc = 0.0
+        if r < n_axes:
+            for c in range(n_axes):
+                acc += terms[T_LAM + 6 * r + c] * Ru[c]
+        Lu_world[r] = acc
+
+
+@njit(cache=True)
 def external_force_decoupling(tool_wrench_world, weights, Rc, compliance, terms, task_dim, enabled, out, expected, scratch):
     """Make external forces on position axes act as on independent masses (no cross-coupling).
 
@@ -155,33 +172,15 @@ def external_force_decoupling(tool_wrench_world, weights, Rc, compliance, terms,
         h[a] = weights[a] * g[a] if a < n_axes else 0.0
         if a < n_axes:
             u[a] = h[a] / max(Lf[a, a], 1e-6)
-    for b in range(0, 6, 3):  # back to the world
-        for i in range(3):
-            Bu[b + i] = Rc[i, 0] * u[b] + Rc[i, 1] * u[b + 1] + Rc[i, 2] * u[b + 2]
-            Bh[b + i] = Rc[i, 0] * h[b] + Rc[i, 1] * h[b + 1] + Rc[i, 2] * h[b + 2]
+    _lambda_u_world(Rc, u, h, terms, n_axes, g, Bu, Bh)  # back to the world: Lambda R u and R h (g is free now)
     for r in range(6):
-        acc = 0.0
-        if r < n_axes and enabled:
-            for c in range(n_axes):
-                acc += terms[T_LAM + 6 * r + c] * Bu[c]
-            out[r] = acc - Bh[r]
-        else:
-            out[r] = 0.0
+        out[r] = Bu[r] - Bh[r] if (r < n_axes and enabled) else 0.0
     for a in range(6):  # only the zero-stiffness axes
         if compliance[C_KP + a] > 0.0:
             u[a], h[a] = 0.0, 0.0
-    for b in range(0, 6, 3):
-        for i in range(3):
-            Bu[b + i] = Rc[i, 0] * u[b] + Rc[i, 1] * u[b + 1] + Rc[i, 2] * u[b + 2]
-            Bh[b + i] = Rc[i, 0] * h[b] + Rc[i, 1] * h[b + 1] + Rc[i, 2] * h[b + 2]
+    _lambda_u_world(Rc, u, h, terms, n_axes, g, Bu, Bh)
     for r in range(6):
-        acc = 0.0
-        if r < n_axes and enabled:
-            for c in range(n_axes):
-                acc += terms[T_LAM + 6 * r + c] * Bu[c]
-            expected[r] = acc
-        else:
-            expected[r] = Bh[r] if r < n_axes else 0.0
+        expected[r] = Bu[r] if (r < n_axes and enabled) else (Bh[r] if r < n_axes else 0.0)
 
 
 @njit(cache=True)
