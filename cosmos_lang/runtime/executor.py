@@ -3,12 +3,15 @@
 Motion segments run through `run_segment` (segment_runner.py); the executor
 follows branches and jumps, captures poses, checks expectations, prints, and
 turns whatever ends the run (the end of the plan, `stop`, a failure, a fault,
-Ctrl-C) into a `RunResult` and a `Recording` of every tick so far.
+Ctrl-C, a bug of ours) into a `RunResult` and a `Recording` of every tick so far.
+A bug (any exception that is not a `CosmosError`) ends the run with one line for
+the user and its traceback kept in `RunResult.traceback` and `meta["traceback"]`.
 """
 
 from __future__ import annotations
 
 import time
+import traceback
 from typing import Callable
 
 import numpy as np
@@ -103,8 +106,9 @@ class Executor:
         except CosmosError as error:
             hint = f" ({error.hint})" if error.hint else ""
             self._fail("failed", f"fault: {error.message}{hint}", self.runner.instruction, kind="fault")
-        except Exception as error:  # a bug of ours: say so, and still keep the recording
-            self._fail("failed", f"fault: internal error {type(error).__name__}: {error}", self.runner.instruction, kind="fault")
+        except Exception as error:  # a bug of ours: say so in one line, keep its traceback and the recording
+            self.result.traceback = "".join(traceback.format_exception(error))
+            self._fail("failed", O.internal_error(error), self.runner.instruction, kind="fault")
         r = self.result
         failed_expectations = [e for e in r.expectations if not e.passed]
         if r.status == "success" and failed_expectations:
@@ -204,6 +208,7 @@ class Executor:
             "parameter_rate_hz": plan.controller.parameter_rate_hz,
             "status": self.result.status,
             "message": self.result.message,
+            "traceback": self.result.traceback,
             "summary": self.result.to_dict(),
         }
 

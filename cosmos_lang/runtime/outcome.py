@@ -62,6 +62,7 @@ class RunResult:
     simulated_s: float = 0.0
     wall_s: float = 0.0
     recording_path: str | None = None
+    traceback: str | None = None  # the Python traceback of an internal error (a bug in COSMOS), if one ended the run
 
     @property
     def ok(self) -> bool:
@@ -77,3 +78,9 @@ class RunResult:
         for s, d in zip(self.segments, data["segments"]):
             d["duration_s"] = s.duration_s
         return data
+
+
+def internal_error(error: BaseException) -> str:
+    """The one line a user gets for an exception COSMOS did not mean to raise (a bug of ours, not theirs)."""
+    text = str(error)
+    return f"internal error (a bug in COSMOS): {type(error).__name__}" + (f": {text}" if text else "")

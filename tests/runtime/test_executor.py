@@ -130,3 +130,50 @@ expect touched
     assert result.segments[1].outcome == "stopped" and result.segments[1].label == "touched"
     text_printed = result.printed[0]
     assert text_printed.startswith("touched at") and 249.0 < float(text_printed.split()[2]) < 251.5  # the table top, 250 mm
+
+
+class BrokenObserver:
+    """A live view with a bug: its `tick` raises at the `after`-th tick (an observer is a public seam of Executor)."""
+
+    def __init__(self, after: int):
+        self.after, self.ticks = after, 0
+
+    def tick(self, t_s, recorder):
+        self.ticks += 1
+        if self.ticks == self.after:
+            self.draw_the_arm(recorder)
+
+    def draw_the_arm(self, recorder):
+        raise RuntimeError("the view lost its arm")
+
+
+def test_a_bug_inside_a_run_is_one_line_with_its_traceback_kept_in_the_result_and_the_recording(tmp_path):
+    observer = BrokenObserver(after=300)  # the settle is 50 ticks: this is inside the first motion
+    result, recording, loaded = run(f"tool peg\nstart at qdown\nmove to trans(500 mm, -150 mm, 350 mm) * {DOWN}\nwait 1 s\n",
+                                    tmp_path, observers=(observer,))
+    line = "internal error (a bug in COSMOS): RuntimeError: the view lost its arm"
+    assert result.status == "failed" and result.message == line and not result.ok
+    # the traceback names the function that raised and the runtime's code it came through
+    assert result.traceback.startswith("Traceback (most recent call last):")
+    assert "in draw_the_arm" in result.traceback and "in _tick" in result.traceback
+    assert result.traceback.rstrip().endswith("RuntimeError: the view lost its arm")
+    assert loaded.meta["traceback"] == result.traceback and loaded.meta["summary"]["traceback"] == result.traceback
+    assert loaded.meta["status"] == "failed" and loaded.meta["message"] == line
+    # the recording was written, with every tick up to the one whose observer raised (logged before it is drawn)
+    assert loaded.ticks == recording.ticks == observer.ticks == 300
+    assert loaded.line[-1] == 3
+    fault = loaded.events[-1]
+    assert (fault["kind"], fault["line"], fault["message"]) == ("fault", 3, line)
+
+
+def test_a_run_without_a_bug_keeps_no_traceback(tmp_path):
+    result, _, loaded = run("tool peg\nstart at qdown\nwait 100 ms\n", tmp_path)
+    assert result.ok and result.traceback is None and loaded.meta["traceback"] is None
+
+
+def test_every_meta_key_a_run_writes_is_documented(tmp_path):
+    _, recording = run_plan(compile_source("tool peg\nstart at qdown\nwait 10 ms\n", "t.cos"))
+    doc = (ROOT / "docs" / "recording.md").read_text()
+    meta_table = doc[doc.index("### `meta`") : doc.index("## Example")]
+    missing = [key for key in recording.meta if f"`{key}`" not in meta_table]
+    assert not missing
