@@ -109,6 +109,10 @@ class Executor:
         except Exception as error:  # a bug of ours: say so in one line, keep its traceback and the recording
             self.result.traceback = "".join(traceback.format_exception(error))
             self._fail("failed", O.internal_error(error), self.runner.instruction, kind="fault")
+        pc = self.runner.instruction
+        self.runner.end_saturation(pc, self._line(pc))  # the run's end ends a stretch of saturation too
+        # a saturation event is noted when its stretch ends, with the time it began: put it in its place
+        self.recorder.events.sort(key=lambda event: event["time_s"])
         r = self.result
         failed_expectations = [e for e in r.expectations if not e.passed]
         if r.status == "success" and failed_expectations:
@@ -185,9 +189,11 @@ class Executor:
             self.on_print(text)
 
     # ------------------------------------------------------------ bookkeeping
+    def _line(self, pc: int) -> int:
+        return self.plan.instructions[pc].span.line if 0 <= pc < len(self.plan.instructions) else 0
+
     def _event(self, kind: str, pc: int, message: str, **details) -> None:
-        line = self.plan.instructions[pc].span.line if 0 <= pc < len(self.plan.instructions) else 0
-        self.recorder.event(self.runner.t, kind, pc, line, message, **details)
+        self.recorder.event(self.runner.t, kind, pc, self._line(pc), message, **details)
 
     def _fail(self, status: str, message: str, pc: int, kind: str | None = None, record: bool = True) -> None:
         self.result.status, self.result.message = status, message

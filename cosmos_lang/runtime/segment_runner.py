@@ -157,7 +157,8 @@ class SegmentRunner:
             j = int(np.argmax(np.abs(qd)))
             result.outcome, result.detail = O.FAULT, f"runaway: joint {j + 1} at {qd[j]:.1f} rad/s (t = {self.t:.3f} s)"
             return True
-        if self._saturated_since_s is not None and self.t - self._saturated_since_s >= SATURATION_FAULT_S:
+        # (1e-9: the clock is a sum of periods, so 1000 ticks of 1 ms may come to 0.999999... s)
+        if self._saturated_since_s is not None and self.t - self._saturated_since_s >= SATURATION_FAULT_S - 1e-9:
             result.outcome = O.FAULT
             result.detail = (
                 f"the motor torques stayed at their limits for {SATURATION_FAULT_S:g} s (from t = {self._saturated_since_s:.2f} s): "
@@ -210,10 +211,7 @@ class SegmentRunner:
     def _tick(self, pc: int, line: int, row: np.ndarray, crow: np.ndarray) -> None:
         saturated, evaluated = self.loop.tick(self.t, row, crow, self.state, self.out)
         if not saturated:
-            if self._saturated_since_s is not None and self.t - self._saturated_since_s >= SATURATION_EVENT_S:
-                self.ex.recorder.event(self._saturated_since_s, "saturation", pc, line,
-                                       f"motor torques at their limits for {(self.t - self._saturated_since_s) * 1e3:.0f} ms")
-            self._saturated_since_s = None
+            self.end_saturation(pc, line)
         elif self._saturated_since_s is None:
             self._saturated_since_s = self.t
         self.ex.recorder.tick(self.t, self.out, row, crow, pc, line, evaluated, saturated, self.loop.clearance_m,
@@ -234,6 +232,13 @@ class SegmentRunner:
             ahead = (self.t - self.t_wall0) / self.speed - (time.perf_counter() - self.wall0)
             if ahead > 0:
                 time.sleep(ahead)
+
+    def end_saturation(self, pc: int, line: int) -> None:
+        """End the stretch of saturated ticks, if any: one of SATURATION_EVENT_S or more is an event (at its start)."""
+        since = self._saturated_since_s
+        if since is not None and self.t - since >= SATURATION_EVENT_S - 1e-9:
+            self.ex.recorder.event(since, "saturation", pc, line, f"motor torques at their limits for {(self.t - since) * 1e3:.0f} ms")
+        self._saturated_since_s = None
 
     def _measure(self, result: O.SegmentResult) -> None:
         result.max_force_N = max(result.max_force_N, math.hypot(*self.sensed.wrench_world[:3]))
