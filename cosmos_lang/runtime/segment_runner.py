@@ -155,7 +155,8 @@ class SegmentRunner:
             return True
         if np.max(np.abs(qd)) > self.rate_limit:
             j = int(np.argmax(np.abs(qd)))
-            result.outcome, result.detail = O.FAULT, f"runaway: joint {j + 1} at {qd[j]:.1f} rad/s (t = {self.t:.3f} s)"
+            result.outcome = O.FAULT
+            result.detail = f"runaway: joint {j + 1} at {qd[j]:.1f} rad/s, beyond {self.rate_limit:g} rad/s (t = {self.t:.3f} s)"
             return True
         # (1e-9: the clock is a sum of periods, so 1000 ticks of 1 ms may come to 0.999999... s)
         if self._saturated_since_s is not None and self.t - self._saturated_since_s >= SATURATION_FAULT_S - 1e-9:
@@ -275,8 +276,21 @@ class SegmentRunner:
         deepest = self.plant.deepest_contact()
         if deepest is not None and deepest[2] < -PENETRATION_FAULT_M:
             a, b, dist = deepest
-            return f"{a} went {-dist * 1e3:.0f} mm into {b} (t = {self.t:.3f} s): the simulation cannot be trusted"
+            if a.startswith("obj_"):  # the arm's part first
+                a, b = b, a
+            return (f"{self._part(a)} went {-dist * 1e3:.0f} mm into {self._part(b)} (t = {self.t:.3f} s): "
+                    "the simulation cannot be trusted")
         return None
+
+    def _part(self, geom: str) -> str:
+        """A geom of the plant (`tool_0`, `link3_1`, `obj_table_0`: a part's name and number) in the program's words."""
+        name = geom.rsplit("_", 1)[0]
+        if name in ("tool", "base"):
+            return f"the {name}"
+        if name.startswith("obj_"):
+            name = name[len("obj_"):]
+            return f"{'fixture' if name in {f.name for f in self.ex.plan.fixtures} else 'obstacle'} '{name}'"
+        return name
 
     def _safe_stop(self, pc: int, line: int) -> None:
         """Hold where the arm is, every axis position-controlled (no force command), for SAFE_STOP_S."""
