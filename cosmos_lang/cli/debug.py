@@ -9,7 +9,8 @@ printed too. A run keeps its own bug's traceback (`RunResult.traceback`, the rec
 The commands use it so:
 - `add_debug_option(parser)` on the top-level parser and on a subcommand's (either place works);
 - `report_internal_error(exc, debug_requested(args), args.command)` for an exception that
-  escapes a subcommand (cli/main.py);
+  escapes a subcommand (cli/main.py); `describe_internal_error` for one a loop catches and
+  goes on from (the REPL's input);
 - `run_outcome(result, debug)` for the message of a run's outcome line (cosmos run, the REPL).
 """
 
@@ -42,12 +43,17 @@ def debug_requested(args: argparse.Namespace) -> bool:
 def report_internal_error(exc: BaseException, debug: bool, command: str | None, file=None) -> int:
     """Say that `exc` is a bug in COSMOS, in one line (after its traceback, with `debug`); the exit code."""
     file = sys.stderr if file is None else file
-    if debug:
-        print("".join(traceback.format_exception(exc)), end="", file=file)
-    advice = "the traceback is above" if debug else "rerun with --debug to see the traceback"
     prog = f"cosmos {command}" if command else "cosmos"
-    print(f"{prog}: {internal_error(exc)}; {advice}", file=file)
+    line = describe_internal_error(exc, debug, lambda text: print(text, file=file))
+    print(f"{prog}: {line}", file=file)
     return EXIT_INTERNAL_ERROR
+
+
+def describe_internal_error(exc: BaseException, debug: bool, show: Callable[[str], None]) -> str:
+    """The user's line for the bug `exc`; with `debug` its traceback is shown first (`show`: print-like)."""
+    if debug:
+        show("".join(traceback.format_exception(exc)).rstrip("\n"))
+    return f"{internal_error(exc)}; {'the traceback is above' if debug else 'rerun with --debug to see the traceback'}"
 
 
 def traceback_advice(recording_path: str | None, debug: bool) -> str:

@@ -51,6 +51,14 @@ def test_the_line_without_a_command_or_a_message():
     assert out.getvalue() == "cosmos: internal error (a bug in COSMOS): AssertionError; rerun with --debug to see the traceback\n"
 
 
+def test_a_loop_that_goes_on_gets_the_line_and_shows_the_traceback_its_own_way():
+    shown = []
+    assert debug.describe_internal_error(raised(), False, shown.append) == f"{LINE}; rerun with --debug to see the traceback"
+    assert shown == []
+    assert debug.describe_internal_error(raised(), True, shown.append) == f"{LINE}; the traceback is above"
+    assert len(shown) == 1 and shown[0].startswith("Traceback") and shown[0].endswith("ZeroDivisionError: division by zero")
+
+
 def parser_like_cosmos() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="cosmos")
     debug.add_debug_option(parser)
