@@ -3,12 +3,15 @@
 Motion segments run through `run_segment` (segment_runner.py); the executor
 follows branches and jumps, captures poses, checks expectations, prints, and
 turns whatever ends the run (the end of the plan, `stop`, a failure, a fault,
-Ctrl-C) into a `RunResult` and a `Recording` of every tick so far.
+Ctrl-C, a bug of ours) into a `RunResult` and a `Recording` of every tick so far.
+A bug (any exception that is not a `CosmosError`) ends the run with one line for
+the user and its traceback kept in `RunResult.traceback` and `meta["traceback"]`.
 """
 
 from __future__ import annotations
 
 import time
+import traceback
 from typing import Callable
 
 import numpy as np
@@ -103,8 +106,13 @@ class Executor:
         except CosmosError as error:
             hint = f" ({error.hint})" if error.hint else ""
             self._fail("failed", f"fault: {error.message}{hint}", self.runner.instruction, kind="fault")
-        except Exception as error:  # a bug of ours: say so, and still keep the recording
-            self._fail("failed", f"fault: internal error {type(error).__name__}: {error}", self.runner.instruction, kind="fault")
+        except Exception as error:  # a bug of ours: say so in one line, keep its traceback and the recording
+            self.result.traceback = "".join(traceback.format_exception(error))
+            self._fail("failed", O.internal_error(error), self.runner.instruction, kind="fault")
+        pc = self.runner.instruction
+        self.runner.end_saturation(pc, self._line(pc))  # the run's end ends a stretch of saturation too
+        # a saturation event is noted when its stretch ends, with the time it began: put it in its place
+        self.recorder.events.sort(key=lambda event: event["time_s"])
         r = self.result
         failed_expectations = [e for e in r.expectations if not e.passed]
         if r.status == "success" and failed_expectations:
@@ -181,9 +189,11 @@ class Executor:
             self.on_print(text)
 
     # ------------------------------------------------------------ bookkeeping
+    def _line(self, pc: int) -> int:
+        return self.plan.instructions[pc].span.line if 0 <= pc < len(self.plan.instructions) else 0
+
     def _event(self, kind: str, pc: int, message: str, **details) -> None:
-        line = self.plan.instructions[pc].span.line if 0 <= pc < len(self.plan.instructions) else 0
-        self.recorder.event(self.runner.t, kind, pc, line, message, **details)
+        self.recorder.event(self.runner.t, kind, pc, self._line(pc), message, **details)
 
     def _fail(self, status: str, message: str, pc: int, kind: str | None = None, record: bool = True) -> None:
         self.result.status, self.result.message = status, message
@@ -204,6 +214,7 @@ class Executor:
             "parameter_rate_hz": plan.controller.parameter_rate_hz,
             "status": self.result.status,
             "message": self.result.message,
+            "traceback": self.result.traceback,
             "summary": self.result.to_dict(),
         }
 
