@@ -17,7 +17,7 @@ PACKAGE = Path(__file__).resolve().parents[1] / "cosmos_lang"
 
 # rank of each subpackage (or top-level module) of cosmos_lang; equal ranks may not import each other
 RANKS = {  # the pipeline's order: source -> AST -> check -> plan -> control -> plant -> recording -> replay
-    "errors": 0,
+    "errors": 0, "wording": 0,  # wording: counted nouns for messages, used by every stage
     "resources": 1, "platform_info": 1, "geometry": 1,
     "robot": 2,  # the arm model, which the checker (reach) and the controller both use
     "setpoints": 3,  # the plain values a plan hands to the controller

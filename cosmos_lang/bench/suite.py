@@ -23,6 +23,7 @@ from cosmos_lang.robot.puma560 import Puma560
 from cosmos_lang.runtime.two_rate import run_two_rate
 from cosmos_lang.setpoints.compliance import Compliance
 from cosmos_lang.setpoints import CartesianSample, CartesianTable, ControllerConfig, MotionLimits, StraightLine
+from cosmos_lang.wording import counted
 
 TOOL = "peg"
 Q_START = np.radians([0, 45, -160, 0, 45, 0])
@@ -187,7 +188,7 @@ def contact_rows(repeats: int) -> list[BenchRow]:
     for n, (full, step) in costs.items():
         met = bool(full <= 2 * full_3) if n == 30 else None
         target = "<= 2x the cost with 3" if n == 30 else ""
-        rows.append(BenchRow(f"  with {n} obstacles: one simulated ms / the cost with 3", full / full_3, "x", full / step, target, met))
+        rows.append(BenchRow(f"  with {counted(n, 'obstacle')}: one simulated ms / the cost with 3", full / full_3, "x", full / step, target, met))
     return rows
 
 

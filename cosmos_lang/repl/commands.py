@@ -17,6 +17,7 @@ from cosmos_lang.errors import CosmosError
 from cosmos_lang.recording.recording import load_recording
 from cosmos_lang.repl.help import COMMANDS, HELP, command_lines
 from cosmos_lang.repl.state import ReplSession, where_text
+from cosmos_lang.wording import counted
 
 NAME = re.compile(r"[A-Za-z_][A-Za-z0-9_]*\Z")
 
@@ -93,7 +94,7 @@ def run_command(session: ReplSession, command: Command, write: Callable[[str], N
     elif word == "load":
         path = _need(arg, "a file", word)
         added = session.load(path)
-        write(f"loaded {added} declarations from {path}")
+        write(f"loaded {counted(added, 'declaration')} from {path}")
     elif word == "save":
         path = _need(arg, "a file", word)
         path = session.save(path)
@@ -107,4 +108,4 @@ def run_command(session: ReplSession, command: Command, write: Callable[[str], N
             raise CosmosError("nothing has run yet: there is nothing to record")
         recording.save(path)
         check = load_recording(path)
-        write(f"recorded {check.ticks} ticks ({check.time_s[-1] - check.time_s[0]:.2f} s) to {path}")
+        write(f"recorded {counted(check.ticks, 'tick')} ({check.time_s[-1] - check.time_s[0]:.2f} s) to {path}")

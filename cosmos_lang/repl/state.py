@@ -35,6 +35,7 @@ from cosmos_lang.lang.source import Sources
 from cosmos_lang.recording.recording import Recording
 from cosmos_lang.runtime.outcome import RunResult
 from cosmos_lang.runtime.session import ArmSession, Piece, concatenate
+from cosmos_lang.wording import counted
 
 
 @dataclass
@@ -220,7 +221,7 @@ class ReplSession:
         failed = sum(e.status == "failed" for e in self.entries)
         return concatenate(pieces, program="repl-session.cos", source=text, start_q_rad=self.arm.start_q_rad,
                            status="failed" if failed else "success",
-                           message=f"REPL session: {len(pieces)} runs, {failed} failed")
+                           message=f"REPL session: {counted(len(pieces), 'run')}, {failed} failed")
 
     def names(self) -> dict[str, list[str]]:
         return self.program.names()

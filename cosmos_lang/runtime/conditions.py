@@ -127,24 +127,31 @@ def predicate(condition) -> Predicate:
 
 
 def observed(condition, sensed: Sensed) -> str:
-    """The measured values a condition compared, in words (for messages: `force z in tool = 5.2 N`)."""
-    parts: list[str] = []
+    """The measured values a condition compared, in words (for messages: `force z = 5.20 N`).
+
+    Each distinct reading once (`force z in tool > 9 N and force z in tool < 11 N` reads one
+    force); two readings that differ only by their frame name it (`force z in tool = ...`).
+    """
+    readings: dict[str, tuple[str, str, str]] = {}  # the plan value, as text -> (quantity, frame, "= value unit")
 
     def visit(c):
         if isinstance(c, plan.Compare):
             for side in (c.left, c.right):
+                if repr(side) in readings:
+                    continue
                 if isinstance(side, plan.WrenchValue):
                     unit = "N" if side.kind == "force" else "N m"
                     axis = "" if side.axis is None else " " + ("r" if side.kind == "moment" else "") + "xyz"[side.axis]
-                    parts.append(f"{side.kind}{axis} = {reader(side)(sensed):.2f} {unit}")
+                    readings[repr(side)] = (f"{side.kind}{axis}", _frame_words(side.frame), f"= {reader(side)(sensed):.2f} {unit}")
                 elif isinstance(side, plan.DistanceValue):
-                    parts.append(f"distance = {reader(side)(sensed) * 1e3:.1f} mm")
+                    readings[repr(side)] = ("distance", "", f"= {reader(side)(sensed) * 1e3:.1f} mm")
                 elif isinstance(side, plan.PositionValue):
-                    parts.append(f"position {'xyz'[side.axis]} = {reader(side)(sensed) * 1e3:.1f} mm")
+                    readings[repr(side)] = (f"position {'xyz'[side.axis]}", _frame_words(side.frame),
+                                            f"= {reader(side)(sensed) * 1e3:.1f} mm")
                 elif isinstance(side, plan.ClearanceValue):
-                    parts.append(f"clearance = {sensed.clearance_m * 1e3:.1f} mm")
+                    readings[repr(side)] = ("clearance", "", f"= {sensed.clearance_m * 1e3:.1f} mm")
         elif isinstance(c, plan.Contact):
-            parts.append(f"|force| = {np.linalg.norm(sensed.wrench_world[:3]):.2f} N")
+            readings.setdefault("contact", ("|force|", "", f"= {np.linalg.norm(sensed.wrench_world[:3]):.2f} N"))
         elif isinstance(c, plan.Logic):
             visit(c.left)
             visit(c.right)
@@ -152,4 +159,13 @@ def observed(condition, sensed: Sensed) -> str:
             visit(c.operand)
 
     visit(condition)
-    return ", ".join(parts)
+    quantities = [quantity for quantity, _, _ in readings.values()]
+    return ", ".join(f"{quantity}{' ' + frame if frame and quantities.count(quantity) > 1 else ''} {value}"
+                     for quantity, frame, value in readings.values())
+
+
+def _frame_words(frame: plan.FrameSpec) -> str:
+    """`in tool`, `in world`, `in NAME` (a `here` frame), `in a fixed frame` (the plan keeps no name for it)."""
+    if frame.kind in ("tool", "world"):
+        return f"in {frame.kind}"
+    return f"in {frame.name}" if frame.kind == "captured" else "in a fixed frame"

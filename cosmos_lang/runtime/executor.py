@@ -27,6 +27,7 @@ from cosmos_lang.runtime.recorder import Recorder
 from cosmos_lang.runtime.segment_runner import SegmentRunner
 from cosmos_lang.runtime.servo_loop import ServoLoop
 from cosmos_lang.runtime.targets import resolve_pose
+from cosmos_lang.wording import counted
 
 DEFAULT_DURATION_LIMIT_S = 600.0  # [s] of simulated time: a run that has not ended by then is stopped
 
@@ -111,7 +112,7 @@ class Executor:
             e = failed_expectations[0]
             r.status, r.message = "failed", f"{len(failed_expectations)} expectation(s) failed, first at line {e.line}: {e.text}"
         if r.status == "success" and not r.message:
-            r.message = f"done: {len(r.segments)} segments, {len(r.expectations)} expectations met"
+            r.message = f"done: {counted(len(r.segments), 'segment')}, {counted(len(r.expectations), 'expectation')} met"
         r.simulated_s, r.wall_s = self.runner.t, time.perf_counter() - wall0
         return r, self.recorder.recording([vars(e) for e in r.expectations], self._meta())
 

@@ -1,0 +1,59 @@
+"""The summary `cosmos run` prints: whole statements, counted nouns, each reading once."""
+
+from __future__ import annotations
+
+from rich.console import Console
+
+from cosmos_lang import compile_source
+from cosmos_lang.cli.summary import render_summary
+from cosmos_lang.runtime.api import run_plan
+from cosmos_lang.runtime.outcome import ExpectationResult, RunResult, SegmentResult
+
+PROGRAM = """\
+tool probe
+start at qdown
+frame over = trans(550 mm, -150 mm, 300 mm) * rotx(180 deg)
+move to over speed 150 mm/s        # one line
+move by trans(0 mm, 0 mm, 20 mm) in tool speed 20 mm/s   # a comment that is not shown
+    until force z in tool > 3 N as touched
+expect position z in world < 400 mm
+    and position z in world > 200 mm
+"""
+
+
+def text_of(renderable) -> str:
+    console = Console(width=400, record=True, markup=False, highlight=False)
+    console.print(renderable)
+    return console.export_text()
+
+
+def result_of(plan) -> RunResult:
+    """A result for the plan's two segments and its expectation, as the executor fills it (first lines only)."""
+    segments = [SegmentResult(k, plan.instructions[k].span.line, plan.source_line(plan.instructions[k].span), "line",
+                              "reached", end_s=1.0) for k, i in enumerate(plan.instructions) if type(i).__name__ == "Segment"]
+    expect = next(i for i in plan.instructions if type(i).__name__ == "Expect")
+    return RunResult("t.cos", "success", "done", segments, [ExpectationResult(expect.span.line, expect.text, True, "", 2.0)])
+
+
+def test_a_multi_line_statement_is_shown_whole_and_a_one_line_one_as_it_is():
+    plan = compile_source(PROGRAM, "t.cos")
+    text = text_of(render_summary(result_of(plan), plan))
+    assert "move by trans(0 mm, 0 mm, 20 mm) in tool speed 20 mm/s until force z in tool > 3 N as touched" in text
+    assert "expect position z in world < 400 mm and position z in world > 200 mm" in text
+    assert "move to over speed 150 mm/s " in text and "comment" not in text
+
+
+def test_without_the_plan_the_summary_shows_what_the_result_carries():
+    plan = compile_source(PROGRAM, "t.cos")
+    text = text_of(render_summary(result_of(plan)))
+    assert "move by trans(0 mm, 0 mm, 20 mm) in tool speed 20 mm/s " in text and "until" not in text
+
+
+def test_the_end_message_counts_in_the_singular_and_the_measured_column_says_each_reading_once(tmp_path):
+    plan = compile_source("tool probe\nstart at qdown\nwait 0.05 s\nexpect force z in tool > -1 N and force z in tool < 1 N\n",
+                          "t.cos")
+    result, _ = run_plan(plan)
+    assert result.ok and result.message == "done: 1 segment, 1 expectation met"
+    (expectation,) = result.expectations
+    assert expectation.observed.count("force z") == 1, expectation.observed
+    assert expectation.observed in text_of(render_summary(result, plan))
