@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import math
 
 import numpy as np
 from rich.table import Table
@@ -16,7 +17,8 @@ def add_parser(commands) -> None:
         "hold",
         help="simulate the arm holding a configuration under gravity compensation",
         description="Release the simulated arm at rest in a named configuration and command the "
-        "controller model's gravity torque every timestep; print how far each joint drifted. "
+        "controller model's gravity torque every timestep; print how far each joint drifted (in degrees, as "
+        "`cosmos info` gives the joints). "
         "If the model inside the controller matches the plant, the drift stays near zero.",
     )
     parser.add_argument("configuration", nargs="?", default="qn", help="named configuration (default: qn)")
@@ -32,8 +34,10 @@ def run(args: argparse.Namespace) -> int:
     from cosmos_lang.robot.puma560 import Puma560
     from cosmos_lang.runtime.gravity_hold import hold_with_gravity_compensation
 
-    if not args.seconds > 0:
-        raise CosmosError(f"--seconds must be > 0, got {args.seconds}")
+    if not (math.isfinite(args.seconds) and args.seconds > 0):
+        raise CosmosError(f"--seconds must be a finite time > 0, got {args.seconds:g}")
+    if args.timestep is not None and not (math.isfinite(args.timestep) and args.timestep > 0):
+        raise CosmosError(f"--timestep must be a finite time > 0, got {args.timestep:g}")
     params = load_params(args)
     q = params.configuration(args.configuration)
     plant = Plant(Scene(params=params, tool=args.tool, friction=not args.no_friction, timestep_s=args.timestep))
@@ -46,12 +50,13 @@ def run(args: argparse.Namespace) -> int:
         f"held {args.configuration} for {result.duration_s:g} s of simulated time "
         f"(timestep {plant.timestep_s * 1e3:g} ms, friction {friction}, tool {args.tool})"
     )
-    table = Table(title="Final joint error (q_final - q_start)", title_justify="left")
+    # one unit for every angle, as `cosmos info` and the language write joints: degrees
+    table = Table(title="Joint drift under gravity compensation [deg]", title_justify="left")
     table.add_column("joint", justify="right")
     table.add_column("q start [deg]", justify="right")
-    table.add_column("error [rad]", justify="right")
+    table.add_column("q final - q start [deg]", justify="right")
     for i, (q0, e) in enumerate(zip(result.q_start_rad, result.final_error_rad), start=1):
-        table.add_row(str(i), f"{np.degrees(q0):g}", f"{e:+.3e}")
+        table.add_row(str(i), f"{np.degrees(q0):g}", f"{np.degrees(e):+.3e}")
     out.print(table)
-    out.print(f"max joint error over the run: {result.max_error_rad:.3e} rad")
+    out.print(f"largest drift of any joint over the run: {np.degrees(result.max_error_rad):.3e} deg")
     return 0

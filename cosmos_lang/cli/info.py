@@ -22,6 +22,21 @@ def add_parser(commands) -> None:
     parser.set_defaults(run=run)
 
 
+PLACEHOLDER_MASS_KG = 1e-3  # [kg] below this, a link's mass stands in for "none" (sim/puma560.toml, link1)
+
+
+def _placeholder_masses(params) -> list[int]:
+    """The joints (1-based) of the first link if its mass is a placeholder: negligible, and on its joint's axis.
+
+    Only the first link qualifies: it turns about joint 1 alone, so a mass on that axis never enters
+    the dynamics; a later link carries its mass along the joints before it.
+    """
+    link = params.links[0]
+    com_in_joint_frame = link.X_distal @ np.array([*link.com_m, 1.0])  # joint frame {0}: z is the joint-1 axis
+    on_axis = np.hypot(com_in_joint_frame[0], com_in_joint_frame[1]) < 1e-9
+    return [1] if link.mass_kg < PLACEHOLDER_MASS_KG and on_axis else []
+
+
 def run(args: argparse.Namespace) -> int:
     params = load_params(args)
     tool = params.tool(args.tool)
@@ -40,6 +55,7 @@ def run(args: argparse.Namespace) -> int:
     for header in ("joint", "q min [deg]", "q max [deg]", "torque limit [N m]", "armature [kg m^2]",
                    "viscous [N m s/rad]", "Coulomb [N m]", "link mass [kg]"):
         joints.add_column(header, justify="right", no_wrap=True)
+    placeholders = _placeholder_masses(params)
     for i, link in enumerate(params.links, start=1):
         joints.add_row(
             str(i),
@@ -49,9 +65,14 @@ def run(args: argparse.Namespace) -> int:
             f"{link.armature_kgm2:.4f}",
             f"{link.viscous_Nms:.4f}",
             f"{link.coulomb_Nm:.4f}",
-            f"{link.mass_kg:g}",
+            f"{link.mass_kg:g}" + (" *" if i in placeholders else ""),
         )
     out.print(joints)
+    for i in placeholders:
+        out.print(f"* link {i}: {params.links[i - 1].mass_kg:g} kg is a placeholder for no mass. The published model gives "
+                  f"link {i} none; a simulated body needs some (MuJoCo rejects a massless one), so a negligible mass sits "
+                  f"on the joint-{i} axis. It changes nothing: link {i} only turns about that axis, so a mass on it feels "
+                  "no gravity torque and adds no inertia (docs/model.md, \"The two fixes\").")
 
     configs = Table(title="Named configurations [deg]", title_justify="left")
     configs.add_column("name")

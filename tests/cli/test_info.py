@@ -1,0 +1,24 @@
+"""`cosmos info`: link 1's placeholder mass is explained where it is shown."""
+
+from __future__ import annotations
+
+from cosmos_lang.cli.main import main
+from cosmos_lang.resources import sim_file
+
+
+def test_link_1s_placeholder_mass_is_marked_and_explained(capsys):
+    assert main(["info"]) == 0
+    out = capsys.readouterr().out
+    row = next(line for line in out.splitlines() if line.strip("│ ").startswith("1 "))
+    assert "1e-06 *" in row
+    footnote = out[out.index("* link 1:"):]
+    assert "placeholder for no mass" in footnote and "joint-1 axis" in " ".join(footnote.split())
+
+
+def test_a_real_mass_has_no_footnote(tmp_path, capsys):
+    text = sim_file("puma560.toml").read_text()
+    heavy = tmp_path / "heavy.toml"
+    heavy.write_text(text.replace("mass_kg = 1e-6", "mass_kg = 5.0", 1))
+    assert main(["info", "--params", str(heavy)]) == 0
+    out = capsys.readouterr().out
+    assert "placeholder" not in out and "*" not in out.split("Named configurations")[0]
