@@ -10,7 +10,9 @@ from pathlib import Path
 from rich.table import Table
 
 from cosmos_lang.cli.common import console
+from cosmos_lang.errors import CosmosError
 from cosmos_lang.platform_info import describe_machine
+from cosmos_lang.wording import counted
 
 
 def add_parser(commands) -> None:
@@ -21,6 +23,8 @@ def add_parser(commands) -> None:
         "repeats and a ratio to one bare mujoco.mj_step of the same model measured in the same run, so it "
         "means something on a shared machine. A peer (the usual Python OSC recomputing everything each tick "
         "with MuJoCo's functions) runs side by side. Run it on an otherwise idle core.",
+        epilog="exit codes: 0 every target met, 1 a target missed (each one is named), 2 misuse "
+        "(a --json or --markdown file that cannot be written, --repeats below 1).",
     )
     parser.add_argument("--json", metavar="FILE", help="also write the table as JSON")
     parser.add_argument("--markdown", metavar="FILE", help="also write the table as Markdown (for docs/controller.md)")
@@ -28,12 +32,26 @@ def add_parser(commands) -> None:
     parser.set_defaults(run=run)
 
 
+def _write(path: str, text: str, what: str) -> None:
+    try:
+        Path(path).write_text(text, encoding="utf-8")
+    except OSError as exc:
+        raise CosmosError(f"cannot write the {what} to {path}: {exc.strerror or exc}") from None
+
+
+def _figure(row) -> str:
+    ratio = "" if row.ratio_to_mj_step is None else f" ({row.ratio_to_mj_step:.2f}x mj_step)"
+    return f"{row.value:.3g} {row.unit}{ratio}"
+
+
 def run(args: argparse.Namespace) -> int:
     from cosmos_lang.bench.suite import run_bench, to_dict
 
+    if args.repeats < 1:
+        raise CosmosError(f"--repeats must be at least 1, got {args.repeats}")
     out = console()
-    out.print("benchmarking (the first run compiles the controller, ~15 s)...")
-    rows = run_bench(repeats=max(1, args.repeats))
+    out.print("benchmarking (the first run after installing also compiles the controller's kernels: a minute or more)...")
+    rows = run_bench(repeats=args.repeats)
     stamp = datetime.now(timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
     machine = describe_machine()
     table = Table(title=f"cosmos bench - {stamp} - {machine}", title_justify="left")
@@ -48,8 +66,8 @@ def run(args: argparse.Namespace) -> int:
             {True: "yes", False: "NO", None: ""}[row.met],
         )
     out.print(table)
-    if args.json:
-        Path(args.json).write_text(json.dumps({"measured_at": stamp, "machine": machine, "rows": to_dict(rows)}, indent=2))
+    if args.json:  # the figures are kept whether or not the targets are met
+        _write(args.json, json.dumps({"measured_at": stamp, "machine": machine, "rows": to_dict(rows)}, indent=2), "figures")
         out.print(f"figures written to {args.json}")
     if args.markdown:
         lines = [f"Measured {stamp} on {machine}.", "", "| measure | median | x mj_step | target | met |", "|---|---|---|---|---|"]
@@ -57,6 +75,14 @@ def run(args: argparse.Namespace) -> int:
             ratio = "" if row.ratio_to_mj_step is None else f"{row.ratio_to_mj_step:.2f}"
             met = {True: "yes", False: "**no**", None: ""}[row.met]
             lines.append(f"| {row.name} | {row.value:.3g} {row.unit} | {ratio} | {row.target} | {met} |")
-        Path(args.markdown).write_text("\n".join(lines) + "\n")
+        _write(args.markdown, "\n".join(lines) + "\n", "table")
         out.print(f"table written to {args.markdown}")
+    targets = [row for row in rows if row.met is not None]
+    missed = [row for row in targets if not row.met]
+    for row in missed:
+        out.print(f"target missed: {row.name.strip()}: {_figure(row)}, target {row.target}", soft_wrap=True)
+    if missed:
+        out.print(f"{counted(len(missed), 'target')} of {len(targets)} missed")
+        return 1
+    out.print(f"{'all ' if len(targets) > 1 else ''}{counted(len(targets), 'target')} met")
     return 0
