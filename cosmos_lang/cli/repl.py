@@ -19,13 +19,23 @@ monitor commands (a line starting with one of these words):
 {commands}
 
 History is kept in ~/.cosmos_history (or $COSMOS_HISTORY); Tab completes words and names.
-When stdin is not a terminal, inputs are read line by line (e.g. cosmos repl < steps.txt)."""
+
+When stdin is not a terminal (cosmos repl < steps.txt), the input is a script: it is read line
+by line, errors name the line of the input (<input>:LINE:COL), and the first bad statement or
+failed task ends the session, as `set -e` ends a shell script (the steps after it were written
+for an arm where that step would have left it). --keep-going runs the rest anyway."""
 
 EPILOG = """\
 examples:
   cosmos repl                              start at qn with no tool
   cosmos repl programs/05_peg_in_hole.cos  start from the program's tool, frames, fixtures (not its motions)
-  cosmos repl --viz                        ... with the live Meshcat view (127.0.0.1)"""
+  cosmos repl --viz                        ... with the live Meshcat view (127.0.0.1)
+  cosmos repl < steps.txt                  run a script of inputs; stop at the first error
+
+exit codes: at a terminal 0 (mistakes and failures are shown and the session goes on);
+from a pipe 0 every input succeeded, 1 a task failed (a guard, a timeout, not reached, a fault,
+a failed expect or a stop), 2 a bad statement or monitor command (or a bad FILE), 130 interrupted.
+With --keep-going the exit code is the worst met: 130, then 2, then 1."""
 
 
 def add_parser(commands) -> None:
@@ -38,6 +48,8 @@ def add_parser(commands) -> None:
     parser.add_argument("--viz", action="store_true", help="show the arm in a live Meshcat view (served on 127.0.0.1)")
     parser.add_argument("--speed", type=float, default=None, metavar="X",
                         help="simulated seconds per wall-clock second (default: as fast as it goes; 1 with --viz)")
+    parser.add_argument("--keep-going", action="store_true",
+                        help="when stdin is not a terminal: run every input even after an error (the exit code still says)")
     parser.set_defaults(run=run)
 
 
@@ -75,7 +87,7 @@ def run(args) -> int:
         return 2
     view = _start_view(session) if args.viz else None
     try:
-        return repl(session, make_reader(session))
+        return repl(session, make_reader(session), keep_going=args.keep_going)
     finally:
         if view is not None:
             view.close()

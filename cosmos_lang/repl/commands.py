@@ -62,8 +62,11 @@ def _need(argument: str, what: str, word: str) -> str:
     return argument
 
 
-def run_command(session: ReplSession, command: Command, write: Callable[[str], None]) -> None:
-    """Carry out a monitor command; user mistakes raise CosmosError (the loop shows them)."""
+def run_command(session: ReplSession, command: Command, write: Callable[[str], None], first_line: int | None = None) -> None:
+    """Carry out a monitor command; user mistakes raise CosmosError (the loop shows them).
+
+    `first_line`: the command's line, when the input's lines are numbered (a pipe).
+    """
     word, arg = command.word, command.argument
     if word in ("quit", "exit"):
         raise Quit()
@@ -75,7 +78,7 @@ def run_command(session: ReplSession, command: Command, write: Callable[[str], N
         name = _need(arg, "a name", word)
         if not NAME.match(name):
             raise CosmosError(f"`here` needs a name, got {name!r}", hint="e.g. `here p1`")
-        write(session.here(name))
+        write(session.here(name, first_line))
     elif word == "list":
         names = session.names()
         if not names:

@@ -43,10 +43,18 @@ def history_path() -> Path:
 
 
 class PlainReader:
-    """Lines from a stream (a pipe, a file); a block runs over as many lines as it needs. No prompt."""
+    """Lines from a stream (a pipe, a file); a block runs over as many lines as it needs. No prompt.
+
+    `first_line` is the line of the stream the last input started on (1-based), so that an error
+    names the line of the file the input came from.
+    """
+
+    numbered = True  # its inputs' lines count through the whole stream
 
     def __init__(self, stream=None):
         self.stream = stream if stream is not None else sys.stdin
+        self.first_line = 1
+        self._lines_read = 0
 
     def read(self) -> str:
         """The next complete input; EOFError at the end of the stream."""
@@ -57,13 +65,22 @@ class PlainReader:
                 if text.strip():
                     return text
                 raise EOFError
+            self._lines_read += 1
+            if not text.strip():  # blank lines before an input are not part of it
+                text, self.first_line = "", self._lines_read
             text += line
             if is_complete(text):
                 return text.rstrip("\n")
 
 
 class PromptReader:
-    """prompt_toolkit: multi-line blocks, history, completion of words and declared names, highlighting."""
+    """prompt_toolkit: multi-line blocks, history, completion of words and declared names, highlighting.
+
+    Each input's lines count from 1 (`first_line` stays 1), as a person typed them.
+    """
+
+    numbered = False
+    first_line = 1
 
     def __init__(self, names: Callable[[], list[str]]):
         from prompt_toolkit import PromptSession

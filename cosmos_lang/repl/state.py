@@ -33,6 +33,7 @@ from cosmos_lang.lang.session import (
 )
 from cosmos_lang.lang.source import Sources
 from cosmos_lang.recording.recording import Recording
+from cosmos_lang.repl.lines import LineMap, Origin, line_map, origins_of
 from cosmos_lang.runtime.outcome import RunResult
 from cosmos_lang.runtime.session import ArmSession, Piece, concatenate
 from cosmos_lang.wording import counted
@@ -50,10 +51,12 @@ class Entry:
 
 @dataclass
 class Outcome:
-    """What an input did: the run's result (None if nothing ran) and the lines its `print`s wrote."""
+    """What an input did: the run's result (None if nothing ran), the lines its `print`s wrote,
+    and where the lines its messages count were written."""
 
     result: RunResult | None
     printed: list[str] = field(default_factory=list)
+    lines: LineMap = field(default_factory=lambda: LineMap(1))
 
 
 class ReplSession:
@@ -68,13 +71,15 @@ class ReplSession:
         self.on_print = None
         self.on_result = None  # called with each segment's and expectation's result as it comes
         self.view = None  # a live view (cosmos_lang.viz.live.LiveView), if asked for
+        self.origins: list[Origin | None] = []  # where each of self.program.declarations was written
+        self.lines = LineMap(1)  # where the lines of the input being run were written (for its messages)
         start_q = None
         if file is not None:
             start_q = compile_file(file).start_q_rad  # also: the whole file must compile
             self._take_declarations(Path(file))
         q = start_q if start_q is not None else _default_start()
         compiled = self.program.compile("", q)
-        self.program.keep(compiled)
+        self._keep(compiled, None)
         self.arm = ArmSession(compiled.plan)
         self._plan = compiled.plan
 
@@ -97,9 +102,22 @@ class ReplSession:
     def compile(self, text: str) -> Compiled:
         return self.program.compile(text, self.arm.q_rad)
 
-    def execute(self, text: str) -> Outcome:
-        """Compile `text` (CompileError on a mistake: nothing changes) and run it on the arm."""
+    def _keep(self, compiled: Compiled, first_line: int | None) -> None:
+        """Keep what `compiled` declared, and where (`first_line`: the input's first line, None if not numbered)."""
+        self.program.keep(compiled)
+        self.origins += origins_of(compiled, first_line)
+        self.origins += [None] * (len(self.program.declarations) - len(self.origins))
+        del self.origins[len(self.program.declarations):]
+
+    def execute(self, text: str, first_line: int | None = None) -> Outcome:
+        """Compile `text` (CompileError on a mistake: nothing changes) and run it on the arm.
+
+        `first_line`: the line of the input `text` starts on, when the input's lines are numbered
+        (a pipe); messages then name those lines. None: each input counts from 1 (a prompt).
+        """
         compiled = self.compile(text)
+        lines = line_map(compiled, self.program.declarations, self.origins, first_line or 1)
+        self.lines = lines
         self._plan = compiled.plan
         old_tool, new_tool = self.program.settings.get("tool", "tool none"), compiled.settings.get("tool", "tool none")
         if new_tool != old_tool and any(e.recording is not None for e in self.entries):
@@ -110,10 +128,10 @@ class ReplSession:
         if not compiled.has_statements:
             self.arm.use_scene(compiled.plan)  # a new tool or obstacle is there at once
             self.refresh_view(compiled.plan)
-            self.program.keep(compiled)
+            self._keep(compiled, first_line)
             if body.strip():
                 self.entries.append(Entry(body))
-            return Outcome(None)
+            return Outcome(None, lines=lines)
         printed: list[str] = []
 
         def on_print(line: str) -> None:
@@ -125,19 +143,19 @@ class ReplSession:
         observers = (*self.observers, self.view) if self.view is not None else self.observers
         result, recording = self.arm.run(compiled.plan, on_print=on_print, on_result=self.on_result, observers=observers,
                                          speed=self.speed)
-        self.program.keep(compiled)  # what it declared stays, even if a motion failed
+        self._keep(compiled, first_line)  # what it declared stays, even if a motion failed
         self.entries.append(Entry(body, "ran" if result.ok else "failed", recording, compiled.input_line))
-        return Outcome(result, printed)
+        return Outcome(result, printed, lines)
 
     # ------------------------------------------------------------ monitor commands
     def tool_pose(self) -> Pose:
         return Pose.from_matrix(self.arm.tool_pose())
 
-    def here(self, name: str) -> str:
+    def here(self, name: str, first_line: int | None = None) -> str:
         """Declare frame `name` at the tool's current pose; returns the declaration."""
         pose = self.tool_pose()
         text = f"frame {name} = {frame_literal(pose.position_m, pose.quat_wxyz)}"
-        self.execute(text)
+        self.execute(text, first_line)
         return text
 
     def reset(self) -> None:
@@ -156,13 +174,13 @@ class ReplSession:
             compiled = self.program.compile("", self.arm.q_rad)
         except CosmosError:
             self.program.settings, self.program.declarations = before
-            del self.entries[n_entries:]
+            del self.entries[n_entries:], self.origins[len(before[1]):]
             raise
         if compiled.plan.instructions:
             self.program.settings, self.program.declarations = before
-            del self.entries[n_entries:]
+            del self.entries[n_entries:], self.origins[len(before[1]):]
             raise CosmosError(f"{path}: its included files have motions; the REPL loads declarations only")
-        self.program.keep(compiled)
+        self._keep(compiled, None)
         self.arm.use_scene(compiled.plan)
         self._plan = compiled.plan
         return added
@@ -178,6 +196,7 @@ class ReplSession:
             elif isinstance(s, DECLARATIONS):
                 decl = Declared(*kind_and_name(s), slice_text(text, s.span))
                 self.program.declarations.append(decl)
+                self.origins.append(Origin(s.span.line, str(path)))
                 self.entries.append(Entry(decl.text))
                 added += 1
         return added

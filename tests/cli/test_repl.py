@@ -6,7 +6,6 @@ import io
 import os
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import pexpect
@@ -27,8 +26,15 @@ def spawn(tmp_path, *args: str, term: str = "xterm") -> pexpect.spawn:
     return child
 
 
-def test_piped_input_runs_line_by_line_and_ends_with_exit_0(monkeypatch, capsys, tmp_path):
-    steps = "\n".join([
+def piped(monkeypatch, capsys, steps: list[str], *args: str) -> tuple[int, str, str]:
+    monkeypatch.setattr(sys, "stdin", io.StringIO("\n".join(steps) + "\n"))
+    code = main(["repl", *args])
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+def test_piped_input_with_keep_going_runs_every_line_names_its_lines_and_exits_2(monkeypatch, capsys, tmp_path):
+    steps = [
         "help",
         "frame a = trans(550 mm, -150 mm, 300 mm) * rotx(180 deg)",
         "move to trans(600, 0 mm, 0 mm)",
@@ -40,21 +46,61 @@ def test_piped_input_runs_line_by_line_and_ends_with_exit_0(monkeypatch, capsys,
         "show nope",
         f"save {tmp_path / 'decl.cos'}",
         "record x.npz",
-    ])
-    monkeypatch.setattr(sys, "stdin", io.StringIO(steps + "\n"))
-    code = main(["repl"])
-    out, _ = capsys.readouterr()
-    assert code == 0
+        "",
+        "repeat 1 {",
+        "    move to trans(1 mm, 2 mm, 3)",
+        "}",
+    ]
+    code, out, err = piped(monkeypatch, capsys, steps, "--keep-going")
+    assert code == 2
     assert "record FILE" in out and "monitor commands" in out  # help
-    assert "<input>:1:15: error: trans() needs a length (e.g. 20 mm), got a bare number\n" \
+    assert "<input>:3:15: error: trans() needs a length (e.g. 20 mm), got a bare number\n" \
            "    move to trans(600, 0 mm, 0 mm)\n                  ^~~\n  hint: write the unit: 20 mm" in out
+    assert "<input>:14:31: error: trans() needs a length" in out  # the second line of a block, counted through the input
     assert "frame     a" in out and "proc      nudge" in out
     assert "a (frame): (550.0, -150.0, 300.0) mm rpy(180.0, 0.0, 0.0) deg" in out
-    assert "error: 'nope' is not declared in this session" in out
-    assert "error: nothing has run yet" in out
+    assert "<input>:9: error: 'nope' is not declared in this session" in out
+    assert "<input>:11: error: nothing has run yet" in out
+    assert "cosmos repl: 4 inputs failed; the exit code is that of line 3 (a bad statement)" in err
     saved = (tmp_path / "decl.cos").read_text()
     assert "proc nudge(d: length) {\n    move by trans(0 mm, 0 mm, d)\n}" in saved
     assert main(["check", str(tmp_path / "decl.cos")]) == 0
+
+
+def test_piped_input_stops_at_the_first_bad_statement_with_exit_2(monkeypatch, capsys, tmp_path):
+    steps = ["frame a = trans(550 mm, -150 mm, 300 mm) * rotx(180 deg)", "# a comment", "move to a speed 1",
+             f"save {tmp_path / 'never.cos'}"]
+    code, out, err = piped(monkeypatch, capsys, steps)
+    assert code == 2 and "<input>:3:" in out and "error" in out
+    assert err.strip() == "cosmos repl: stopped at line 3 of the input (a bad statement); the rest of the input is not run " \
+                          "(--keep-going runs it)"
+    assert not (tmp_path / "never.cos").exists()  # the line after the error did not run
+
+
+def test_piped_input_stops_at_a_failed_task_with_exit_1_naming_its_line(monkeypatch, capsys, tmp_path):
+    steps = ["tool peg", "", "guard force < 50 N", "wait 0.05 s",
+             "wait until force z in tool > 100 N or timeout 0.05 s", f"save {tmp_path / 'never.cos'}"]
+    code, out, err = piped(monkeypatch, capsys, steps)
+    assert code == 1, out + err
+    assert "  wait until force z in tool > 100 N or timeout 0.05 s: timeout: after 0.05 s (not handled: no `as` label)" in out
+    assert "the session goes on" not in out
+    assert err.strip() == "cosmos repl: stopped at line 5 of the input (the task failed); the rest of the input is not run " \
+                          "(--keep-going runs it)"
+    assert not (tmp_path / "never.cos").exists()
+
+
+def test_a_guard_from_an_earlier_line_of_the_input_is_named_by_that_line(monkeypatch, capsys):
+    steps = ["tool peg", "guard force > 1000 N   # never holds: trips at once", "", "wait 0.2 s"]
+    code, out, err = piped(monkeypatch, capsys, steps)
+    assert code == 1
+    assert "wait 0.2 s: guard: guard at line 2 (guard force > 1000 N) did not hold" in out
+    assert "stopped at line 4 of the input (the task failed)" in err
+
+
+def test_piped_input_without_errors_exits_0(monkeypatch, capsys):
+    code, out, err = piped(monkeypatch, capsys, ["tool peg", "wait 0.05 s", "expect force < 5 N"])
+    assert code == 0 and err == ""
+    assert "  expect force < 5 N: ok (force = " in out
 
 
 def test_a_bad_file_is_reported_like_cosmos_check(capsys, tmp_path):
@@ -93,8 +139,9 @@ def test_a_session_in_a_terminal(tmp_path):
     child.expect(r"reached.*\r\n.*reached")
     child.expect(PROMPT)
     child.send("move to spo")  # Tab completes a declared name (spot1: the only word so starting)
+    child.expect("spo")  # echoed
     child.send("\t")
-    time.sleep(0.3)
+    child.expect(r"t1", timeout=60)  # the completion, drawn after the echo (the prompt redraws only what changed)
     child.send("\r")
     child.expect(r"move to spot1: reached")
     child.expect(PROMPT)
@@ -128,11 +175,18 @@ def test_a_session_in_a_terminal(tmp_path):
 @pytest.mark.slow
 def test_ctrl_c_stops_a_motion_not_the_session(tmp_path):
     child = spawn(tmp_path, term="dumb")
-    child.sendline("wait 120 s")
-    time.sleep(3.0)  # well into the wait (it runs faster than real time, but 120 s takes longer than this)
+    child.sendline("repeat 1 {")
+    child.sendline('    print "waiting"')
+    child.sendline("    wait 500 s")  # simulated: it takes more than half a minute of wall time, Ctrl-C comes well before
+    child.sendline("}")
+    child.expect(r"\nwaiting\r?\n", timeout=180)  # printed (not the echo of the input): the wait has begun
     child.sendintr()
-    child.expect(r"interrupted: .*the session goes on", timeout=60)
-    child.expect(PROMPT)
+    child.expect(PROMPT, timeout=60)
+    said = child.before
+    # said once, with no line of the compiled program: "  wait 500 s: interrupted (Ctrl-C)  [...]" and what follows
+    # (a Ctrl-C that lands between two instructions: "interrupted (Ctrl-C); the session goes on")
+    assert said.count("interrupted") == 1 and "interrupted (Ctrl-C)" in said and "the session goes on" in said, said
+    assert "line" not in said, said
     child.sendline("where")
     child.expect(r"joints \(")
     child.expect(PROMPT)

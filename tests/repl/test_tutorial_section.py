@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import io
 import re
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -13,6 +12,9 @@ import pytest
 from cosmos_lang import load_recording
 from cosmos_lang.cli.main import main
 from cosmos_lang.repl.commands import COMMANDS
+from cosmos_lang.repl.input import PlainReader
+from cosmos_lang.repl.loop import repl
+from cosmos_lang.repl.state import ReplSession
 
 DOC = (Path(__file__).resolve().parents[2] / "docs" / "tutorial.md").read_text()
 SECTION = DOC[DOC.index("## The REPL"):]
@@ -30,8 +32,9 @@ def test_the_transcript_is_what_the_repl_prints(monkeypatch, capsys, tmp_path):
     inputs = [re.sub(r"^(cosmos|   \.\.\.)> ", "", line) for line in TRANSCRIPT if re.match(r"(cosmos|   \.\.\.)> ", line)]
     expected = [line for line in TRANSCRIPT if not re.match(r"(cosmos|   \.\.\.)> ", line)]
     monkeypatch.chdir(tmp_path)
-    monkeypatch.setattr(sys, "stdin", io.StringIO("\n".join(inputs) + "\n"))
-    assert main(["repl"]) == 0
+    # as typed at a terminal: each input counts its lines from 1 and the session goes on after the error
+    reader = PlainReader(io.StringIO("\n".join(inputs) + "\n"))
+    assert repl(ReplSession(), reader, script=False) == 0
     shown = [line for line in capsys.readouterr().out.splitlines() if line]
     assert [NUMBER.sub("#", line) for line in shown] == [NUMBER.sub("#", line) for line in expected]
     for got, want in zip(shown, expected):  # the figures agree to the last digit shown, give or take a little
