@@ -21,6 +21,7 @@ T_world_body @ T_body_shape is where the plant has it.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 
@@ -42,6 +43,7 @@ from cosmos_lang.robot.kinematic_tree import (
     distal_in_body,
     joint_placements,
 )
+from cosmos_lang.resources import sim_file
 from cosmos_lang.robot.params import ArmParams, Tool, load_arm_params
 from cosmos_lang.robot.tools import sized_tool
 
@@ -105,6 +107,16 @@ class ComplianceView:
 
 
 @dataclass(frozen=True)
+class FloorView:
+    """The world's floor (sim/world.xml), drawn as a grid under the arm: square, centred on the base."""
+
+    z_m: float  # the floor plane's height in the world
+    half_extent_m: float  # the grid covers |x|, |y| <= this: the arm's reach, within the floor's own size
+    cell_m: float = 0.1
+    major_every: int = 5  # a darker line every 5 cells (0.5 m)
+
+
+@dataclass(frozen=True)
 class SceneView:
     params: ArmParams
     tool: Tool
@@ -114,6 +126,7 @@ class SceneView:
     fixtures: tuple[tuple[str, Pose], ...]
     goals: tuple[Pose, ...]  # the tool-point targets known before the run (absolute poses, joint targets)
     compliance: tuple[tuple[int, ComplianceView], ...]  # (instruction index, its frame)
+    floor: FloorView | None = None  # None: the world has no horizontal plane
 
     def compliance_of(self, instruction: int) -> ComplianceView | None:
         return dict(self.compliance).get(int(instruction))
@@ -176,6 +189,44 @@ def arm_items(params: ArmParams, tool: Tool) -> list[VisualItem]:
     return items
 
 
+GRID_STEP_M = 0.5  # the grid's extent is a whole number of these (its major lines)
+
+
+def reach_m(params: ArmParams, tool: Tool) -> float:
+    """An upper bound of the tool point's distance from the joint-1 axis: the links after the first, the flange, the tool."""
+    links = sum(float(np.hypot(link.a_m, link.d_m)) for link in params.links[1:])
+    return links + float(np.linalg.norm(params.T_6_flange.position_m)) + float(np.linalg.norm(tool.T_flange_tool_point.position_m))
+
+
+def floor_view(params: ArmParams, tool: Tool, world_file: str | Path | None = None) -> FloorView | None:
+    """The floor of the world the plant is built in: its highest horizontal plane under the arm's base, if any.
+
+    Its height is the plane's, as MuJoCo places it; the grid covers the arm's reach (a margin,
+    rounded up to GRID_STEP_M) where the plane is that large.
+    """
+    import mujoco
+
+    path = Path(world_file) if world_file is not None else sim_file("world.xml")
+    try:
+        model = mujoco.MjModel.from_xml_path(str(path))
+    except Exception:  # a broken world file is the plant's error to report; the view goes without a floor
+        return None
+    planes = []
+    for k in range(model.ngeom):
+        if model.geom_type[k] != mujoco.mjtGeom.mjGEOM_PLANE or model.geom_bodyid[k] != 0:
+            continue
+        normal = matrix_from_quat(model.geom_quat[k])[:, 2]
+        if abs(normal[2]) > 1.0 - 1e-9 and model.geom_pos[k][2] <= 1e-9:
+            size = model.geom_size[k][:2]  # half sizes; 0 means infinite
+            half = min((float(v) for v in size if v > 0), default=np.inf)
+            planes.append((float(model.geom_pos[k][2]), half))
+    if not planes:
+        return None
+    z, plane_half = max(planes)
+    wanted = GRID_STEP_M * np.ceil((reach_m(params, tool) + 0.1) / GRID_STEP_M)
+    return FloorView(z, float(min(wanted, plane_half)))
+
+
 def scene_view(plan: dict, params: ArmParams | None = None) -> SceneView:
     """The scene of a plan dict (`Plan.to_dict()` or a recording's meta["plan"])."""
     params = params if params is not None else load_arm_params()
@@ -211,7 +262,7 @@ def scene_view(plan: dict, params: ArmParams | None = None) -> SceneView:
             c = instruction["compliance"]
             compliance.append((index, ComplianceView(pose_of(c["frame"]), bool(c["attached_to_tool"]))))
     return SceneView(params, tool, tuple(plan["start_q_rad"]), tuple(items), tuple(obstacles), tuple(fixtures),
-                     tuple(goals), tuple(compliance))
+                     tuple(goals), tuple(compliance), floor_view(params, tool))
 
 
 # ---------------------------------------------------------------- the moving part, tick by tick

@@ -4,8 +4,14 @@ Paths (under /cosmos): `base`, `link1`..`link6`, `tool` (one node per body, its
 shapes as children at their fixed placement), `obstacles/NAME` (part_k and its
 shell_k), `fixtures/NAME`, `goals/k` (triads), `setpoint` and `compliance`
 (triads), `force` (an arrow: `shaft` scaled to the force, `head` at its end),
-`trail` (the tool point's path). Only node transforms change while running,
-so the same `place` calls feed the live view and an animation frame.
+`trail` (the tool point's path), `floor` (the world's floor as a grid, `minor`
+and `major` lines). Only node transforms change while running, so the same
+`place` calls feed the live view and an animation frame.
+
+Meshcat's own `/Grid` (20 m square, 0.5 m cells, at z = 0 whatever the world)
+is hidden: its far lines showed as a band at shoulder height in the default
+view, with nothing under the arm. `/Axes` stays: it is the world frame, at the
+base of the arm, on the floor of sim/world.xml.
 """
 
 from __future__ import annotations
@@ -16,12 +22,14 @@ from meshcat.animation import AnimationFrameVisualizer
 
 from cosmos_lang.geometry.shapes import Box, Capsule, Cone, Cylinder, Sphere
 from cosmos_lang.geometry.transforms import rotation_aligning_z, rotx, trans
-from cosmos_lang.viz.geometry import FORCE_MIN_N, FrameState, SceneView, VisualItem
+from cosmos_lang.viz.geometry import FORCE_MIN_N, FloorView, FrameState, SceneView, VisualItem
 
 ROOT = "cosmos"
 FORCE_SCALE_M_PER_N = 0.005  # the arrow is 5 mm long per newton
 FORCE_RGBA = (0.95, 0.85, 0.10, 1.0)
 TRAIL_RGBA = (0.15, 0.45, 0.95, 1.0)
+# the light greys of sim/world.xml's floor; the 0.1 m lines faint, the 0.5 m lines full
+FLOOR_MINOR_RGBA, FLOOR_MAJOR_RGBA = (0.82, 0.84, 0.86, 0.3), (0.82, 0.84, 0.86, 0.9)
 GOAL_TRIAD_M, SETPOINT_TRIAD_M, COMPLIANCE_TRIAD_M = 0.08, 0.05, 0.12
 HIDDEN_SCALE = 1e-6  # "not drawn": meshcat animations move and scale nodes, nothing else
 Y_TO_Z = rotx(np.pi / 2)  # three.js cylinders run along y; ours along z
@@ -69,9 +77,33 @@ def line(points_m: np.ndarray, rgba) -> g.Line:
     return g.Line(g.PointsGeometry(np.asarray(points_m, dtype=np.float32).T), g.LineBasicMaterial(color=colour(rgba)))
 
 
+def floor_lines(floor: FloorView) -> tuple[np.ndarray, np.ndarray]:
+    """(2k, 3) segment end points of the floor grid's minor and major lines, at the floor's height."""
+    n = int(round(floor.half_extent_m / floor.cell_m))
+    minor, major = [], []
+    for i in range(-n, n + 1):
+        c, h = i * floor.cell_m, n * floor.cell_m
+        lines = major if i % floor.major_every == 0 else minor
+        lines += [(c, -h, floor.z_m), (c, h, floor.z_m), (-h, c, floor.z_m), (h, c, floor.z_m)]
+    return np.array(minor, dtype=float).reshape(-1, 3), np.array(major, dtype=float).reshape(-1, 3)
+
+
+def draw_floor(vis, floor: FloorView | None) -> None:
+    """The world's floor as a grid under the arm, in place of Meshcat's own grid."""
+    vis["/Grid"].set_property("visible", False)
+    if floor is None:
+        return
+    for name, points, rgba in zip(("minor", "major"), floor_lines(floor), (FLOOR_MINOR_RGBA, FLOOR_MAJOR_RGBA)):
+        if len(points):
+            geometry = g.PointsGeometry(np.asarray(points, dtype=np.float32).T)
+            lines = g.LineBasicMaterial(color=colour(rgba), opacity=float(rgba[3]), depthWrite=False)  # never hides a thing
+            vis[ROOT]["floor"][name].set_object(g.LineSegments(geometry, lines))
+
+
 def draw_scene(vis, view: SceneView) -> None:
     """(Re)draw everything of `view` (the moving nodes still need a `place_state`)."""
     vis[ROOT].delete()
+    draw_floor(vis, view.floor)
     for item in view.items:
         draw_item(vis, item)
     for name, pose in view.fixtures:

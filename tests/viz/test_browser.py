@@ -44,6 +44,12 @@ def red(pixels: np.ndarray) -> np.ndarray:
     return (r > g + 40) & (g < 0.45 * r) & ~orange(pixels)
 
 
+def floor_grid(pixels: np.ndarray) -> np.ndarray:
+    """The floor grid's light grey lines over the dark blue background: not blue, not dark, not orange."""
+    r, g, b = (pixels[..., k].astype(float) for k in range(3))
+    return (r > 100) & (b - r < 50) & (np.abs(g - r) < 40)
+
+
 @pytest.mark.slow
 @pytest.mark.skipif(not CHROMIUM.exists(), reason="no /usr/bin/chromium (apt install chromium; CI installs it)")
 def test_the_exported_page_shows_the_arm_in_a_headless_browser(tmp_path):
@@ -62,9 +68,13 @@ def test_the_exported_page_shows_the_arm_in_a_headless_browser(tmp_path):
     pixels = np.asarray(Image.open(shot).convert("RGB"))
     assert pixels.shape == (HEIGHT, WIDTH, 3)
     n_orange, n_red = int(orange(pixels).sum()), int(red(pixels).sum())
-    print(f"orange pixels: {n_orange}, red pixels: {n_red}, distinct colours: {len(np.unique(pixels.reshape(-1, 3), axis=0))}")
+    below = pixels[3 * HEIGHT // 4:]  # the bottom quarter of the view: the floor in front of the arm, nothing else
+    n_grid = int(floor_grid(below).sum())
+    print(f"orange pixels: {n_orange}, red pixels: {n_red}, floor grid pixels in the bottom quarter: {n_grid}, "
+          f"distinct colours: {len(np.unique(pixels.reshape(-1, 3), axis=0))}")
     assert n_orange > 0.01 * WIDTH * HEIGHT  # the arm covers a good part of the view
     assert n_red > 500  # the obstacles and their shells
+    assert n_grid > 0.003 * below.shape[0] * below.shape[1]  # the floor is under the arm (not a band far behind it)
     if os.environ.get("COSMOS_UPDATE_SCREENSHOT") == "1":
         Image.open(shot).convert("RGB").quantize(colors=128).save(DOC_IMAGE, optimize=True)
 
@@ -74,3 +84,6 @@ def test_the_colour_tests_tell_the_arm_from_the_background():
     background = np.array([[[120, 180, 240], [20, 20, 120]], [[128, 128, 128], [255, 255, 255]]], dtype=np.uint8)
     assert orange(arm).all() and not orange(background).any() and not red(arm).any()
     assert red(np.array([[[180, 40, 60]]], dtype=np.uint8)).all() and not red(background).any()
+    grid_lines = np.array([[[192, 196, 210], [150, 155, 180]]], dtype=np.uint8)  # a 0.5 m line, and one blended by antialiasing
+    sky = np.array([[[38, 46, 128], [65, 91, 162], [120, 180, 240]]], dtype=np.uint8)  # the background, bottom to top
+    assert floor_grid(grid_lines).all() and not floor_grid(sky).any() and not floor_grid(arm).any()

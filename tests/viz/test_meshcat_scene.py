@@ -96,3 +96,34 @@ def test_each_primitive_becomes_three_js_geometry_of_its_size(shape, kinds):
         np.testing.assert_allclose(apex[:3], [0.0, 0.0, 0.1], atol=1e-12)
     if isinstance(shape, Cylinder | Capsule):
         assert low["height"] == pytest.approx(0.4) and low["radiusTop"] == low["radiusBottom"] == 0.1
+
+
+def points(window, path: str) -> np.ndarray:
+    """(n, 3) the vertices of a Line / LineSegments node."""
+    position = obj(window, path)["geometries"][0]["data"]["attributes"]["position"]
+    return np.frombuffer(position["array"].data, dtype=np.float32).reshape(-1, position["itemSize"]).astype(float)
+
+
+def test_the_floor_grid_lies_on_the_worlds_floor_under_all_the_arm_can_reach(drawn):
+    import mujoco
+
+    from cosmos_lang.resources import sim_file
+    from cosmos_lang.viz.geometry import TOOL_BODY, body_poses
+
+    window, view = drawn
+    world = mujoco.MjModel.from_xml_path(str(sim_file("world.xml")))
+    floor_z = float(world.geom("floor").pos[2])  # the plane MuJoCo puts the arm on
+    major, minor = points(window, "floor/major"), points(window, "floor/minor")
+    assert len(major) and len(minor) > len(major)
+    np.testing.assert_allclose(np.r_[major, minor][:, 2], floor_z, atol=1e-6)
+    half = np.abs(np.r_[major, minor][:, :2]).max()
+    # the tool point over random configurations (joint limits): never outside the grid
+    rng = np.random.default_rng(1)
+    lower, upper = (np.array([getattr(link, k) for link in view.params.links]) for k in ("q_min_rad", "q_max_rad"))
+    T_flange_point = view.tool.T_flange_tool_point.matrix()
+    reach = max(np.hypot(*(body_poses(view.params, q)[TOOL_BODY] @ T_flange_point)[:2, 3])
+                for q in rng.uniform(lower, upper, size=(2000, 6)))
+    assert reach < half <= world.geom("floor").size[0]
+    # meshcat's own 20 m grid, at z = 0 whatever the world, is hidden
+    grid = [umsgpack.unpackb(p) for p in find_node(window.tree, ["Grid"]).properties]
+    assert {"property": "visible", "value": False}.items() <= grid[-1].items()
