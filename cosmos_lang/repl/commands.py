@@ -62,16 +62,36 @@ def _need(argument: str, what: str, word: str) -> str:
     return argument
 
 
+def _not_another(session: ReplSession, path: Path) -> Path:
+    """`path`, unless writing it would replace a file this session did not write (nothing is silently overwritten)."""
+    if path.is_dir():
+        raise CosmosError(f"{path} is a folder", hint="give a file name, e.g. `save session.cos`")
+    if path.exists() and path.resolve() not in session.written:
+        raise CosmosError(f"{path} exists, and this session did not write it", hint="give another name, or remove it first")
+    return path
+
+
+def _one_word(word: str, arg: str) -> None:
+    if arg:
+        raise CosmosError(f"`{word}` takes nothing after it, got {arg!r}", hint="`help` lists the commands")
+
+
 def run_command(session: ReplSession, command: Command, write: Callable[[str], None], first_line: int | None = None) -> None:
     """Carry out a monitor command; user mistakes raise CosmosError (the loop shows them).
 
     `first_line`: the command's line, when the input's lines are numbered (a pipe).
     """
     word, arg = command.word, command.argument
+    if word in ("quit", "exit", "where", "list", "reset"):
+        _one_word(word, arg)
     if word in ("quit", "exit"):
         raise Quit()
     if word == "help":
-        write(help_text())
+        lines = [line for key, line in zip(HELP, command_lines()) if arg in COMMANDS and arg in key.replace(",", " ").split()]
+        lines = lines if arg else [help_text()]
+        if not lines:
+            raise CosmosError(f"no monitor command is called {arg!r}", hint=f"the commands: {', '.join(COMMANDS)}")
+        write("\n".join(lines))
     elif word == "where":
         write(where_text(session))
     elif word == "here":
@@ -99,16 +119,18 @@ def run_command(session: ReplSession, command: Command, write: Callable[[str], N
         added = session.load(path)
         write(f"loaded {counted(added, 'declaration')} from {path}")
     elif word == "save":
-        path = _need(arg, "a file", word)
+        path = _not_another(session, Path(_need(arg, "a file", word)))
         path = session.save(path)
+        session.written.add(path.resolve())
         write(f"saved the session to {path} (run it: cosmos run {path})")
         for warning in session.save_warnings():
             write(f"note: {warning}")
     elif word == "record":
-        path = Path(_need(arg, "a file", word))
+        path = _not_another(session, Path(_need(arg, "a file", word)))
         recording = session.recording()
         if recording is None:
             raise CosmosError("nothing has run yet: there is nothing to record")
         recording.save(path)
+        session.written.add(path.resolve())
         check = load_recording(path)
         write(f"recorded {counted(check.ticks, 'tick')} ({check.time_s[-1] - check.time_s[0]:.2f} s) to {path}")

@@ -73,6 +73,7 @@ class ReplSession:
         self.view = None  # a live view (cosmos_lang.viz.live.LiveView), if asked for
         self.origins: list[Origin | None] = []  # where each of self.program.declarations was written
         self.lines = LineMap(1)  # where the lines of the input being run were written (for its messages)
+        self.written: set[Path] = set()  # files `save` and `record` wrote: they may write them again, no others
         start_q = None
         if file is not None:
             start_q = compile_file(file).start_q_rad  # also: the whole file must compile
