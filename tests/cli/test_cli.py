@@ -51,7 +51,7 @@ def test_info_prints_joints_limits_timestep_configurations_and_tools(capsys):
 def test_hold_prints_the_final_joint_error(capsys):
     code, out, _ = run(capsys, "hold", "qn", "--seconds", "0.2", "--no-friction")
     assert code == 0
-    assert "held qn for 0.2 s" in out and "max joint error over the run" in out
+    assert "held qn for 0.2 s" in out and "largest drift of any joint over the run" in out
 
 
 @pytest.mark.parametrize(
@@ -59,7 +59,7 @@ def test_hold_prints_the_final_joint_error(capsys):
     [
         (["hold", "home"], "unknown configuration 'home'"),
         (["info", "--tool", "gripper"], "unknown tool 'gripper'"),
-        (["hold", "--seconds", "-1"], "--seconds must be > 0"),
+        (["hold", "--seconds", "-1"], "--seconds must be a finite time > 0"),
     ],
 )
 def test_user_mistakes_exit_2_with_a_message(capsys, argv, message):
