@@ -114,8 +114,9 @@ def test_help_describes_the_commands(capsys):
     with pytest.raises(SystemExit):
         main(["repl", "--help"])
     out = capsys.readouterr().out
-    for word in ("where", "here NAME", "list", "show NAME", "reset", "load FILE", "save FILE", "record FILE", "--viz"):
-        assert word in out
+    for word in ("where", "here NAME", "list", "show NAME", "reset", "load FILE", "save FILE", "record FILE", "--viz",
+                 "--keep-going", "set -e", "1 a task failed", "2 a bad statement", "130 interrupted"):
+        assert word in " ".join(out.split()), word
 
 
 @pytest.mark.slow
