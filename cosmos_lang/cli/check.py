@@ -6,6 +6,9 @@ import argparse
 import json
 import sys
 
+from cosmos_lang.cli.common import input_problem
+from cosmos_lang.recording.files import check_destination, write_atomically
+
 EXIT_OK, EXIT_ERRORS, EXIT_USAGE = 0, 1, 2
 
 
@@ -30,7 +33,7 @@ def add_parser(commands) -> None:
         description="Compile a .cos program to the plan the runtime executes: one line per instruction "
         "(motion segments, captures, branches, expectations) with the source line it came from, "
         "or the whole plan as JSON with --json.",
-        epilog="exit codes: 0 compiled, 1 the program has errors, 2 usage error.",
+        epilog="exit codes: 0 compiled, 1 the program has errors, 2 usage error (no such file, OUT cannot be written).",
     )
     compile_.add_argument("file", metavar="FILE", help=".cos program")
     compile_.add_argument("--json", action="store_true", help="print the plan as JSON (SI units; poses as position + quaternion wxyz)")
@@ -51,17 +54,11 @@ def _compile(path: str):
         return None, [error]
 
 
-def _missing(path: str) -> bool:
-    from pathlib import Path
-
-    return not Path(path).is_file()
-
-
 def run_check(args: argparse.Namespace) -> int:
-    missing = [f for f in args.files if _missing(f)]
-    if missing:
-        for f in missing:
-            print(f"cosmos check: error: no such file: {f}", file=sys.stderr)
+    problems = [p for p in map(input_problem, args.files) if p]
+    if problems:
+        for problem in problems:
+            print(f"cosmos check: error: {problem}", file=sys.stderr)
         return EXIT_USAGE
     report, failed = {}, False
     for path in args.files:
@@ -83,17 +80,19 @@ def run_check(args: argparse.Namespace) -> int:
 def run_compile(args: argparse.Namespace) -> int:
     from cosmos_lang.lang.listing import listing
 
-    if _missing(args.file):
-        print(f"cosmos compile: error: no such file: {args.file}", file=sys.stderr)
+    problem = input_problem(args.file)
+    if problem:
+        print(f"cosmos compile: error: {problem}", file=sys.stderr)
         return EXIT_USAGE
+    if args.output:
+        check_destination(args.output, "-o")  # a CosmosError: printed by main, exit 2
     plan, errors = _compile(args.file)
     if errors:
         print("\n".join(e.format() for e in errors), file=sys.stderr)
         return EXIT_ERRORS
     text = plan.to_json() if args.json else listing(plan)
     if args.output:
-        with open(args.output, "w", encoding="utf-8") as out:
-            out.write(text + "\n")
+        write_atomically(args.output, lambda out: out.write((text + "\n").encode("utf-8")))
     else:
         print(text)
     return EXIT_OK

@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import argparse
+import sys
+from pathlib import Path
 
 from rich.console import Console
 
@@ -27,3 +29,52 @@ def console() -> Console:
     out = Console(markup=False, highlight=False)
     # Wide enough for the tables when output goes to a file or a pipe (rich assumes 80 there).
     return out if out.is_terminal else Console(markup=False, highlight=False, width=140)
+
+
+# The compiled functions every run calls from Python; the rest compile inside them. Their cache index files
+# (numba's `<module>.<function>-<line>.py3X.nbi`, in __pycache__ beside the source or under NUMBA_CACHE_DIR)
+# say whether a run will compile first.
+ENTRY_KERNELS = (
+    ("cosmos_lang.control.servo_kernel", "servo_kernel"),
+    ("cosmos_lang.control.parameter_kernel", "assemble_terms"),
+    ("cosmos_lang.control.velocity_products", "velocity_product_tensor"),
+    ("cosmos_lang.control.avoidance_kernel", "firas_pairs"),
+    ("cosmos_lang.control.avoidance_kernel", "joint_limit_torque"),
+)
+COMPILING = "compiling the controller's kernels (first run after an install or an update; about a minute, more on a busy machine)"
+
+
+def kernels_compiled() -> bool | None:
+    """Whether numba's cache holds a fresh compiled copy of every entry kernel (None: cannot tell)."""
+    import importlib
+
+    try:
+        for module, name in ENTRY_KERNELS:
+            kernel = getattr(importlib.import_module(module), name)
+            cache = getattr(kernel, "_cache", None)
+            if cache is None:  # NUMBA_DISABLE_JIT: plain Python, nothing compiles
+                continue
+            # numba's own reading of its index: empty if missing, of another numba, or older than the source
+            if not cache._cache_file._load_index():
+                return False
+        return True
+    except Exception:  # noqa: BLE001 - numba's cache internals changed: say nothing rather than fail
+        return None
+
+
+def say_if_compiling(command: str) -> None:
+    """Before the controller's first use: say on stderr that it will compile first, if it will."""
+    if kernels_compiled() is False:
+        print(f"cosmos {command}: {COMPILING}...", file=sys.stderr, flush=True)
+
+
+def input_problem(path: str | Path, kind: str = "a .cos program") -> str | None:
+    """What is wrong with `path` as an input file (`kind` names what it should be), or None if it is a regular file."""
+    path = Path(path)
+    if path.is_file():
+        return None
+    if path.is_dir():
+        return f"{path}: is a directory, not {kind}"
+    if path.exists():  # /dev/null, a FIFO (reading it could block forever), a socket
+        return f"{path}: not a regular file, so not {kind}"
+    return f"no such file: {path}"

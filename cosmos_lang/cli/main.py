@@ -3,12 +3,15 @@
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 
 from cosmos_lang import __version__
+from cosmos_lang.cli.interrupts import interrupts
 from cosmos_lang.errors import CosmosError
 
-EXIT_OK, EXIT_TASK_FAILED, EXIT_USAGE = 0, 1, 2
+EXIT_OK, EXIT_TASK_FAILED, EXIT_USAGE, EXIT_INTERRUPTED = 0, 1, 2, 130
+EXIT_PIPE_CLOSED = 141  # 128 + SIGPIPE, what a shell reports for any tool whose reader went away
 
 DESCRIPTION = """\
 COSMOS: Control in Operational Space of a Manipulator-with-Obstacles System.
@@ -30,7 +33,8 @@ examples:
   cosmos validate --json v.json    measure the controller against the paper's claims
   cosmos bench                     time the controller against a bare mj_step
 
-exit codes: 0 success, 1 the task failed, 2 bad input or misuse, 130 interrupted."""
+exit codes: 0 success, 1 the task failed, 2 bad input or misuse, 130 interrupted (Ctrl-C, SIGTERM,
+SIGHUP: a run still writes its recording), 141 the output pipe closed early (e.g. `| head`)."""
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -46,20 +50,76 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def parse(parser: argparse.ArgumentParser, argv: list[str] | None) -> argparse.Namespace:
+    """`parser.parse_args`, except that a subcommand's stray arguments are shown with that subcommand's usage.
+
+    (argparse hands what a subcommand did not take back to the top-level parser, whose error shows the
+    top-level usage: `cosmos plot a.npz b.npz` would say `usage: cosmos [-h] ...`, which does not help.)
+    """
+    args, extras = parser.parse_known_args(argv)
+    if extras:
+        words = sys.argv[1:] if argv is None else list(argv)
+        commands = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
+        sub = commands.choices.get(args.command)
+        after_command = args.command is not None and extras[0] in words[words.index(args.command) + 1:]
+        (sub if sub is not None and after_command else parser).error(f"unrecognized arguments: {' '.join(extras)}")
+    return args
+
+
 def main(argv: list[str] | None = None) -> int:
-    parser = build_parser()
-    args = parser.parse_args(argv)
-    if args.command is None:
-        parser.print_help()
-        return EXIT_USAGE
+    with interrupts() as received:
+        command = "cosmos"
+        try:
+            parser = build_parser()
+            args = parse(parser, argv)
+            if args.command is None:
+                parser.print_help()
+                return EXIT_USAGE
+            command = f"cosmos {args.command}"
+            code = args.run(args)
+            sys.stdout.flush()  # a reader that went away (`| head`) shows here, not as a traceback at exit
+            return code
+        except BrokenPipeError:
+            return _pipe_closed()
+        except CosmosError as exc:
+            if received.signum is not None:  # e.g. a file half-read when the signal came
+                return _interrupted(command, received.name)
+            _say(f"{command}: error: {exc}")
+            return EXIT_USAGE
+        except KeyboardInterrupt as exc:
+            return _interrupted(command, str(exc) or received.name)
+        except Exception:
+            if received.signum is None:
+                raise  # a bug of ours: the traceback is what a developer needs
+            # a signal during start-up surfaces as whatever the code it hit makes of it (a C extension's
+            # import turns it into ImportError): it is still the interruption
+            return _interrupted(command, received.name)
+
+
+def _interrupted(command: str, name: str) -> int:
+    _say(f"{command}: interrupted ({name})")
+    return EXIT_INTERRUPTED
+
+
+def _pipe_closed() -> int:
+    """The reader of our output went away (`cosmos check ... | head`): stop quietly, as the Python docs advise.
+
+    Standard output is pointed at /dev/null so that Python's final flush at exit does not fail again.
+    """
     try:
-        return args.run(args)
-    except CosmosError as exc:
-        print(f"cosmos {args.command}: error: {exc}", file=sys.stderr)
-        return EXIT_USAGE
-    except KeyboardInterrupt:
-        print(f"cosmos {args.command}: interrupted", file=sys.stderr)
-        return 130
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+    except (OSError, ValueError):  # stdout is not a file descriptor (a test's capture): nothing will flush it
+        pass
+    return EXIT_PIPE_CLOSED
+
+
+def _say(message: str) -> None:
+    """A last word on stderr, unless stderr is gone too (a closed terminal, a closed pipe)."""
+    try:
+        print(message, file=sys.stderr, flush=True)
+    except OSError:
+        pass
 
 
 if __name__ == "__main__":

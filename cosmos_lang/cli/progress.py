@@ -1,4 +1,9 @@
-"""What `cosmos run` shows while it runs: a live line on a terminal, one line per segment otherwise."""
+"""What `cosmos run` shows while it runs: a live line on a terminal, one line per segment otherwise.
+
+On a pipe or a file each segment's start is one line, flushed as it is printed, so whoever reads the
+output (a log, `tee`, a test) sees the run under way. An output that goes away (`| head` closing, the
+terminal closing) silences the display, never the run: its recording is still written.
+"""
 
 from __future__ import annotations
 
@@ -19,15 +24,31 @@ class Progress:
         self.segments = sum(isinstance(i, Segment) for i in plan.instructions)
         self.live = Live(console=console, transient=True, refresh_per_second=8) if console.is_terminal and not quiet else None
         self.instruction, self.next_update_s, self.started = -1, 0.0, 0
+        self.gone = False
 
     def __enter__(self) -> Progress:
         if self.live is not None:
-            self.live.__enter__()
+            self._guarded(self.live.__enter__)
         return self
 
     def __exit__(self, *exc) -> None:
         if self.live is not None:
-            self.live.__exit__(*exc)
+            self._guarded(lambda: self.live.__exit__(*exc))
+
+    def _guarded(self, show) -> None:
+        """Show something; if the output is gone (OSError: a closed pipe, a hung-up terminal), go quiet."""
+        if self.gone:
+            return
+        try:
+            show()
+        except OSError:
+            self.gone = self.quiet = True
+            if self.live is not None:
+                try:
+                    self.live.stop()
+                except OSError:
+                    pass
+                self.live = None
 
     def _statement(self, pc: int) -> str:
         span = self.plan.instructions[pc].span
@@ -39,12 +60,14 @@ class Progress:
             if pc >= 0:
                 self.started += 1
                 if self.live is None and not self.quiet:
-                    self.console.print(f"  {t_s:7.2f} s  {self._statement(pc)}")
+                    text = f"  {t_s:7.2f} s  {self._statement(pc)}"
+                    self._guarded(lambda: self.console.print(text))
         if self.live is not None and t_s >= self.next_update_s:
             self.next_update_s = t_s + REFRESH_S
             where = self._statement(pc) if pc >= 0 else "holding the start configuration"
-            self.live.update(Text(f"  simulated {t_s:6.2f} s  segment {self.started}  {where}"))
+            text = Text(f"  simulated {t_s:6.2f} s  segment {self.started}  {where}")
+            self._guarded(lambda: self.live.update(text))
 
     def printed(self, text: str) -> None:
         if not self.quiet:
-            self.console.print(f"  print: {text}")
+            self._guarded(lambda: self.console.print(f"  print: {text}"))

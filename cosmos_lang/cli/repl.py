@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import sys
 
+from cosmos_lang.cli.common import say_if_compiling
 from cosmos_lang.errors import CosmosError
 
 DESCRIPTION = """\
@@ -68,6 +69,7 @@ def run(args) -> int:
     if speed is not None and not speed > 0:
         print(f"cosmos repl: error: the speed must be > 0, got {speed}", file=sys.stderr)
         return 2
+    say_if_compiling("repl")
     try:
         session = ReplSession(args.file, speed=speed)
     except CompileError as error:

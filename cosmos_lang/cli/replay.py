@@ -3,10 +3,12 @@
 from __future__ import annotations
 
 import argparse
-import signal
 import sys
 import threading
 from pathlib import Path
+
+from cosmos_lang.recording.files import check_destination
+from cosmos_lang.viz.ports import port_number
 
 EXIT_OK, EXIT_USAGE = 0, 2
 
@@ -20,16 +22,18 @@ def add_parser(commands) -> None:
         "the tool point's path, animated with play/pause/scrub controls (the Animations panel of Open Controls). "
         "Everything comes from the recording; the program's files are not needed. Without --html a Meshcat server "
         "is started on 127.0.0.1 (this machine only), its URL printed, and the command waits until Ctrl-C.",
-        epilog="exit codes: 0 done (or Ctrl-C after serving), 2 the recording cannot be read (missing, corrupt, "
-        "another version) or Meshcat cannot start. See docs/visualisation.md.",
+        epilog="exit codes: 0 done (or stopped by Ctrl-C, SIGTERM or SIGHUP after serving; the server stops with "
+        "it), 2 the recording cannot be read (missing, corrupt, another version), the --html file cannot be "
+        "written or Meshcat cannot start, 130 interrupted before serving. See docs/visualisation.md.",
     )
     parser.add_argument("recording", metavar="RECORDING", help="a recording (.npz)")
     parser.add_argument("--html", metavar="FILE",
                         help="write one self-contained HTML page (no server, no network needed to open it) and exit")
     parser.add_argument("--fps", metavar="N", type=float, default=30.0,
                         help="animation frames per second of simulated time (default: 30)")
-    parser.add_argument("--port", metavar="N", type=int, default=None,
-                        help="web port of the live view (default: the first free port from 7000)")
+    parser.add_argument("--port", metavar="N", type=port_number, default=None,
+                        help="web port of the live view, 1-65535 (default: the first free port from 7000; "
+                        "0: any free port); the URL printed names the port it listens on")
     parser.add_argument("--no-wait", action="store_true", help="serve the view, print its URL and exit at once")
     parser.set_defaults(run=run)
 
@@ -40,11 +44,17 @@ def run(args: argparse.Namespace) -> int:
     if not args.fps > 0:
         print(f"cosmos replay: error: --fps must be > 0, got {args.fps}", file=sys.stderr)
         return EXIT_USAGE
+    if args.html:
+        check_destination(args.html, "--html")  # a CosmosError: printed by main, exit 2
     recording = load_recording(args.recording)  # a RecordingError is printed by main, exit 2
     if args.html:
         from cosmos_lang.viz.replay import export_html
 
-        path = export_html(recording, args.html, args.fps)
+        try:
+            path = export_html(recording, args.html, args.fps)
+        except OSError as exc:  # it could be written a moment ago (checked above): the disk filled, a folder went
+            print(f"cosmos replay: error: --html {args.html}: cannot write it ({exc.strerror})", file=sys.stderr)
+            return EXIT_USAGE
         print(f"replay: {path} ({path.stat().st_size / 1e6:.1f} MB; open it in a browser, no server needed)")
         return EXIT_OK
     return _serve(recording, args)
@@ -61,17 +71,12 @@ def _serve(recording, args) -> int:
         if args.no_wait:
             return EXIT_OK
         print("serving on 127.0.0.1 only; Ctrl-C to stop", flush=True)
-        _wait_for_ctrl_c()
+        try:
+            stop = threading.Event()  # never set: serving ends with a signal (Ctrl-C, SIGTERM, SIGHUP; cli/interrupts.py)
+            while not stop.wait(1.0):
+                pass
+        except KeyboardInterrupt:
+            pass  # the way to end serving, so exit 0
         return EXIT_OK
     finally:
         view.close()
-
-
-def _wait_for_ctrl_c() -> None:
-    stop = threading.Event()
-    previous = signal.signal(signal.SIGINT, lambda *_: stop.set())
-    try:
-        while not stop.wait(0.5):
-            pass
-    finally:
-        signal.signal(signal.SIGINT, previous)

@@ -8,10 +8,13 @@ import sys
 import time
 from pathlib import Path
 
-from cosmos_lang.cli.common import console
+from cosmos_lang.cli.common import console, input_problem, say_if_compiling
+from cosmos_lang.errors import CosmosError
+from cosmos_lang.recording.files import Existing, check_destination, write_atomically
 
 EXIT_OK, EXIT_FAILED, EXIT_USAGE, EXIT_INTERRUPTED = 0, 1, 2, 130
 RUNS_DIR = Path("runs")
+PLOT_FORMATS = (".png", ".pdf", ".svg")
 
 
 def add_parser(commands) -> None:
@@ -22,15 +25,22 @@ def add_parser(commands) -> None:
         "simulated PUMA 560 (headless). Prints progress, then a summary: one row per motion segment (source "
         "line, statement, outcome, duration, largest tracking error, largest force, smallest obstacle "
         "clearance), the expectations, and the totals. The run is recorded (every servo tick) whatever "
-        "its outcome: by default to runs/<program>-<date>-<time>.npz in the current folder.",
+        "its outcome: by default to runs/<program>-<date>-<time>.npz in the current folder (-2, -3, ... added "
+        "if two runs start in the same second). A recording is written whole or not at all, and never "
+        "replaces another: an existing --record file is refused before the run unless --overwrite. The "
+        "destinations of --record, --json and --plot are checked before the run starts. The first run after "
+        "an install compiles the controller (about a minute; it says so).",
         epilog="exit codes: 0 the task succeeded, 1 it failed (a timeout, a guard, an expectation, a fault, "
-        "`stop`), 2 the program does not compile or the command is misused, 130 interrupted (Ctrl-C); "
-        "the recording is written in every case.",
+        "`stop`), 2 the program does not compile, the command is misused, or --json/--plot could not be "
+        "written, 130 interrupted (Ctrl-C, SIGTERM or SIGHUP: the run stops as it would at a fault and its "
+        "recording is written; an interruption before the run starts writes nothing); 141 the output pipe "
+        "closed. The recording is written in every case where the run started.",
     )
     parser.add_argument("file", metavar="FILE", help=".cos program")
     parser.add_argument("--record", metavar="FILE", help="write the recording here (.npz; default: runs/<program>-<date>-<time>.npz)")
+    parser.add_argument("--overwrite", action="store_true", help="let --record replace an existing file (default: refuse)")
     parser.add_argument("--no-record", action="store_true", help="do not write a recording")
-    parser.add_argument("--plot", metavar="FILE", help="also plot the run (PNG or PDF, from the file's extension)")
+    parser.add_argument("--plot", metavar="FILE", help="also plot the run (PNG, PDF or SVG, from the file's extension)")
     parser.add_argument("--json", metavar="FILE", help="also write the summary as JSON")
     parser.add_argument("--realtime", action="store_true", help="pace the simulation at wall-clock speed")
     parser.add_argument("--speed", metavar="X", type=float, default=None,
@@ -49,19 +59,19 @@ def add_parser(commands) -> None:
 
 
 def default_recording_path(program: Path) -> Path:
+    """runs/<program>-<date>-<time>.npz; a name already taken becomes <...>-2.npz, -3, ... when written."""
     return RUNS_DIR / f"{program.stem}-{time.strftime('%Y%m%d-%H%M%S')}.npz"
 
 
 def run(args: argparse.Namespace) -> int:
     from cosmos_lang.cli.progress import Progress
-    from cosmos_lang.cli.summary import render_summary
     from cosmos_lang.lang.api import compile_file
     from cosmos_lang.lang.source import CompileError, CompileErrors
-    from cosmos_lang.runtime.api import run_plan
 
     program = Path(args.file)
-    if not program.is_file():
-        print(f"cosmos run: error: no such file: {program}", file=sys.stderr)
+    problem = input_problem(program)
+    if problem:
+        print(f"cosmos run: error: {problem}", file=sys.stderr)
         return EXIT_USAGE
     if args.speed is not None and not args.speed > 0:
         print(f"cosmos run: error: --speed must be > 0, got {args.speed}", file=sys.stderr)
@@ -77,8 +87,12 @@ def run(args: argparse.Namespace) -> int:
     except CompileError as error:
         print(error.format(), file=sys.stderr)
         return EXIT_USAGE
-    record = None if args.no_record else Path(args.record) if args.record else default_recording_path(program)
+    record = _check_destinations(args, program)  # before the run: a bad path is found now, not after it
+    from cosmos_lang.runtime.api import run_plan  # MuJoCo, pinocchio, numba: the slow imports
+
     out = console()
+    if not args.quiet:
+        say_if_compiling("run")
     view = _live_view(plan, out) if args.viz else None
     if view is not None:
         _wait_for_browser(view, args.viz_wait, out)
@@ -87,27 +101,75 @@ def run(args: argparse.Namespace) -> int:
     try:
         with progress:
             result, recording = run_plan(
-                plan, record=record, duration_limit_s=args.duration_limit, realtime=args.realtime, speed=speed,
-                on_tick=progress.tick, on_print=progress.printed, observers=() if view is None else (view,),
+                plan, record=record, overwrite=args.overwrite, duration_limit_s=args.duration_limit,
+                realtime=args.realtime, speed=speed, on_tick=progress.tick, on_print=progress.printed,
+                observers=() if view is None else (view,),
             )
     finally:
         if view is not None:
             view.close()
+    _report(args, program, result, record, view, out)
+    written = _write_outputs(args, result, recording, out)
+    if not written:
+        return EXIT_USAGE
+    return {"success": EXIT_OK, "failed": EXIT_FAILED, "interrupted": EXIT_INTERRUPTED}[result.status]
+
+
+def _check_destinations(args: argparse.Namespace, program: Path) -> Path | None:
+    """The recording's path (None with --no-record), after checking that it and --json, --plot can be written."""
+    record = None
+    if not args.no_record:
+        explicit = args.record is not None
+        record = Path(args.record) if explicit else default_recording_path(program)
+        existing = Existing.REFUSE if explicit and not args.overwrite else Existing.REPLACE
+        check_destination(record, "--record" if explicit else "the recording", existing=existing,
+                          hint_exists="--overwrite replaces it; or give another --record name (or none: runs/...)")
+    if args.json:
+        check_destination(args.json, "--json")
+    if args.plot:
+        if Path(args.plot).suffix.lower() not in PLOT_FORMATS:
+            raise CosmosError(f"--plot {args.plot}: the format comes from the extension: one of {', '.join(PLOT_FORMATS)}")
+        check_destination(args.plot, "--plot")
+    return record
+
+
+def _report(args, program: Path, result, record: Path | None, view, out) -> None:
+    from cosmos_lang.cli.summary import render_summary
+
     if not args.quiet:
         out.print(render_summary(result))
     status = {"success": "ok", "failed": "FAILED", "interrupted": "INTERRUPTED"}[result.status]
     out.print(f"{program}: {status}: {result.message}", soft_wrap=True)
     if result.recording_path:
-        out.print(f"recording: {result.recording_path}  (cosmos plot {result.recording_path})", soft_wrap=True)
+        path = result.recording_path
+        taken = f"; {record} was written by another run meanwhile" if args.record and Path(path) != record else ""
+        out.print(f"recording: {path}  (cosmos plot {path}){taken}", soft_wrap=True)
     if view is not None and result.recording_path:
         out.print(f"the live view closed with the run; watch it again: cosmos replay {result.recording_path}", soft_wrap=True)
+
+
+def _write_outputs(args, result, recording, out) -> bool:
+    """--json and --plot, after the run; a write that fails now is one line (the recording is kept)."""
+    ok = True
     if args.json:
-        Path(args.json).write_text(json.dumps(result.to_dict(), indent=1, default=float))
+        text = json.dumps(result.to_dict(), indent=1, default=float)
+        try:
+            write_atomically(args.json, lambda f: f.write(text.encode("utf-8")))
+        except CosmosError as exc:
+            print(f"cosmos run: error: --json: {exc}", file=sys.stderr)
+            ok = False
     if args.plot:
         from cosmos_lang.plots.run_plot import plot_recording
 
-        out.print(f"plot: {plot_recording(recording, args.plot)}")
-    return {"success": EXIT_OK, "failed": EXIT_FAILED, "interrupted": EXIT_INTERRUPTED}[result.status]
+        try:
+            out.print(f"plot: {plot_recording(recording, args.plot)}")
+        except CosmosError as exc:
+            print(f"cosmos run: error: --plot: {exc}", file=sys.stderr)
+            ok = False
+        except OSError as exc:
+            print(f"cosmos run: error: --plot: {args.plot}: cannot write here ({exc.strerror})", file=sys.stderr)
+            ok = False
+    return ok
 
 
 def _live_view(plan, out):

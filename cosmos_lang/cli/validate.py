@@ -7,7 +7,7 @@ from pathlib import Path
 
 from rich.table import Table
 
-from cosmos_lang.cli.common import console
+from cosmos_lang.cli.common import console, say_if_compiling
 
 VERDICT = {True: "pass", False: "FAIL", None: "info"}
 
@@ -46,7 +46,8 @@ def run(args: argparse.Namespace) -> int:
     from cosmos_lang.validation.suite import run_validation
 
     out = console()
-    out.print("compiling and running the experiments (the first run compiles the controller, ~15 s)...")
+    say_if_compiling("validate")
+    out.print("running the experiments...")
     report = run_validation(quick=args.quick, progress=lambda name: out.print(f"  {name}"))
     out.print(render(report))
     failed = [row for row in report.rows if row.passed is False]

@@ -11,14 +11,17 @@ from __future__ import annotations
 
 import json
 import zipfile
+import zlib
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
 from cosmos_lang.errors import RecordingError
+from cosmos_lang.recording.files import DestinationError, Existing, write_atomically
 
 SCHEMA_VERSION = 1
+ZIP_MAGIC = b"PK\x03\x04"  # how every .npz (a zip archive) begins
 
 # channel -> (shape after the tick axis, dtype, meaning); k is the number of obstacles
 CHANNELS: dict[str, tuple[tuple, str, str]] = {
@@ -70,25 +73,26 @@ class Recording:
     def obstacle_names(self) -> list[str]:
         return list(self.meta.get("obstacle_names", []))
 
-    def save(self, path: str | Path) -> Path:
-        """Write the recording (compressed `.npz`); returns the path written."""
-        path = Path(path)
+    def save(self, path: str | Path, *, existing: Existing = Existing.REPLACE) -> Path:
+        """Write the recording (compressed `.npz`) atomically; returns the path written.
+
+        `existing`: what to do if `path` is taken (see `recording.files`): replace it (the default),
+        refuse (`RecordingError`), or write to the first free `name-N.npz` beside it.
+        """
         arrays = {name: np.asarray(value) for name, value in self.channels.items()}
         for key, value in (("meta", self.meta), ("events", self.events), ("expectations", self.expectations)):
             arrays[key] = np.array(json.dumps(value, allow_nan=True))
         arrays["schema_version"] = np.array(SCHEMA_VERSION)
         try:
-            path.parent.mkdir(parents=True, exist_ok=True)
-            with open(path, "wb") as out:
-                np.savez_compressed(out, **arrays)
-        except OSError as exc:
-            raise RecordingError(f"cannot write the recording: {exc.strerror}", where=str(path)) from None
-        return path
+            return write_atomically(path, lambda out: np.savez_compressed(out, **arrays), existing=existing)
+        except DestinationError as exc:
+            raise RecordingError(f"cannot write the recording: {exc.message}", where=exc.where, hint=exc.hint) from None
 
 
 def load_recording(path: str | Path) -> Recording:
     """Read a recording written by `Recording.save`; anything else is a clear `RecordingError`."""
     path = Path(path)
+    _check_is_an_archive(path)
     try:
         with np.load(path, allow_pickle=False) as data:
             files = set(data.files)
@@ -110,9 +114,40 @@ def load_recording(path: str | Path) -> Recording:
         raise
     except FileNotFoundError:
         raise RecordingError("no such recording", where=str(path)) from None
-    except (OSError, ValueError, KeyError, EOFError, zipfile.BadZipFile, json.JSONDecodeError) as exc:
-        raise RecordingError(f"the recording is unreadable or truncated ({type(exc).__name__}: {exc})", where=str(path)) from None
+    except ValueError as exc:
+        if "pickle" in str(exc):  # an object array: numpy would suggest allow_pickle, which we never do
+            raise RecordingError("not a COSMOS recording: it holds Python objects, which COSMOS never loads",
+                                 where=str(path)) from None
+        raise _unreadable(path, exc) from None
+    except (OSError, KeyError, EOFError, zipfile.BadZipFile, zlib.error, json.JSONDecodeError) as exc:
+        raise _unreadable(path, exc) from None
     n = len(channels["time_s"])
     if any(len(a) != n for a in channels.values()):
         raise RecordingError("the recording's channels have different lengths: it is corrupt", where=str(path))
     return Recording(channels, events, expectations, meta)
+
+
+def _check_is_an_archive(path: Path) -> None:
+    """A recording is a regular file holding a zip archive (`.npz`); say plainly what else it is."""
+    if not path.exists():
+        raise RecordingError("no such recording", where=str(path))
+    if path.is_dir():
+        raise RecordingError("is a folder, not a recording", where=str(path))
+    if not path.is_file():  # a device, a FIFO (which would block the read)
+        raise RecordingError("not a regular file, so not a recording", where=str(path))
+    try:
+        with open(path, "rb") as f:
+            head = f.read(4)
+    except OSError as exc:
+        raise RecordingError(f"cannot read it ({exc.strerror})", where=str(path)) from None
+    if head != ZIP_MAGIC and not zipfile.is_zipfile(path):
+        raise RecordingError("not a COSMOS recording (not an .npz archive)", where=str(path),
+                             hint="a recording is the .npz file `cosmos run` writes (see docs/recording.md)")
+
+
+def _unreadable(path: Path, exc: BaseException) -> RecordingError:
+    reason = f"{type(exc).__name__}: {exc}" if str(exc) else type(exc).__name__
+    if isinstance(exc, zlib.error):
+        reason = f"a compressed member is damaged: {exc}"
+    return RecordingError(f"the recording is unreadable or truncated ({reason})", where=str(path),
+                          hint="the file is damaged; record the run again")

@@ -2,27 +2,40 @@
 
 from __future__ import annotations
 
+import os
+import socket
+from datetime import datetime, timezone
 from pathlib import Path
 
 from cosmos_lang.lang.api import compile_file
 from cosmos_lang.lang.plan import Plan
+from cosmos_lang.recording.files import Existing
 from cosmos_lang.recording.recording import Recording
 from cosmos_lang.runtime.executor import DEFAULT_DURATION_LIMIT_S, Executor
 from cosmos_lang.runtime.outcome import RunResult
 
 
-def run_plan(plan: Plan, *, record: str | Path | None = None, duration_limit_s: float = DEFAULT_DURATION_LIMIT_S,
-             realtime: bool = False, speed: float | None = None, on_tick=None, on_print=None,
-             observers=()) -> tuple[RunResult, Recording]:
+def run_plan(plan: Plan, *, record: str | Path | None = None, overwrite: bool = False,
+             duration_limit_s: float = DEFAULT_DURATION_LIMIT_S, realtime: bool = False, speed: float | None = None,
+             on_tick=None, on_print=None, observers=()) -> tuple[RunResult, Recording]:
     """Execute `plan`; the recording is written to `record` (if given) whatever the outcome.
 
+    The file is written atomically and never replaces another run's: if `record` exists (another run wrote it
+    meanwhile), the recording goes to the first free `name-2.npz`, `name-3.npz`, ... beside it, unless
+    `overwrite`. `result.recording_path` is where it went.
     `speed`: simulated seconds per wall-clock second (None: as fast as it goes; `realtime` is 1.0).
     `observers`: objects with `tick(t_s, recorder)`, called every servo tick (a live view).
     """
+    started = datetime.now(timezone.utc)
     executor = Executor(plan, duration_limit_s=duration_limit_s, realtime=realtime, speed=speed, on_tick=on_tick,
                         on_print=on_print, observers=observers)
     result, recording = executor.run()
+    # which run this is: two runs of one program differ here, whatever their files are called
+    recording.meta["run"] = {"started_utc": started.isoformat(timespec="milliseconds"), "pid": os.getpid(),
+                             "host": socket.gethostname()}
     if record is not None:
-        result.recording_path = str(recording.save(record))
+        existing = Existing.REPLACE if overwrite else Existing.NEXT_FREE
+        result.recording_path = str(recording.save(record, existing=existing))
         recording.meta["summary"]["recording_path"] = result.recording_path
     return result, recording
+

@@ -98,8 +98,8 @@ class Executor:
             if self.settle:
                 self.runner.start()
             self._instructions()
-        except KeyboardInterrupt:
-            self._fail("interrupted", "interrupted (Ctrl-C)", self.runner.instruction)
+        except KeyboardInterrupt as stop:  # Ctrl-C, or SIGTERM/SIGHUP raised as one by cli/interrupts.py (named in str)
+            self._fail("interrupted", f"interrupted ({stop or 'Ctrl-C'})", self.runner.instruction)
         except CosmosError as error:
             hint = f" ({error.hint})" if error.hint else ""
             self._fail("failed", f"fault: {error.message}{hint}", self.runner.instruction, kind="fault")

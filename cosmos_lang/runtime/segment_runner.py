@@ -133,8 +133,8 @@ class SegmentRunner:
                 ended = self._checks(pc, segment, motion, result, stops, guards, timeout, elapsed, stiff, speed)
                 if ended:
                     break
-        except KeyboardInterrupt:
-            result.outcome, result.detail = O.INTERRUPTED, "Ctrl-C"
+        except KeyboardInterrupt as stop:  # str(stop) names a signal other than SIGINT (cli/interrupts.py)
+            result.outcome, result.detail = O.INTERRUPTED, str(stop) or "Ctrl-C"
         except SimulationError as error:
             result.outcome, result.detail = O.FAULT, error.message
         result.end_s = self.t

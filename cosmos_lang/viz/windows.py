@@ -5,7 +5,13 @@ The server: `python -m cosmos_lang.viz.windows [--port N]`. meshcat's own
 listen on every interface (`app.listen(port)` with no address); the subclass
 here passes `address="127.0.0.1"`, so the page and its websocket are
 reachable from this machine only. It prints `zmq_url=...` and `web_url=...`
-on its first two lines, as meshcat's server does.
+on its first two lines, as meshcat's server does; the web URL names the port
+it really listens on (with `--port 0`, one the system chose).
+
+The server never outlives its parent: `ServerWindow.close()` (called on any
+end of a run, a signal included) kills it, and with `--exit-with-stdin` (which
+`ServerWindow` passes) it exits by itself when its standard input, a pipe from
+the parent, closes: the kernel closes it when the parent dies, even by SIGKILL.
 
 Both stand in for meshcat's `ViewerWindow`, so `meshcat.Visualizer(window=...)`
 draws into either. `StaticWindow` keeps the scene tree exactly as meshcat's
@@ -18,7 +24,7 @@ from __future__ import annotations
 
 import argparse
 import atexit
-import functools
+import os
 import queue
 import subprocess
 import sys
@@ -29,6 +35,7 @@ import umsgpack
 import zmq
 
 from cosmos_lang.viz.errors import VizError
+from cosmos_lang.viz.ports import port_number
 
 HOST = "127.0.0.1"
 START_TIMEOUT_S = 10.0
@@ -39,22 +46,26 @@ class ServerWindow:
     """A server subprocess (`python -m cosmos_lang.viz.windows`, 127.0.0.1 only) and a ZeroMQ socket to it."""
 
     def __init__(self, *, port: int | None = None):
-        args = [sys.executable, "-u", "-m", "cosmos_lang.viz.windows"] + ([] if port is None else ["--port", str(port)])
+        args = [sys.executable, "-u", "-m", "cosmos_lang.viz.windows", "--exit-with-stdin"]
+        args += [] if port is None else ["--port", str(port)]
         try:
-            # its own session: a Ctrl-C in the terminal reaches us, not the server; close() ends it
+            # its own session: a Ctrl-C in the terminal reaches us, not the server; close() ends it. Its stdin is
+            # a pipe we never write to: when we die, however, the pipe closes and the server exits.
             self.server_proc = subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                                                stdin=subprocess.DEVNULL, start_new_session=True)
+                                                stdin=subprocess.PIPE, start_new_session=True)
         except OSError as exc:
             raise VizError(f"cannot start the Meshcat server: {exc}") from None
-        atexit.register(self._end_server)  # whatever happens (a Ctrl-C while starting), the server goes with us
+        atexit.register(self._end_server)  # whatever happens, the server goes with us
         lines: queue.Queue = queue.Queue()
         threading.Thread(target=_forward_lines, args=(self.server_proc.stdout, lines), daemon=True).start()
         try:
             self.zmq_url = _value(lines.get(timeout=START_TIMEOUT_S), "zmq_url")
             self.web_url = _value(lines.get(timeout=START_TIMEOUT_S), "web_url")
-        except (queue.Empty, ValueError):
+        except BaseException as exc:  # a signal while waiting, too: the server must not stay
             self._end_server()
             atexit.unregister(self._end_server)
+            if not isinstance(exc, (queue.Empty, ValueError)):
+                raise
             reason = self.server_proc.stderr.read().decode(errors="replace").strip().splitlines()
             raise VizError(
                 "the Meshcat server did not start" + (f": {reason[-1]}" if reason else f" within {START_TIMEOUT_S:g} s"),
@@ -92,7 +103,7 @@ class ServerWindow:
         self.zmq_socket.close(linger=0)
         self._end_server()
         atexit.unregister(self._end_server)
-        for stream in (self.server_proc.stdout, self.server_proc.stderr):
+        for stream in (self.server_proc.stdin, self.server_proc.stdout, self.server_proc.stderr):
             stream.close()
 
     def _end_server(self) -> None:
@@ -181,11 +192,22 @@ var viewer = new MeshCat.Viewer(document.getElementById("meshcat-pane"));
 # ---------------------------------------------------------------- the server process
 def _bridge_class():
     from meshcat.servers.zmqserver import ZMQWebSocketBridge
+    from tornado.httpserver import HTTPServer
+    from tornado.netutil import bind_sockets
 
     class LoopbackBridge(ZMQWebSocketBridge):
         def make_app(self):
             app = super().make_app()
-            app.listen = functools.partial(app.listen, address=HOST)  # find_available_port calls app.listen(port)
+            self.bound_web_ports = []
+
+            def listen(port, **kwargs):  # what find_available_port calls as app.listen(port), on 127.0.0.1 only
+                sockets = bind_sockets(port, address=HOST)
+                server = HTTPServer(app, **kwargs)
+                server.add_sockets(sockets)
+                self.bound_web_ports.append(sockets[0].getsockname()[1])  # the real one, also for port 0
+                return server
+
+            app.listen = listen
             return app
 
         def handle_zmq(self, frames):
@@ -199,15 +221,21 @@ def _bridge_class():
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description="The Meshcat server, bound to 127.0.0.1 only.")
-    parser.add_argument("--port", type=int, default=None, help="web port (default: the first free from 7000)")
-    parser.add_argument("--zmq-port", type=int, default=None, help="ZeroMQ port (default: the first free from 6000)")
+    parser.add_argument("--port", type=port_number, default=None,
+                        help="web port (default: the first free from 7000; 0: any free one)")
+    parser.add_argument("--zmq-port", type=port_number, default=None, help="ZeroMQ port (default: the first free from 6000)")
+    parser.add_argument("--exit-with-stdin", action="store_true",
+                        help="exit when standard input closes (how a parent process makes sure it does not outlive it)")
     args = parser.parse_args(argv)
+    if args.exit_with_stdin:
+        threading.Thread(target=_exit_when_stdin_closes, daemon=True).start()
     zmq_url = None if args.zmq_port is None else f"tcp://{HOST}:{args.zmq_port}"
     try:
         bridge = _bridge_class()(zmq_url=zmq_url, host=HOST, port=args.port)
     except Exception as exc:  # noqa: BLE001 - a port in use, no loopback interface, ...: said on stderr, exit 1
         print(f"error: {type(exc).__name__}: {exc}", file=sys.stderr, flush=True)
         return 1
+    bridge.web_url = f"http://{HOST}:{bridge.bound_web_ports[-1]}/static/"  # meshcat's names the port asked for
     print(f"zmq_url={bridge.zmq_url}", flush=True)
     print(f"web_url={bridge.web_url}", flush=True)
     try:
@@ -215,6 +243,16 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         pass
     return 0
+
+
+def _exit_when_stdin_closes() -> None:
+    """Block on stdin until it closes (the parent is gone, whatever killed it), then end the process at once."""
+    try:
+        while os.read(0, 4096):
+            pass
+    except OSError:
+        pass
+    os._exit(0)
 
 
 if __name__ == "__main__":
