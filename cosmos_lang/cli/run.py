@@ -101,7 +101,8 @@ def run(args: argparse.Namespace) -> int:
     try:
         with progress:
             result, recording = run_plan(
-                plan, record=record, overwrite=args.overwrite, duration_limit_s=args.duration_limit,
+                plan, record=record, existing=Existing.REPLACE if args.overwrite else Existing.NEXT_FREE,
+                duration_limit_s=args.duration_limit,
                 realtime=args.realtime, speed=speed, on_tick=progress.tick, on_print=progress.printed,
                 observers=() if view is None else (view,),
             )

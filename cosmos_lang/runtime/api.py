@@ -15,14 +15,15 @@ from cosmos_lang.runtime.executor import DEFAULT_DURATION_LIMIT_S, Executor
 from cosmos_lang.runtime.outcome import RunResult
 
 
-def run_plan(plan: Plan, *, record: str | Path | None = None, overwrite: bool = False,
+def run_plan(plan: Plan, *, record: str | Path | None = None, existing: Existing = Existing.REPLACE,
              duration_limit_s: float = DEFAULT_DURATION_LIMIT_S, realtime: bool = False, speed: float | None = None,
              on_tick=None, on_print=None, observers=()) -> tuple[RunResult, Recording]:
     """Execute `plan`; the recording is written to `record` (if given) whatever the outcome.
 
-    The file is written atomically and never replaces another run's: if `record` exists (another run wrote it
-    meanwhile), the recording goes to the first free `name-2.npz`, `name-3.npz`, ... beside it, unless
-    `overwrite`. `result.recording_path` is where it went.
+    The file is written atomically (whole or not at all). `existing` says what to do if `record` exists:
+    replace it (the default, as `np.save` would: the caller named the file), refuse, or write to the first
+    free `name-2.npz`, `name-3.npz`, ... beside it (what `cosmos run` does, so that no run replaces another's).
+    `result.recording_path` is where it went.
     `speed`: simulated seconds per wall-clock second (None: as fast as it goes; `realtime` is 1.0).
     `observers`: objects with `tick(t_s, recorder)`, called every servo tick (a live view).
     """
@@ -34,7 +35,6 @@ def run_plan(plan: Plan, *, record: str | Path | None = None, overwrite: bool = 
     recording.meta["run"] = {"started_utc": started.isoformat(timespec="milliseconds"), "pid": os.getpid(),
                              "host": socket.gethostname()}
     if record is not None:
-        existing = Existing.REPLACE if overwrite else Existing.NEXT_FREE
         result.recording_path = str(recording.save(record, existing=existing))
         recording.meta["summary"]["recording_path"] = result.recording_path
     return result, recording

@@ -84,3 +84,34 @@ def test_the_installed_command_checks_without_a_traceback(tmp_path):
     bad.write_bytes(b"\xff\xfe garbage \x00")
     result = subprocess.run([sys.executable, "-m", "cosmos_lang.cli.main", "check", str(bad)], capture_output=True, text=True)
     assert result.returncode == 1 and "Traceback" not in result.stderr and "not UTF-8" in result.stderr
+
+
+def test_compile_to_an_unwritable_place_is_one_line_exit_2(capsys, tmp_path):
+    (tmp_path / "file").write_text("")
+    for target, words in ((tmp_path / "file" / "plan.txt", "is a file, not a folder"), (tmp_path, "is a folder"),
+                          (Path("/sys/plan.txt"), "cannot write in /sys")):
+        code, out, err = run(capsys, "compile", str(PROGRAMS[0]), "-o", str(target))
+        assert code == 2 and words in err and "Traceback" not in err and len(err.strip().splitlines()) <= 2, err
+    assert not list(tmp_path.glob(".*.part"))
+
+
+@pytest.mark.parametrize("argv", [["compile", "--json", str(PROGRAMS[0])], ["check", *map(str, PROGRAMS)]],
+                         ids=["compile", "check"])
+def test_a_reader_that_goes_away_stops_the_output_quietly(argv):
+    # `cosmos ... | head`: the reading end is closed before the command writes a byte
+    child = subprocess.Popen([sys.executable, "-m", "cosmos_lang.cli.main", *argv],
+                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    child.stdout.close()
+    err = child.stderr.read()
+    assert child.wait(timeout=300) == 141, err  # 128 + SIGPIPE, as for any tool whose reader went away
+    assert err == "", err  # no BrokenPipeError, no "Exception ignored"
+
+
+def test_a_stray_argument_shows_the_subcommand_usage(capsys, tmp_path):
+    with pytest.raises(SystemExit) as done:
+        main(["compile", str(PROGRAMS[0]), str(PROGRAMS[1])])
+    err = capsys.readouterr().err
+    assert done.value.code == 2 and err.startswith("usage: cosmos compile ") and "unrecognized arguments" in err
+    with pytest.raises(SystemExit):
+        main(["--bogus", "check", str(PROGRAMS[0])])  # before the command it is the top level's
+    assert capsys.readouterr().err.startswith("usage: cosmos [-h]")

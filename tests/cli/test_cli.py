@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import os
 import shutil
 import subprocess
 import sys
@@ -102,3 +103,24 @@ def test_bench_reports_ratios_to_mj_step(capsys, tmp_path):
     rows = json.loads(path.read_text())["rows"]
     assert rows[0]["ratio_to_mj_step"] == 1.0
     assert all(r["value"] > 0 for r in rows)  # timings exist; their size is the benchmark's business, not a test's
+
+
+def test_the_compile_notice_reads_numbas_cache_and_comes_only_when_it_will_compile(capsys, tmp_path):
+    import importlib
+
+    import numba
+
+    from cosmos_lang.cli.common import ENTRY_KERNELS, kernels_compiled
+
+    for module, name in ENTRY_KERNELS:  # a renamed kernel breaks this test, not the notice
+        assert isinstance(getattr(importlib.import_module(module), name), numba.core.dispatcher.Dispatcher), name
+    program = tmp_path / "w.cos"
+    program.write_text("wait 100 ms\n")
+    assert main(["run", str(program), "--no-record"]) == 0  # compiled now if it was not
+    assert kernels_compiled() is True
+    assert "compiling" not in capsys.readouterr().err
+    assert main(["run", str(program), "--no-record"]) == 0
+    assert "compiling" not in capsys.readouterr().err  # warm: no notice
+    cold = subprocess.run([sys.executable, "-c", "from cosmos_lang.cli.common import kernels_compiled; print(kernels_compiled())"],
+                          capture_output=True, text=True, env={**os.environ, "NUMBA_CACHE_DIR": str(tmp_path / "empty")})
+    assert cold.stdout.strip() == "False", cold.stderr

@@ -3,9 +3,10 @@
 from __future__ import annotations
 
 import signal
-import subprocess
-import sys
+import socket
 import time
+import urllib.request
+import zipfile
 from pathlib import Path
 
 import psutil
@@ -17,9 +18,6 @@ from cosmos_lang.viz import live
 from cosmos_lang.viz.errors import VizError
 
 SHORT = "tool peg\nstart at qdown\nmove by trans(0 mm, 0 mm, 20 mm) in world speed 200 mm/s\n"
-# a child of pytest may inherit SIGINT ignored: restore Python's handler first (as tests/cli/test_run.py)
-CHILD = ("import signal, sys; signal.signal(signal.SIGINT, signal.default_int_handler); sys.argv[0] = 'cosmos'; "
-         "from cosmos_lang.cli.main import main; raise SystemExit(main())")
 
 
 def run(capsys, *argv: str) -> tuple[int, str, str]:
@@ -106,28 +104,95 @@ def test_speed_paces_the_run_and_must_be_positive(capsys, tmp_path):
     assert run(capsys, "run", str(program), "--speed", "-1", "--no-record")[0] == 2
 
 
+LONG = "tool peg\nstart at qdown\nwait 60 s\n"
+
+
+def _server_of(pid: int) -> psutil.Process:
+    [server] = [p for p in psutil.Process(pid).children() if "cosmos_lang.viz.windows" in " ".join(p.cmdline())]
+    return server
+
+
+def _wait_gone(process: psutil.Process, timeout_s: float = 120.0) -> None:
+    """Until `process` has exited (a zombie counts: it holds no port), or fail after `timeout_s`."""
+    deadline = time.monotonic() + timeout_s
+    while process.is_running() and process.status() != psutil.STATUS_ZOMBIE:
+        assert time.monotonic() < deadline, f"the Meshcat server {process.pid} outlived its parent"
+        try:
+            process.wait(timeout=1.0)
+        except psutil.TimeoutExpired:
+            pass
+
+
+def _port_is_free(port: int) -> bool:
+    with socket.socket() as probe:
+        probe.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)  # as a server would bind it
+        try:
+            probe.bind(("127.0.0.1", port))
+        except OSError:
+            return False
+    return True
+
+
 @pytest.mark.slow
-def test_ctrl_c_still_stops_a_run_with_a_live_view_and_replay_waits_for_ctrl_c(tmp_path, recorded):
-    program = tmp_path / "long.cos"
-    program.write_text("tool peg\nstart at qdown\nwait 60 s\n")
-    child = subprocess.Popen([sys.executable, "-c", CHILD, "run", str(program), "--viz", "--record", str(tmp_path / "r.npz")],
-                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    time.sleep(6.0)  # compiled, the view up, holding its 60 s wait
-    assert child.poll() is None
-    server = [p for p in psutil.Process(child.pid).children() if "cosmos_lang.viz.windows" in " ".join(p.cmdline())]
-    assert len(server) == 1
-    child.send_signal(signal.SIGINT)
-    out, err = child.communicate(timeout=120)
-    assert child.returncode == 130, (out, err)
-    assert "Meshcat live view: http://127.0.0.1:" in out and "INTERRUPTED" in out and "Traceback" not in err
-    assert not server[0].is_running() or server[0].status() == psutil.STATUS_ZOMBIE
+@pytest.mark.parametrize("signum", [signal.SIGINT, signal.SIGTERM, signal.SIGKILL], ids=["SIGINT", "SIGTERM", "SIGKILL"])
+def test_a_signal_to_a_run_with_a_live_view_takes_its_meshcat_server_with_it(cosmos_child, tmp_path, signum):
+    (tmp_path / "long.cos").write_text(LONG)
+    child = cosmos_child("run", tmp_path / "long.cos", "--viz", "--record", tmp_path / "r.npz")
+    port = int(child.wait_for(r"Meshcat live view: http://127\.0\.0\.1:(\d+)/").group(1))
+    child.wait_for(r"line 3: wait 60 s")  # compiled, the view up, holding its 60 s wait
+    server = _server_of(child.pid)
+    child.send_signal(signum)
+    code, out, err = child.finish()
+    _wait_gone(server)
+    assert _port_is_free(port)
+    if signum == signal.SIGKILL:  # no handler runs: the server saw its stdin close and went
+        assert code == -signal.SIGKILL
+        return
+    assert code == 130, (out, err)
+    assert "INTERRUPTED" in out and "Traceback" not in err
     assert load_recording(tmp_path / "r.npz").meta["status"] == "interrupted"
 
-    child = subprocess.Popen([sys.executable, "-c", CHILD, "replay", str(recorded)],
-                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    assert "http://127.0.0.1:" in child.stdout.readline()
-    time.sleep(1.0)
-    assert child.poll() is None  # serving until Ctrl-C
-    child.send_signal(signal.SIGINT)
-    out, err = child.communicate(timeout=60)
-    assert child.returncode == 0, (out, err)
+
+@pytest.mark.slow
+@pytest.mark.parametrize("signum", [signal.SIGINT, signal.SIGTERM], ids=["SIGINT", "SIGTERM"])
+def test_replay_serves_until_a_signal_on_the_port_it_prints(cosmos_child, recorded, signum):
+    child = cosmos_child("replay", recorded, "--port", "0")  # 0: any free port; the URL names the real one
+    url = child.wait_for(r"Meshcat replay of .*: (http://127\.0\.0\.1:(\d+)/static/)")
+    assert int(url.group(2)) > 0
+    child.wait_for(r"serving on 127\.0\.0\.1 only; Ctrl-C to stop")
+    with urllib.request.urlopen(url.group(1), timeout=60) as page:  # it is there, serving
+        assert page.status == 200 and b"meshcat" in page.read().lower()
+    server = _server_of(child.pid)
+    child.send_signal(signum)
+    code, out, err = child.finish()
+    assert code == 0, (out, err)
+    _wait_gone(server)
+
+
+def test_a_port_out_of_range_is_refused(capsys, recorded):
+    with pytest.raises(SystemExit) as done:
+        main(["replay", str(recorded), "--port", "99999", "--no-wait"])
+    err = capsys.readouterr().err
+    assert done.value.code == 2 and "99999 is not a port: give 1-65535, or 0 for any free one" in err
+    assert "usage: cosmos replay" in err
+
+
+def test_html_to_an_unwritable_place_is_one_line_exit_2(capsys, recorded, tmp_path):
+    (tmp_path / "file").write_text("")
+    code, _, err = run(capsys, "replay", str(recorded), "--html", str(tmp_path / "file" / "r.html"))
+    assert code == 2 and "is a file, not a folder" in err and "Traceback" not in err
+    code, _, err = run(capsys, "replay", str(recorded), "--html", "/sys/r.html")
+    assert code == 2 and "cannot write in /sys" in err and len(err.strip().splitlines()) == 1
+
+
+def test_a_recording_damaged_inside_a_member_or_not_one_is_one_line_exit_2(capsys, recorded, tmp_path):
+    data = bytearray(recorded.read_bytes())
+    with zipfile.ZipFile(recorded) as archive:
+        member = archive.getinfo("q_rad.npy")
+    start = member.header_offset + 30 + len(member.filename) + len(member.extra)  # its compressed bytes
+    data[start + 100 : start + 200] = bytes(b ^ 0xFF for b in data[start + 100 : start + 200])
+    (tmp_path / "damaged.npz").write_bytes(bytes(data))
+    (tmp_path / "notes.npz").write_text("a text file renamed\n")
+    for name, words in (("damaged.npz", "damaged"), ("notes.npz", "not a COSMOS recording")):
+        code, _, err = run(capsys, "replay", str(tmp_path / name), "--html", str(tmp_path / "x.html"))
+        assert code == 2 and words in err and "Traceback" not in err and "pickle" not in err, err

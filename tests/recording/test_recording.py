@@ -3,6 +3,10 @@
 from __future__ import annotations
 
 import json
+import os
+import re
+import zipfile
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -61,3 +65,36 @@ def test_another_version_or_another_file_is_refused(tmp_path):
         load_recording(tmp_path / "text.npz")
     with pytest.raises(RecordingError, match="no such recording"):
         load_recording(tmp_path / "missing.npz")
+
+
+def test_a_damaged_member_is_a_clear_error(tmp_path):
+    path = small(n=2000).save(tmp_path / "r.npz")
+    data = bytearray(path.read_bytes())
+    with zipfile.ZipFile(path) as archive:
+        member = archive.getinfo("q_rad.npy")
+    start = member.header_offset + 30 + len(member.filename) + len(member.extra)  # its deflated bytes
+    data[start + 50 : start + 150] = bytes(b ^ 0xFF for b in data[start + 50 : start + 150])
+    (tmp_path / "damaged.npz").write_bytes(bytes(data))
+    with pytest.raises(RecordingError, match="damaged"):
+        load_recording(tmp_path / "damaged.npz")
+
+
+def test_what_is_not_a_recording_is_named_and_pickle_is_never_suggested(tmp_path):
+    (tmp_path / "notes.npz").write_text("a text file renamed .npz\n")
+    arrays = {name: np.zeros((1,)) for name in CHANNELS} | {key: np.array("[]") for key in ("events", "expectations")}
+    np.savez(tmp_path / "objects.npz", meta=np.array([{"a": 1}], dtype=object), schema_version=np.array(SCHEMA_VERSION),
+             **arrays)  # all there, but meta pickled: numpy's error would advise allow_pickle=True
+    for path, words in ((tmp_path / "notes.npz", "not a COSMOS recording (not an .npz archive)"),
+                        (tmp_path / "objects.npz", "not a COSMOS recording: it holds Python objects"),
+                        (tmp_path, "is a folder, not a recording"),
+                        (Path(os.devnull), "not a regular file")):
+        with pytest.raises(RecordingError, match=re.escape(words)) as error:
+            load_recording(path)
+        assert "pickle" not in str(error.value), str(error.value)
+
+
+def test_save_below_a_file_says_so(tmp_path):
+    (tmp_path / "notes.txt").write_text("")
+    with pytest.raises(RecordingError, match="notes.txt is a file, not a folder") as error:
+        small().save(tmp_path / "notes.txt" / "r.npz")
+    assert "File exists" not in str(error.value)
