@@ -17,7 +17,7 @@ from __future__ import annotations
 import signal
 import threading
 from contextlib import contextmanager
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Iterator
 
 SIGNALS = tuple(getattr(signal, name) for name in ("SIGINT", "SIGTERM", "SIGHUP") if hasattr(signal, name))
@@ -41,10 +41,17 @@ class Received:
     """The first stopping signal received while `interrupts()` was in force (None: none yet)."""
 
     signum: int | None = None
+    previous: dict = field(default_factory=dict)  # signal -> the handler it had before
 
     @property
     def name(self) -> str:
         return "Ctrl-C" if self.signum is None else signal_name(self.signum)
+
+    def release(self, *signums: int) -> None:
+        """Give these signals their previous handlers back now (a command that must not take them as Ctrl-C)."""
+        for signum in signums:
+            if signum in self.previous:
+                signal.signal(signum, self.previous.pop(signum))
 
 
 @contextmanager
@@ -60,15 +67,13 @@ def interrupts() -> Iterator[Received]:
             received.signum = signum
         raise Interrupted(signum)
 
-    previous = {}
     if threading.current_thread() is threading.main_thread():
         for signum in SIGNALS:
             current = signal.getsignal(signum)
             if current is signal.SIG_IGN or current is None:  # ignored on purpose, or set outside Python: keep it
                 continue
-            previous[signum] = signal.signal(signum, handler)
+            received.previous[signum] = signal.signal(signum, handler)
     try:
         yield received
     finally:
-        for signum, old in previous.items():
-            signal.signal(signum, old)
+        received.release(*list(received.previous))

@@ -4,13 +4,17 @@ from __future__ import annotations
 
 import argparse
 import os
+import signal
 import sys
 
 from cosmos_lang import __version__
-from cosmos_lang.cli.interrupts import interrupts
+from cosmos_lang.cli.interrupts import SIGNALS, interrupts
 from cosmos_lang.errors import CosmosError
 
 EXIT_OK, EXIT_TASK_FAILED, EXIT_USAGE, EXIT_INTERRUPTED = 0, 1, 2, 130
+# The REPL's loop takes a KeyboardInterrupt as "drop the line" or "stop the motion, the session goes on": a
+# SIGTERM or SIGHUP there must end the process (their default), not be taken for a Ctrl-C and dropped.
+ENDS_AT_ONCE = {"repl"}
 EXIT_PIPE_CLOSED = 141  # 128 + SIGPIPE, what a shell reports for any tool whose reader went away
 
 DESCRIPTION = """\
@@ -76,6 +80,8 @@ def main(argv: list[str] | None = None) -> int:
                 parser.print_help()
                 return EXIT_USAGE
             command = f"cosmos {args.command}"
+            if args.command in ENDS_AT_ONCE:
+                received.release(*(s for s in SIGNALS if s != signal.SIGINT))
             code = args.run(args)
             sys.stdout.flush()  # a reader that went away (`| head`) shows here, not as a traceback at exit
             return code

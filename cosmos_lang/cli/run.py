@@ -94,11 +94,11 @@ def run(args: argparse.Namespace) -> int:
     if not args.quiet:
         say_if_compiling("run")
     view = _live_view(plan, out) if args.viz else None
-    if view is not None:
-        _wait_for_browser(view, args.viz_wait, out)
-    speed = args.speed if args.speed is not None else (1.0 if view is not None else None)
-    progress = Progress(plan, out, quiet=args.quiet)
-    try:
+    try:  # from here on the view's server is closed however the run ends (a signal too)
+        if view is not None:
+            _wait_for_browser(view, args.viz_wait, out)
+        speed = args.speed if args.speed is not None else (1.0 if view is not None else None)
+        progress = Progress(plan, out, quiet=args.quiet)
         with progress:
             result, recording = run_plan(
                 plan, record=record, existing=Existing.REPLACE if args.overwrite else Existing.NEXT_FREE,
@@ -181,10 +181,14 @@ def _live_view(plan, out):
         from cosmos_lang.viz.live import LiveView
 
         view = LiveView.start()
-        view.show_plan(plan)
     except VizError as exc:
         print(f"cosmos run: the live view is off: {exc}\n  running headless", file=sys.stderr)
         return None
+    try:
+        view.show_plan(plan)
+    except BaseException:  # a signal: the server goes now, not at exit
+        view.close()
+        raise
     out.print(f"Meshcat live view: {view.url}  (127.0.0.1 only)", soft_wrap=True)
     return view
 

@@ -3,7 +3,10 @@
 from __future__ import annotations
 
 import os
+import signal
 import socket
+import threading
+from contextlib import contextmanager
 from datetime import datetime, timezone
 from pathlib import Path
 
@@ -35,7 +38,40 @@ def run_plan(plan: Plan, *, record: str | Path | None = None, existing: Existing
     recording.meta["run"] = {"started_utc": started.isoformat(timespec="milliseconds"), "pid": os.getpid(),
                              "host": socket.gethostname()}
     if record is not None:
-        result.recording_path = str(recording.save(record, existing=existing))
+        with _signals_held():
+            result.recording_path = str(recording.save(record, existing=existing))
         recording.meta["summary"]["recording_path"] = result.recording_path
     return result, recording
 
+
+
+@contextmanager
+def _signals_held():
+    """The stopping signals (SIGINT, SIGTERM, SIGHUP) wait until the block ends, then act as they would have.
+
+    Around the write of a recording: a run that has ended is written whole, though Ctrl-C or a SIGTERM comes
+    while it is written (a second or two for a long run). Only there: a process must stay stoppable. (Python
+    runs signal handlers in the main thread only; elsewhere nothing is held.)
+    """
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    came: list[int] = []
+    previous = {}
+    for name in ("SIGINT", "SIGTERM", "SIGHUP"):
+        signum = getattr(signal, name, None)
+        handler = None if signum is None else signal.getsignal(signum)
+        if handler is None or handler is signal.SIG_IGN:
+            continue
+        previous[signum] = signal.signal(signum, lambda number, _frame: came.append(number))
+    try:
+        yield
+    finally:
+        for signum, handler in previous.items():
+            signal.signal(signum, handler)
+        if came:
+            handler = previous[came[0]]
+            if callable(handler):
+                handler(came[0], None)  # Python's KeyboardInterrupt, or cli/interrupts.py's Interrupted
+            else:
+                os.kill(os.getpid(), came[0])  # SIG_DFL: the default action, now

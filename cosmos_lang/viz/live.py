@@ -64,7 +64,7 @@ class LiveView:
         view = cls(meshcat.Visualizer(window=window), window)
         try:
             set_camera(view._vis)
-        except VizError:
+        except BaseException:  # VizError, or a signal: no server is left behind
             window.close()
             raise
         return view

@@ -30,9 +30,9 @@ BOOTSTRAP = ("import signal, sys; signal.signal(signal.SIGINT, signal.default_in
 class CosmosChild:
     """`cosmos *argv` as a child process with its stdout and stderr read line by line as they come."""
 
-    def __init__(self, *argv: str, cwd=None, env=None, python_flags: tuple[str, ...] = ()):
+    def __init__(self, *argv: str, cwd=None, env=None, python_flags: tuple[str, ...] = (), stdin=subprocess.DEVNULL):
         self.proc = subprocess.Popen([sys.executable, *python_flags, "-c", BOOTSTRAP, *map(str, argv)],
-                                     stdin=subprocess.DEVNULL, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                                     stdin=stdin, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                                      text=True, cwd=cwd, env=env)
         self.pid = self.proc.pid
         self.lines: dict[str, list[str]] = {"stdout": [], "stderr": []}
@@ -89,6 +89,8 @@ class CosmosChild:
         if self.proc.poll() is None:
             self.proc.kill()
         self.proc.wait()
+        if self.proc.stdin is not None:
+            self.proc.stdin.close()
         for reader in self._readers:  # they stop at the end of the streams, which the child's exit closes
             reader.join(timeout=60)
 

@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 import os
 import shutil
+import signal
 import subprocess
 import sys
 
@@ -124,3 +125,12 @@ def test_the_compile_notice_reads_numbas_cache_and_comes_only_when_it_will_compi
     cold = subprocess.run([sys.executable, "-c", "from cosmos_lang.cli.common import kernels_compiled; print(kernels_compiled())"],
                           capture_output=True, text=True, env={**os.environ, "NUMBA_CACHE_DIR": str(tmp_path / "empty")})
     assert cold.stdout.strip() == "False", cold.stderr
+
+
+def test_sigterm_ends_a_repl_at_once_rather_than_being_taken_for_ctrl_c(cosmos_child):
+    # the REPL takes Ctrl-C as "drop the line"; SIGTERM keeps its default: the process ends
+    child = cosmos_child("repl", stdin=subprocess.PIPE)  # stdin stays open: the session waits for input
+    child.wait_for(r"joints \(")  # the session is up, at its prompt
+    child.send_signal(signal.SIGTERM)
+    code, out, err = child.finish()
+    assert code == -signal.SIGTERM, (out, err)

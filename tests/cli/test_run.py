@@ -129,7 +129,7 @@ def test_an_error_that_a_signal_caused_is_reported_as_the_interruption(capsys, m
     def interrupted_import(args):
         try:
             os.kill(os.getpid(), signal.SIGTERM)  # the handler raises here, in this thread
-            time.sleep(60)  # never reached: the signal is handled at once
+            pytest.fail("the signal was not taken")
         except KeyboardInterrupt as exc:
             raise ImportError("initialization failed") from exc
         return 0
