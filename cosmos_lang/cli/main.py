@@ -65,7 +65,7 @@ def parse(parser: argparse.ArgumentParser, argv: list[str] | None) -> argparse.N
         words = sys.argv[1:] if argv is None else list(argv)
         commands = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
         sub = commands.choices.get(args.command)
-        after_command = args.command is not None and extras[0] in words[words.index(args.command) + 1:]
+        after_command = args.command in words and extras[0] in words[words.index(args.command) + 1:]
         (sub if sub is not None and after_command else parser).error(f"unrecognized arguments: {' '.join(extras)}")
     return args
 
