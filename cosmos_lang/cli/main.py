@@ -36,21 +36,25 @@ examples:
   cosmos hold qn --seconds 2       hold qn under gravity compensation, print the error
   cosmos validate --json v.json    measure the controller against the paper's claims
   cosmos bench                     time the controller against a bare mj_step
+  cosmos traceback run.npz         the traceback a bug in COSMOS left in a recording (for a bug report)
 
-exit codes: 0 success, 1 the task failed, 2 bad input or misuse, 130 interrupted (Ctrl-C, SIGTERM,
+exit codes: 0 success, 1 the task failed (or a bug in COSMOS: one line; --debug shows its traceback), 2 bad input or misuse, 130 interrupted (Ctrl-C, SIGTERM,
 SIGHUP: a run still writes its recording), 141 the output pipe closed early (e.g. `| head`)."""
 
 
 def build_parser() -> argparse.ArgumentParser:
-    from cosmos_lang.cli import bench, check, hold, info, plot, repl, replay, run, validate
+    from cosmos_lang.cli import bench, check, debug, hold, info, plot, repl, replay, run, validate
 
     parser = argparse.ArgumentParser(
         prog="cosmos", description=DESCRIPTION, epilog=EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter
     )
     parser.add_argument("--version", action="version", version=f"cosmos {__version__}")
+    debug.add_debug_option(parser)
     commands = parser.add_subparsers(dest="command", metavar="COMMAND")
-    for module in (run, check, plot, replay, repl, info, hold, validate, bench):
+    for module in (run, check, plot, replay, repl, info, hold, validate, bench, debug):
         module.add_parser(commands)
+    for sub in commands.choices.values():
+        debug.add_debug_option(sub)
     return parser
 
 
@@ -72,7 +76,7 @@ def parse(parser: argparse.ArgumentParser, argv: list[str] | None) -> argparse.N
 
 def main(argv: list[str] | None = None) -> int:
     with interrupts() as received:
-        command = "cosmos"
+        command, args = "cosmos", None
         try:
             parser = build_parser()
             args = parse(parser, argv)
@@ -94,9 +98,11 @@ def main(argv: list[str] | None = None) -> int:
             return EXIT_USAGE
         except KeyboardInterrupt as exc:
             return _interrupted(command, str(exc) or received.name)
-        except Exception:
-            if received.signum is None:
-                raise  # a bug of ours: the traceback is what a developer needs
+        except Exception as exc:
+            if received.signum is None:  # a bug of ours: one line, the traceback behind --debug
+                from cosmos_lang.cli.debug import debug_requested, report_internal_error
+
+                return report_internal_error(exc, args is not None and debug_requested(args), command)
             # a signal during start-up surfaces as whatever the code it hit makes of it (a C extension's
             # import turns it into ImportError): it is still the interruption
             return _interrupted(command, received.name)

@@ -6,6 +6,7 @@ import argparse
 import sys
 
 from cosmos_lang.cli.common import say_if_compiling
+from cosmos_lang.cli.debug import debug_requested
 from cosmos_lang.errors import CosmosError
 
 DESCRIPTION = """\
@@ -89,7 +90,7 @@ def run(args) -> int:
         return 2
     view = _start_view(session) if args.viz else None
     try:
-        return repl(session, make_reader(session), keep_going=args.keep_going)
+        return repl(session, make_reader(session), keep_going=args.keep_going, debug=debug_requested(args))
     finally:
         if view is not None:
             view.close()

@@ -140,7 +140,11 @@ def _report(args, program: Path, result, record: Path | None, view, out) -> None
     if not args.quiet:
         out.print(render_summary(result))
     status = {"success": "ok", "failed": "FAILED", "interrupted": "INTERRUPTED"}[result.status]
-    out.print(f"{program}: {status}: {result.message}", soft_wrap=True)
+    from cosmos_lang.cli.debug import debug_requested
+    from cosmos_lang.runtime.outcome import outcome_line
+
+    message = outcome_line(result, debug_requested(args), lambda text: print(text, file=sys.stderr))
+    out.print(f"{program}: {status}: {message}", soft_wrap=True)
     if result.recording_path:
         path = result.recording_path
         taken = f"; {record} was written by another run meanwhile" if args.record and Path(path) != record else ""

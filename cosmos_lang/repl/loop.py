@@ -19,7 +19,7 @@ from cosmos_lang.lang.source import CompileError, CompileErrors
 from cosmos_lang.repl.commands import Quit, command_of, run_command
 from cosmos_lang.repl.lines import LineMap
 from cosmos_lang.repl.state import Outcome, ReplSession, where_text
-from cosmos_lang.runtime.outcome import INTERRUPTED, ExpectationResult
+from cosmos_lang.runtime.outcome import INTERRUPTED, ExpectationResult, describe_internal_error, outcome_line
 from cosmos_lang.wording import counted
 
 BANNER = "COSMOS REPL: the simulated PUMA 560 is at its start. `help` lists the monitor commands; Ctrl-D ends."
@@ -50,7 +50,7 @@ class Failure:
     what: str
 
 
-def report(outcome: Outcome, write: Callable[[str], None], goes_on: bool = True) -> Failure | None:
+def report(outcome: Outcome, write: Callable[[str], None], goes_on: bool = True, debug: bool = False) -> Failure | None:
     """What an input's failure means, said once (its segments and expectations were reported as they
     ended); returns the failure, or None if the input succeeded."""
     result, lines = outcome.result, outcome.lines
@@ -66,7 +66,7 @@ def report(outcome: Outcome, write: Callable[[str], None], goes_on: bool = True)
     elif failed_expect is not None:  # its line said FAILED, and the arm did not stop
         where, what = failed_expect.line, "an expectation failed"
     else:  # `stop`, a fault between motions, Ctrl-C between motions: not said yet
-        where, what = lines.input_line, lines.relocate(result.message)
+        where, what = lines.input_line, lines.relocate(outcome_line(result, debug, write))
         said = what if what.startswith(result.status) else f"{result.status}: {what}"  # not "interrupted: interrupted ..."
         write(said + ("; the session goes on" if goes_on else ""))
     return Failure(code, _input_line(lines, where), what)
@@ -90,11 +90,12 @@ def _on_input_lines(error: CompileError, first_line: int) -> CompileError:
 
 
 def handle(session: ReplSession, text: str, write: Callable[[str], None], first_line: int | None = None,
-           goes_on: bool = True) -> Failure | None:
+           goes_on: bool = True, debug: bool = False) -> Failure | None:
     """One input; mistakes are shown (caret messages), failures said once. Quit ends the session.
 
     `first_line`: the input's first line when the lines are numbered through the input (a pipe).
-    Returns what went wrong, if anything: a bad statement (exit 2) or a failed task (exit 1).
+    Returns what went wrong, if anything: a bad statement (exit 2) or a failed task (exit 1; also a bug
+    in COSMOS, said in one line, its traceback shown with `debug`).
     """
     if not text.strip():
         return None
@@ -104,7 +105,7 @@ def handle(session: ReplSession, text: str, write: Callable[[str], None], first_
         if command is not None:
             run_command(session, command, write, first_line)
             return None
-        return report(session.execute(text, first_line), write, goes_on)
+        return report(session.execute(text, first_line), write, goes_on, debug)
     except CompileError as error:
         write(_on_input_lines(error, line).format())
         return Failure(EXIT_BAD_INPUT, line, "a bad statement")
@@ -112,10 +113,15 @@ def handle(session: ReplSession, text: str, write: Callable[[str], None], first_
         where = f"{INPUT}:{line}: " if first_line is not None else ""
         write(f"{where}error: {error}")
         return Failure(EXIT_BAD_INPUT, line, f"`{command.word}` failed" if command is not None else "a bad input")
+    except (Quit, KeyboardInterrupt):
+        raise
+    except Exception as error:  # a bug of ours: one line, and the session goes on
+        write(describe_internal_error(error, debug, write))
+        return Failure(EXIT_TASK_FAILED, line, "an internal error")
 
 
 def repl(session: ReplSession, reader, write: Callable[[str], None] = print, *, script: bool | None = None,
-         keep_going: bool = False, warn: Callable[[str], None] | None = None) -> int:
+         keep_going: bool = False, warn: Callable[[str], None] | None = None, debug: bool = False) -> int:
     """Read and run inputs until Ctrl-D, `quit` or the end of the input; returns the exit code.
 
     `script` (default: the reader numbers its lines, i.e. the input is not a terminal): the lines
@@ -144,7 +150,7 @@ def repl(session: ReplSession, reader, write: Callable[[str], None] = print, *, 
             break
         first_line = reader.first_line if script else None
         try:
-            failure = handle(session, text, write, first_line, goes_on)
+            failure = handle(session, text, write, first_line, goes_on, debug)
         except Quit:
             break
         except KeyboardInterrupt:  # Ctrl-C outside a motion (which the executor turns into a result)

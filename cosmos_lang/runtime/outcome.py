@@ -2,7 +2,10 @@
 
 from __future__ import annotations
 
+import shlex
+import traceback as tb
 from dataclasses import asdict, dataclass, field
+from typing import Callable
 
 # how a segment ended
 REACHED = "reached"  # the motion arrived (or a dwell's time ran out)
@@ -84,3 +87,33 @@ def internal_error(error: BaseException) -> str:
     """The one line a user gets for an exception COSMOS did not mean to raise (a bug of ours, not theirs)."""
     text = str(error)
     return f"internal error (a bug in COSMOS): {type(error).__name__}" + (f": {text}" if text else "")
+
+
+SHOW_TRACEBACK = "cosmos traceback"  # the command that prints the traceback a recording kept
+
+
+def describe_internal_error(error: BaseException, debug: bool, show: Callable[[str], None]) -> str:
+    """The user's line for the bug `error`; with `debug` its traceback is shown first (`show`: print-like)."""
+    if debug:
+        show("".join(tb.format_exception(error)).rstrip("\n"))
+    return f"{internal_error(error)}; {'the traceback is above' if debug else 'rerun with --debug to see the traceback'}"
+
+
+def traceback_advice(recording_path: str | None, debug: bool) -> str:
+    """Where the traceback of a run's internal error is, for the user's line."""
+    if debug:
+        return "the traceback is above" + (" and in the recording" if recording_path else "")
+    if recording_path:
+        return (f"the traceback is in the recording ({SHOW_TRACEBACK} {shlex.quote(recording_path)} prints it), "
+                "or rerun with --debug")
+    return "rerun with --debug to see the traceback"
+
+
+def outcome_line(result: RunResult, debug: bool, show: Callable[[str], None]) -> str:
+    """`result.message`, and after an internal error where its traceback is; with `debug` it is shown
+    first (through `show`, print-like)."""
+    if result.traceback is None:
+        return result.message
+    if debug:
+        show(result.traceback.rstrip("\n"))
+    return f"{result.message}; {traceback_advice(result.recording_path, debug)}"

@@ -178,6 +178,8 @@ def concatenate(pieces: list[Piece], *, program: str, source: str, start_q_rad, 
         "parameter_rate_hz": last["parameter_rate_hz"],
         "status": status,
         "message": message,
+        # the bugs in COSMOS that ended inputs of the session (each piece keeps its own), or None
+        "traceback": "\n".join(t for p in pieces if (t := p.recording.meta.get("traceback"))) or None,
         "summary": {"segments": [s for p in pieces for s in p.recording.meta["summary"].get("segments", [])],
                     "expectations": expectations},
     }

@@ -156,3 +156,18 @@ def test_saving_after_a_tool_change_says_the_program_has_one_tool(session, tmp_p
     session.execute("tool peg")
     [warning] = session.save_warnings()
     assert "`tool probe` to `tool peg`" in warning and "one tool, `tool peg`" in warning
+
+
+class _BrokenObserver:
+    def tick(self, t_s, recorder):
+        raise KeyError("arm")
+
+
+def test_a_bug_that_ended_an_input_keeps_its_traceback_in_the_sessions_recording(session):
+    session.observers = (_BrokenObserver(),)
+    outcome = session.execute("wait 50 ms")
+    assert outcome.result.traceback is not None and "internal error (a bug in COSMOS)" in outcome.result.message
+    session.observers = ()
+    assert session.execute("wait 10 ms").result.ok
+    meta = session.recording().meta
+    assert meta["traceback"] == outcome.result.traceback and "KeyError: 'arm'" in meta["traceback"]
