@@ -67,6 +67,7 @@ class Checker:
     def __init__(self, sources: Sources):
         self.sources = sources
         self.tool_pose_at = None  # q [rad] -> the tool point's Pose there (set by the compiler, which has the arm)
+        self.moving_used: list[str] = []  # the moving obstacles named as values, in order (see `distance to`)
 
     def error(self, message: str, span: Span, hint: str | None = None) -> CompileError:
         return self.sources.error(message, span, hint)
@@ -146,7 +147,9 @@ class Checker:
         if binding.kind == "flag":
             return Measured(plan.Flag(e.name))
         if binding.kind == "object":
-            return Frame(binding.value.pose)
+            if getattr(binding.value, "moving", False):
+                self.moving_used.append(e.name)
+            return Frame(binding.value.pose)  # a moving obstacle's pose at time 0
         if binding.kind == "captured":
             return CapturedFrame(Pose(), e.name, Pose())
         return binding.value
@@ -273,7 +276,18 @@ class Checker:
         return Reading(plan.PositionValue(AXIS_INDEX[e.axis], self.frame_spec(e.frame, scope)), U.LENGTH)
 
     def _eval_DistanceReading(self, e: ast.DistanceReading, scope):
-        target = self.target(self.eval(e.target, scope), e.target.span)
+        used = len(self.moving_used)
+        value = self.eval(e.target, scope)
+        moving = self.moving_used[used:]
+        if moving:
+            if not isinstance(e.target, ast.Name):
+                raise self.error(
+                    f"obstacle '{moving[0]}' moves: a frame built from it is where it was at the start",
+                    e.target.span,
+                    f"measure to where it is now with `distance to {moving[0]}`",
+                )
+            return Reading(plan.DistanceValue(plan.ObstacleTarget(e.target.name, value.pose)), U.LENGTH)
+        target = self.target(value, e.target.span)
         if isinstance(target, plan.JointTarget):
             if self.tool_pose_at is None:
                 raise self.error("`distance to` needs a frame here, not joints", e.target.span)

@@ -173,7 +173,8 @@ def object_decl(decl: ast.ObjectDecl, checker: Checker, scope: Scope):
         elif option.kind == "velocity":
             motion = ConstantVelocity(_velocity(checker.eval(option.values[0], scope), checker, option.values[0].span))
         else:
-            motion = _waypoints(option, checker, scope, pose)
+            motion = _waypoints(option, checker, scope)
+            pose = motion.poses[0]  # the path's poses are world poses and replace `at` (docs/language.md, section 7)
     if repulsion is not None:
         force, at = repulsion[0], repulsion[1]
         if not at < rho0:
@@ -189,12 +190,12 @@ def _velocity(value, checker: Checker, span) -> tuple[float, float, float]:
     return tuple(i.value for i in value.items)
 
 
-def _waypoints(option: ast.ObjectOption, checker: Checker, scope: Scope, at: Pose) -> Waypoints:
-    """The path's waypoints are frames in the obstacle's `at` frame."""
+def _waypoints(option: ast.ObjectOption, checker: Checker, scope: Scope) -> Waypoints:
+    """The path's waypoints: world poses of the obstacle's frame at the given times."""
     times, poses = [], []
     for time_expr, frame_expr in zip(option.values[0::2], option.values[1::2]):
         times.append(checker.expect_dim(checker.eval(time_expr, scope), U.TIME, "a waypoint's time", time_expr.span))
-        poses.append(at @ checker.expect_frame(checker.eval(frame_expr, scope), "a waypoint", frame_expr.span))
+        poses.append(checker.expect_frame(checker.eval(frame_expr, scope), "a waypoint", frame_expr.span))
     if len(times) < 2 or any(b <= a for a, b in zip(times, times[1:])):
         raise checker.error("a path needs at least two waypoints at increasing times", option.span)
     return Waypoints(tuple(times), tuple(poses))

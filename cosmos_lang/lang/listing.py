@@ -31,6 +31,8 @@ def target_text(target) -> str:
     if isinstance(target, plan.RelativeTarget):
         frame = target.frame if isinstance(target.frame, str) else "a fixed frame"
         return f"by {pose_text(target.delta)} in {frame}"
+    if isinstance(target, plan.ObstacleTarget):
+        return f"obstacle {target.name} (moving: where it is now)"
     return "-"
 
 

@@ -70,7 +70,15 @@ class JointTarget:
     q_rad: tuple[float, ...]
 
 
-Target = Union[PoseTarget, CapturedTarget, RelativeTarget, JointTarget]
+@dataclass(frozen=True)
+class ObstacleTarget:
+    """The frame of the moving obstacle `name` where it is at the tick (`distance to NAME`); `start`: at time 0."""
+
+    name: str
+    start: Pose
+
+
+Target = Union[PoseTarget, CapturedTarget, RelativeTarget, JointTarget, ObstacleTarget]
 
 
 # ---------------------------------------------------------------- conditions (evaluated every servo tick)

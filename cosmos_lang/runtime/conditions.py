@@ -5,7 +5,8 @@ that tick's measurement, whatever it was before (an `until force > 5 N` that
 starts in contact fires at once, not never). Forces and moments are those
 the robot applies to the environment, from the wrist sensor, moved to the
 tool point; a reading "in" a frame gives its components along that frame's
-axes (the moment still about the tool point).
+axes (the moment still about the tool point). `distance to` a moving obstacle
+measures to where the obstacle is at the tick's time.
 """
 
 from __future__ import annotations
@@ -21,6 +22,7 @@ from cosmos_lang.geometry.pose import Pose
 from cosmos_lang.lang import plan
 from cosmos_lang.lang.plan import CONTACT_THRESHOLD_N
 from cosmos_lang.runtime.targets import resolve_pose
+from cosmos_lang.setpoints.obstacles import Obstacle
 
 
 @dataclass
@@ -33,6 +35,8 @@ class Sensed:
     clearance_m: float = float("inf")  # smallest arm-obstacle distance, at the last parameter evaluation
     captured: dict[str, Pose] = field(default_factory=dict)  # `here` poses
     flags: dict[str, bool] = field(default_factory=dict)  # which labelled condition stopped its motion
+    time_s: float = 0.0  # [s] the task time of this measurement (where the moving obstacles are)
+    obstacles: dict[str, Obstacle] = field(default_factory=dict)  # the plan's obstacles, by name
 
 
 Predicate = Callable[[Sensed], bool]
@@ -88,6 +92,14 @@ def reader(value) -> Reader:
         return coordinate
     if isinstance(value, plan.DistanceValue):
         target = value.target
+        if isinstance(target, plan.ObstacleTarget):
+            name = target.name
+
+            def to_obstacle(s: Sensed) -> float:
+                p = s.obstacles[name].pose_at(s.time_s)[0].position_m
+                return math.dist(p, s.position_m)
+
+            return to_obstacle
         return lambda s: float(np.linalg.norm(resolve_pose(target, s.captured).position - s.position_m))
     if isinstance(value, plan.ClearanceValue):
         return lambda s: s.clearance_m

@@ -51,7 +51,8 @@ class SegmentRunner:
         q = self.plant.q
         self.state = self.controller.new_state(None)
         T = self.arm.tool_pose(q)
-        self.sensed = Sensed(np.zeros(6), T[:3, 3].copy(), T[:3, :3].copy())
+        self.sensed = Sensed(np.zeros(6), T[:3, 3].copy(), T[:3, :3].copy(), time_s=self.t,
+                             obstacles={o.name: o for o in executor.plan.obstacles})
         self.out = np.zeros(K.OUT_SIZE)
         self.hold = Pose.from_matrix(T)  # what a dwell holds: the last target reached, or where the arm is
         self.compliance: Compliance | None = None  # of the last segment (a selection blends out in its frame)
@@ -218,8 +219,9 @@ class SegmentRunner:
             self._saturated_since_s = self.t
         self.ex.recorder.tick(self.t, self.out, row, crow, pc, line, evaluated, saturated, self.loop.clearance_m,
                               self.plant.applied_torque)
-        self.t += self.period_s
         s, out = self.sensed, self.out
+        s.time_s = self.t  # the time of this measurement, as the recording logs it
+        self.t += self.period_s
         s.wrench_world = out[K.O_WRENCH_WORLD : K.O_WRENCH_WORLD + 6].copy()
         s.position_m = out[K.O_POS : K.O_POS + 3].copy()
         s.rotation = out[K.O_ROT : K.O_ROT + 9].reshape(3, 3).copy()

@@ -201,3 +201,27 @@ def test_a_failed_declaration_is_one_error_not_one_per_use(errors_of):
 def test_distance_to_takes_a_call(compile_ok):
     [segment] = compile_ok(f"move to {A} until distance to trans(550 mm, -150 mm, 250 mm) < 1 mm").instructions
     assert isinstance(segment.stops[0].condition.left, plan.DistanceValue)
+
+
+def test_a_moving_path_is_made_of_world_poses(compile_ok):
+    """The path's poses are world poses and replace `at` (docs/language.md, section 7), wherever `at` is."""
+    p = compile_ok(
+        "obstacle ball sphere radius 50 mm at trans(800 mm, 30 mm, 470 mm)\n"
+        "    moving path (0 s: trans(800 mm, 30 mm, 470 mm), 2 s: trans(800 mm, 230 mm, 470 mm) * rotz(90 deg))\n"
+    )
+    [ball] = p.obstacles
+    np.testing.assert_allclose(ball.pose_at(0.0)[0].position_m, (0.8, 0.03, 0.47), atol=1e-12)
+    np.testing.assert_allclose(ball.pose_at(1.0)[0].position_m, (0.8, 0.13, 0.47), atol=1e-12)
+    np.testing.assert_allclose(ball.pose_at(5.0)[0].matrix()[:3, :2], [[0, -1], [1, 0], [0, 0]], atol=1e-12)
+    assert ball.pose == ball.pose_at(0.0)[0]  # its frame, as a value, is where the path starts
+
+
+def test_distance_to_a_moving_obstacle_measures_to_where_it_is(compile_ok, error_of):
+    moving = "obstacle ball sphere radius 50 mm at trans(800 mm, 0 mm, 400 mm) moving velocity (0 mm/s, 10 mm/s, 0 mm/s)\n"
+    fixed = "obstacle post sphere radius 50 mm at trans(800 mm, 0 mm, 400 mm)\n"
+    [until] = compile_ok(moving + "wait until distance to ball < 100 mm").instructions[0].stops
+    assert until.condition.left.target == plan.ObstacleTarget("ball", plan.Pose((0.8, 0.0, 0.4)))
+    [until] = compile_ok(fixed + "wait until distance to post < 100 mm").instructions[0].stops
+    assert until.condition.left.target == plan.PoseTarget(plan.Pose((0.8, 0.0, 0.4)))
+    error = error_of(moving + "wait until distance to (ball * trans(0 mm, 0 mm, 50 mm)) < 100 mm")
+    assert "moves" in error.message and "distance to ball" in error.hint

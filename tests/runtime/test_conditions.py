@@ -8,7 +8,9 @@ import pytest
 from cosmos_lang.geometry.pose import Pose
 from cosmos_lang.geometry.transforms import rotx
 from cosmos_lang.lang import plan
+from cosmos_lang.geometry.shapes import PlacedShape, Sphere
 from cosmos_lang.runtime.conditions import Sensed, observed, predicate, reader
+from cosmos_lang.setpoints.obstacles import ConstantVelocity, Obstacle
 
 DOWN = rotx(np.pi)[:3, :3]  # the tool pointing down
 
@@ -57,6 +59,14 @@ def test_distance_and_clearance():
     far = reader(plan.DistanceValue(plan.PoseTarget(Pose((0.5, 0.0, 0.0)))))
     assert far(sensed(position=(0.5, 0.0, 0.3))) == pytest.approx(0.3)
     assert reader(plan.ClearanceValue())(sensed(clearance_m=0.012)) == pytest.approx(0.012)
+
+
+def test_distance_to_a_moving_obstacle_is_to_where_it_is_at_the_time_of_the_tick():
+    ball = Obstacle("ball", (PlacedShape(Sphere(0.05)),), Pose((0.5, 0.0, 0.0)), motion=ConstantVelocity((0.0, 0.1, 0.0)))
+    distance = reader(plan.DistanceValue(plan.ObstacleTarget("ball", ball.pose)))
+    at = dict(position=(0.5, 0.0, 0.3), obstacles={"ball": ball})
+    assert distance(sensed(time_s=0.0, **at)) == pytest.approx(0.3)
+    assert distance(sensed(time_s=4.0, **at)) == pytest.approx(0.5)  # moved 0.4 m along y: a 0.3-0.4-0.5 triangle
 
 
 def test_observed_names_the_values_compared():

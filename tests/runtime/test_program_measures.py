@@ -1,0 +1,63 @@
+"""What a run reports, checked against its own recording: moving obstacles' poses, `distance to` them, errors.
+
+Each test runs a short program on the simulated arm and recomputes the
+quantity from the recording's channels (time, tool position, obstacle
+positions, pose error, selection), independently of how the runtime computed it.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from cosmos_lang import compile_source, load_recording
+from cosmos_lang.runtime.api import run_plan
+
+
+def run(text: str, tmp_path):
+    result, _ = run_plan(compile_source(text, "t.cos"), record=tmp_path / "r.npz")
+    return result, load_recording(tmp_path / "r.npz")
+
+
+def test_a_moving_path_passes_through_its_world_poses(tmp_path):
+    """docs/language.md, section 7: the path's poses are world poses and replace `at` (they are not placed in `at`)."""
+    text = """tool peg
+start at qdown
+obstacle ball sphere radius 20 mm at trans(800 mm, 30 mm, 470 mm) influence 10 mm
+    moving path (0 s: trans(800 mm, 30 mm, 470 mm), 1 s: trans(800 mm, 230 mm, 470 mm))
+wait 1.2 s
+"""
+    result, rec = run(text, tmp_path)
+    assert result.ok, result.message
+    ball = rec.obstacle_position_m[:, 0]
+    t = rec.time_s
+    # linear in time from (800, 30, 470) mm at 0 s to (800, 230, 470) mm at 1 s, held after
+    expected = np.array([0.8, 0.03, 0.47]) + np.clip(t, 0.0, 1.0)[:, None] * np.array([0.0, 0.2, 0.0])
+    np.testing.assert_allclose(ball, expected, atol=1e-9)
+    assert ball[0] == pytest.approx([0.8, 0.03, 0.47], abs=1e-9)  # not (1600, 60, 940) mm: the start is where it was declared
+
+
+def test_distance_to_a_moving_obstacle_is_to_where_it_is_at_that_tick(tmp_path):
+    """`until distance to ball > 350 mm` fires on the first tick the recording puts the ball that far away."""
+    # the tool starts at about (596, -150, 501) mm: the ball starts 300 mm below it and moves along +y
+    text = """tool peg
+start at qdown
+obstacle ball sphere radius 20 mm at trans(600 mm, -150 mm, 200 mm) influence 10 mm
+    moving velocity (0 mm/s, 200 mm/s, 0 mm/s)
+print distance to ball
+wait until distance to ball > 350 mm or timeout 3 s as late
+expect not late
+"""
+    plan = compile_source(text, "t.cos")
+    result, rec = run(text, tmp_path)
+    assert result.ok, result.message
+    ball = rec.obstacle_position_m[:, 0]
+    np.testing.assert_allclose(ball[0], [0.6, -0.15, 0.2], atol=1e-9)
+    distance = np.linalg.norm(rec.position_m - ball, axis=1)
+    wait = plan.instructions.index(plan.segments()[0])
+    ticks = np.flatnonzero(rec.instruction == wait)
+    assert distance[ticks[-1]] > 0.35 >= distance[ticks[-2]]  # the condition held first on the segment's last tick
+    assert rec.time_s[ticks[-1]] > 0.5  # the ball had moved on: not the distance to where it was declared (300 mm)
+    # `print distance to ball`, before the wait, measured to where the ball was then (the last tick before it)
+    printed_m = float(result.printed[0].split()[0]) * 1e-3
+    assert printed_m == pytest.approx(distance[ticks[0] - 1], abs=1e-4)
