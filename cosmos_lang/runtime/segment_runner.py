@@ -241,9 +241,18 @@ class SegmentRunner:
         result.max_force_N = max(result.max_force_N, math.hypot(*self.sensed.wrench_world[:3]))
         if len(self.loop.clearance_m):
             result.min_clearance_mm = min(result.min_clearance_mm, float(np.min(self.loop.clearance_m)) * 1e3)
-        weights = self.out[K.O_SEL : K.O_SEL + 3]
-        if np.all(weights > 0.5):
-            result.max_error_mm = max(result.max_error_mm, math.hypot(*self.out[K.O_ERR : K.O_ERR + 3]) * 1e3)
+        result.max_error_mm = max(result.max_error_mm, self.position_error_m() * 1e3)
+
+    def position_error_m(self) -> float:
+        """The position error on the position-controlled axes: |Omega C^T (x_d - x)| [m].
+
+        Omega is the selection in the compliance frame C (1 position, 0 force,
+        blending in between; Khatib 1987, section 9): a force axis's position
+        error is what the force control lets go, not an error.
+        """
+        c = self.compliance_frame_rotation()
+        e_frame = c.T @ self.out[K.O_ERR : K.O_ERR + 3]
+        return float(np.linalg.norm(self.out[K.O_SEL : K.O_SEL + 3] * e_frame))
 
     def _stiff_axes(self, compliance: Compliance, crow: np.ndarray) -> np.ndarray:
         """Which compliance-frame axes must settle: position-controlled with a stiffness."""

@@ -61,3 +61,30 @@ expect not late
     # `print distance to ball`, before the wait, measured to where the ball was then (the last tick before it)
     printed_m = float(result.printed[0].split()[0]) * 1e-3
     assert printed_m == pytest.approx(distance[ticks[0] - 1], abs=1e-4)
+
+
+def test_the_max_error_of_a_force_controlled_motion_is_that_of_its_position_axes(tmp_path):
+    """The summary's max error is |Omega C^T e| over the segment's ticks, C the compliance frame (here the tool's)."""
+    text = """tool peg
+start at qdown
+fixture table box size(400 mm, 400 mm, 20 mm) at trans(600 mm, -150 mm, 290 mm)
+move to trans(600 mm, -150 mm, 330 mm) * rotx(180 deg) speed 200 mm/s
+move by trans(0 mm, 0 mm, 60 mm) in tool speed 20 mm/s until force z in tool > 3 N as touched or timeout 5 s
+comply in tool with z force 10 N limit 20 mm/s {
+    move by trans(60 mm, 0 mm, 0 mm) speed 30 mm/s
+}
+depart 30 mm
+"""
+    plan = compile_source(text, "t.cos")
+    result, rec = run(text, tmp_path)
+    assert result.ok, result.message
+    for segment in result.segments:
+        # every compliance frame of this program is the tool's (a position-only motion's error does not depend on it)
+        ticks = rec.instruction == segment.instruction
+        e_frame = np.einsum("nji,nj->ni", rec.rotation[ticks], rec.error[ticks, :3])  # C^T e, C = R_world_tool
+        expected_mm = 1e3 * np.max(np.linalg.norm(rec.selection[ticks, :3] * e_frame, axis=1))
+        assert segment.max_error_mm == pytest.approx(expected_mm, rel=1e-9, abs=1e-9), segment.statement
+    slide = result.segments[2]
+    assert plan.instructions[slide.instruction].compliance.force_axes[2]
+    assert slide.max_error_mm > 0.5  # the sliding axis lags: not the 0.00 mm of a motion whose force axis hid it
+    assert rec.meta["summary"]["segments"][2]["max_error_mm"] == slide.max_error_mm  # the recording says the same
