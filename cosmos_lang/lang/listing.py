@@ -7,6 +7,7 @@ import numpy as np
 from cosmos_lang.geometry.pose import Pose
 from cosmos_lang.geometry.transforms import rpy_from_matrix
 from cosmos_lang.lang import plan
+from cosmos_lang.setpoints.motion import MotionLimits
 
 AXES = ("x", "y", "z", "rx", "ry", "rz")
 OPS = {"<": "<", "<=": "<=", ">": ">", ">=": ">=", "==": "==", "!=": "!="}
@@ -90,10 +91,28 @@ def _printed(item) -> str:
     return _operand(item)
 
 
+def _limits(s: plan.Segment) -> str:
+    """The speed limit of a Cartesian motion, and every limit or profile that is not the default."""
+    limits, default, text = s.limits, MotionLimits(), ""
+    if s.kind in ("line", "goal"):
+        text += f"  v<={1e3 * limits.v_max_m_s:g} mm/s"
+        if limits.w_max_rad_s != default.w_max_rad_s:
+            text += f"  w<={np.degrees(limits.w_max_rad_s):g} deg/s"
+        if s.kind == "line" and limits.a_max_m_s2 != default.a_max_m_s2:
+            text += f"  a<={1e3 * limits.a_max_m_s2:g} mm/s^2"
+    elif s.kind == "joints":
+        if limits.w_max_rad_s != default.w_max_rad_s:
+            text += f"  qd<={np.degrees(limits.w_max_rad_s):g} deg/s"
+        if limits.alpha_max_rad_s2 != default.alpha_max_rad_s2:
+            text += f"  qdd<={np.degrees(limits.alpha_max_rad_s2):g} deg/s^2"
+    if s.profile != "trapezoidal":
+        text += "  smooth"
+    return text
+
+
 def _segment(s: plan.Segment) -> str:
     text = f"{s.kind:<6} {target_text(s.target) if s.target is not None else ''}".rstrip()
-    if s.kind in ("line", "goal"):
-        text += f"  v<={1e3 * s.limits.v_max_m_s:g} mm/s"
+    text += _limits(s)
     if s.compliance is not None:
         force = [AXES[i] for i, f in enumerate(s.compliance.force_axes) if f]
         text += f"  comply(force {' '.join(force) or '-'})"

@@ -84,3 +84,18 @@ def test_the_listing_numbers_instructions_and_names_their_source_lines():
     assert lines[2].split()[:2] == ["1", "line"] and "until force z in tool > 3 N as landed" in lines[2]
     assert lines[3].split()[:4] == ["2", "unless", "landed", "goto"]
     assert all(line.rstrip().rsplit(":", 1)[-1].isdigit() for line in lines[1:])
+
+
+def test_the_listing_shows_turn_accel_and_profile_when_given(compile_ok):
+    p = compile_ok(
+        "frame p = trans(600 mm, 0 mm, 300 mm) * rotx(180 deg)\n"
+        "move to p speed 100 mm/s accel 500 mm/s^2 turn 45 deg/s profile smooth\n"
+        "go to p turn 30 deg/s\n"
+        "move joints to qn speed 30 deg/s accel 90 deg/s^2 profile smooth\n"
+        "move to p\n"
+    )
+    line, goal, joints, plain = [row.split("  t.cos:")[0] for row in listing(p).splitlines()[1:]]
+    assert "v<=100 mm/s  w<=45 deg/s  a<=500 mm/s^2  smooth" in line
+    assert "v<=250 mm/s  w<=30 deg/s" in goal
+    assert "qd<=30 deg/s  qdd<=90 deg/s^2  smooth" in joints
+    assert plain.rstrip().endswith("v<=250 mm/s")  # the defaults are not repeated on every line
