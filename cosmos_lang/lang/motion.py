@@ -171,15 +171,23 @@ def _check_physical(compiler, kind, target, span) -> None:
             "the obstacle's repulsion would stop the arm short: move the target away or reduce the influence",
         )
     if kind == "line" and start is not None and compiler.compliance is None:
-        path = world.path_influence(start, goal)
-        if path is not None:
-            obstacle, distance, point = path
-            raise compiler.error(
-                f"the straight path passes {distance * 1e3:.0f} mm from obstacle '{obstacle.name}' at {describe_point(point)}, inside its influence distance",
-                span,
-                "use `go to` to let the obstacles steer the arm around, or move the path",
-            )
+        near = world.path_influence(start, goal)
+        if near is not None:
+            raise compiler.error(_path_message(near, start), span, "use `go to` to let the obstacles steer the arm around, or move the path")
     compiler.pose = goal if not compiler.compliance else None
+
+
+def _path_message(near, start: Pose) -> str:
+    """Where the tool point's straight path comes closest to the obstacle, in words."""
+    name, along_mm = near.obstacle.name, 1e3 * float(np.linalg.norm(near.on_path_m - start.position))
+    where = f"{describe_point(near.on_path_m)} on the path ({along_mm:.0f} mm from its start)"
+    if near.distance_m <= 0.0:
+        return f"the tool point's straight path runs into obstacle '{name}': {-near.distance_m * 1e3:.0f} mm deep at {where}"
+    return (
+        f"the tool point's straight path comes within {near.distance_m * 1e3:.0f} mm of obstacle '{name}', inside its "
+        f"influence distance ({near.obstacle.rho0_m * 1e3:.0f} mm): closest at {where}, "
+        f"to {describe_point(near.on_obstacle_m)} on the obstacle's surface"
+    )
 
 
 def _type(value) -> str:

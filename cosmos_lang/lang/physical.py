@@ -9,14 +9,25 @@ from __future__ import annotations
 
 import numpy as np
 
-from cosmos_lang.geometry.distance import point_signed_distance
+from dataclasses import dataclass
+
+from cosmos_lang.geometry.distance import capsule_distance, point_signed_distance
 from cosmos_lang.geometry.distance_shapes import kind_and_dims
 from cosmos_lang.geometry.pose import Pose
 from cosmos_lang.robot.ik import reach
 from cosmos_lang.robot.puma560 import Puma560
 from cosmos_lang.setpoints.obstacles import Obstacle
 
-PATH_SAMPLES = 50
+
+
+@dataclass(frozen=True)
+class Approach:
+    """A straight path's closest approach to an obstacle: its distance [m], the point on the path, the point on the obstacle."""
+
+    obstacle: Obstacle
+    distance_m: float  # < 0: the path runs into it (how deep its deepest point is)
+    on_path_m: np.ndarray
+    on_obstacle_m: np.ndarray
 
 
 class World:
@@ -65,20 +76,27 @@ class World:
         )
 
     def influence(self, point_m: np.ndarray) -> tuple[Obstacle, float] | None:
-        """The first static obstacle whose influence distance contains the point, and the distance."""
+        """The nearest static obstacle whose influence distance contains the point, and the distance."""
+        nearest = None
         for obstacle, kind, dims, R, p in self._local:
-            d = point_signed_distance(kind, dims, R.T @ (point_m - p))[0]
-            if d < obstacle.rho0_m:
-                return obstacle, float(d)
-        return None
+            d = float(point_signed_distance(kind, dims, R.T @ (point_m - p))[0])
+            if d < obstacle.rho0_m and (nearest is None or d < nearest[1]):
+                nearest = (obstacle, d)
+        return nearest
 
-    def path_influence(self, start: Pose, goal: Pose) -> tuple[Obstacle, float, np.ndarray] | None:
-        for s in np.linspace(0.0, 1.0, PATH_SAMPLES):
-            point = start.position + s * (goal.position - start.position)
-            hit = self.influence(point)
-            if hit is not None:
-                return hit[0], hit[1], point
-        return None
+    def path_influence(self, start: Pose, goal: Pose) -> Approach | None:
+        """The closest approach of the tool point's straight path to a static obstacle, if inside its influence.
+
+        Exact, not sampled: the distance from the segment to each primitive is minimised
+        over the whole segment (`capsule_distance` with a zero radius).
+        """
+        a, b = np.asarray(start.position, dtype=float), np.asarray(goal.position, dtype=float)
+        closest = None
+        for obstacle, kind, dims, R, p in self._local:
+            rho, *pair = capsule_distance(a, b, 0.0, kind, dims, R, p)
+            if rho < obstacle.rho0_m and (closest is None or rho < closest.distance_m):
+                closest = Approach(obstacle, float(rho), np.array(pair[0:3]), np.array(pair[3:6]))
+        return closest
 
 
 def describe_point(point: np.ndarray) -> str:

@@ -225,3 +225,24 @@ def test_distance_to_a_moving_obstacle_measures_to_where_it_is(compile_ok, error
     assert until.condition.left.target == plan.PoseTarget(plan.Pose((0.8, 0.0, 0.4)))
     error = error_of(moving + "wait until distance to (ball * trans(0 mm, 0 mm, 50 mm)) < 100 mm")
     assert "moves" in error.message and "distance to ball" in error.hint
+
+
+def test_a_path_error_reports_the_closest_approach_and_where_it_is(error_of):
+    """Not where the path enters the influence distance: the minimum distance, its point on the path and on the obstacle."""
+    ball = "obstacle ball sphere radius 50 mm at trans(500 mm, 0 mm, 300 mm) influence 100 mm\n"
+    path = "move to trans(600 mm, -150 mm, 300 mm) * rotx(180 deg)\nmove to trans(600 mm, 150 mm, 300 mm) * rotx(180 deg)\n"
+    # the segment x = 600 mm passes the centre at 100 mm: 50 mm from the surface, at (600, 0, 300), 150 mm along
+    message = error_of(ball + path).message
+    assert "comes within 50 mm of obstacle 'ball'" in message and "influence distance (100 mm)" in message
+    assert "closest at (600, 0, 300) mm on the path (150 mm from its start)" in message
+    assert "to (550, 0, 300) mm on the obstacle's surface" in message
+    # a path through the obstacle says so, with the depth of its deepest point
+    through = path.replace("600 mm, 150", "400 mm, 150")  # (600, -150) -> (400, 150) crosses the centre
+    assert "runs into obstacle 'ball': 50 mm deep at (500, 0, 300) mm on the path (180 mm from its start)" in error_of(ball + through).message
+
+
+def test_a_thin_obstacle_between_path_samples_is_not_missed(error_of):
+    """The closest approach is exact: a 2 mm sphere with a 3 mm influence in the middle of a 600 mm path is found."""
+    speck = "obstacle speck sphere radius 2 mm at trans(600 mm, 1 mm, 300 mm) influence 3 mm\n"
+    path = "move to trans(600 mm, -300 mm, 300 mm) * rotx(180 deg)\nmove to trans(600 mm, 300 mm, 300 mm) * rotx(180 deg)\n"
+    assert "runs into obstacle 'speck'" in error_of(speck + path).message
