@@ -119,9 +119,26 @@ class Compiler(Flow):
             except CompileError as error:
                 found = error.errors if isinstance(error, CompileErrors) else [error]
                 self.errors.extend(e for e in found if not isinstance(e, Reported))
+                self.after_error(statement, scope)
             if len(self.instructions) > MAX_UNROLLED:
                 raise self.too_big(f"the program expands to more than {MAX_UNROLLED} instructions", statement.span)
         del self.guards[saved_guards:]  # a guard holds to the end of its block
+
+    def after_error(self, statement, scope: Scope) -> None:
+        """Where the statements after one with an error are checked from (docs/language.md, section 12).
+
+        After a motion: from its intended goal if it is known, else from nowhere (the
+        pose-dependent checks resume at the next absolute motion). After a block, a call or an
+        include whose error kept its body from being compiled: from nowhere too.
+        """
+        from cosmos_lang.lang.motion import intended_pose
+
+        if isinstance(statement, (ast.Motion, ast.Wait)):
+            self.ensure_world()  # (the first motion: the pose it starts from is the start configuration's)
+            self.pose = intended_pose(self, statement, scope, self.pose)
+            self.moved = True
+        elif isinstance(statement, (ast.If, ast.While, ast.Repeat, ast.Comply, ast.CallStmt, ast.Include)):
+            self.pose = None
 
     def emit(self, instruction) -> int:
         self.instructions.append(instruction)

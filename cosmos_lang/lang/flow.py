@@ -138,6 +138,7 @@ class Flow:
                 errors = len(self.errors)
                 self.block(s.body, scope.child())
                 if len(self.errors) > errors:
+                    self.pose = None  # the passes not compiled would have moved on from here
                     return  # every further pass would repeat the error, and the condition may hang on it
                 condition = self.condition(s.condition, scope, "`while`")
                 if isinstance(condition, Measured):
@@ -173,6 +174,7 @@ class Flow:
             errors = len(self.errors)
             self.block(s.body, scope.child())
             if len(self.errors) > errors:
+                self.pose = None  # the passes not compiled would have moved on from here
                 return  # every further pass would repeat the error
             if len(self.instructions) > MAX_UNROLLED:
                 raise self.too_big(f"the program expands to more than {MAX_UNROLLED} instructions", s.span)

@@ -9,6 +9,7 @@ from cosmos_lang.lang import ast, plan
 from cosmos_lang.lang import units as U
 from cosmos_lang.lang.declarations import check_joint_limits
 from cosmos_lang.lang.physical import describe_point
+from cosmos_lang.lang.source import CompileError
 from cosmos_lang.lang.values import CapturedFrame, Frame, Joints, Measured
 from cosmos_lang.setpoints.motion import MotionLimits
 
@@ -96,6 +97,16 @@ def build_segment(compiler, s, scope) -> plan.Segment:
 
     limits, profile = _limits(s.options, checker, scope, s.kind)
     stops, timeout, label, labels = _stops(s.until, compiler, scope)
+    kind, target = motion_target(compiler, s, scope)
+    _check_physical(compiler, kind, target, s.target.span)
+    if stops:  # it may stop anywhere on the way
+        compiler.pose = None
+    return _segment(compiler, kind, target, limits, profile, stops, timeout, label, False, labels, s.span)
+
+
+def motion_target(compiler, s: ast.Motion, scope) -> tuple[str, plan.Target]:
+    """The segment kind and the target of a motion statement (not yet checked against the arm)."""
+    checker = compiler.checker
     value = checker.eval(s.target, scope)
     kind = {"move_to": "line", "move_by": "line", "approach": "line", "depart": "line", "go_to": "goal", "joints": "joints"}[s.kind]
     if s.kind in ("move_to", "go_to"):
@@ -119,10 +130,37 @@ def build_segment(compiler, s, scope) -> plan.Segment:
             raise compiler.error(f"`move joints to` needs a joint configuration, got {_type(value)}", s.target.span, "qn, qr, ... or joints(...)")
         check_joint_limits(value.q_rad, checker, s.target.span, compiler.params)
         target = plan.JointTarget(value.q_rad)
-    _check_physical(compiler, kind, target, s.target.span)
-    if stops:  # it may stop anywhere on the way
-        compiler.pose = None
-    return _segment(compiler, kind, target, limits, profile, stops, timeout, label, False, labels, s.span)
+    return kind, target
+
+
+def intended_pose(compiler, s, scope, start: Pose | None) -> Pose | None:
+    """Where a motion that has an error was meant to end, if the compiler can tell; None if not.
+
+    The statements after it are checked from there (`cosmos check` goes on after an error). Not
+    known: a guarded motion (it may stop anywhere), one in a `comply` block, a target captured
+    at run time, a relative move from an unknown pose, or a target that cannot be computed.
+    """
+    if isinstance(s, ast.Wait):
+        return start  # a dwell stays where it is
+    if s.until or compiler.compliance is not None:
+        return None
+    try:
+        _, target = motion_target(compiler, s, scope)
+    except CompileError:
+        if s.kind != "joints":
+            return None
+        try:  # joints outside their limits: still where the tool would be
+            value = compiler.checker.eval(s.target, scope)
+        except CompileError:
+            return None
+        target = plan.JointTarget(value.q_rad) if isinstance(value, Joints) else None
+    if isinstance(target, plan.PoseTarget):
+        return target.pose
+    if isinstance(target, plan.RelativeTarget):
+        return target.apply(start) if start is not None else None
+    if isinstance(target, plan.JointTarget):
+        return Pose.from_matrix(compiler.ensure_world().arm.tool_pose(np.array(target.q_rad)))
+    return None
 
 
 def _segment(compiler, kind, target, limits, profile, stops, timeout, label, timeout_is_end, labels, span) -> plan.Segment:

@@ -246,3 +246,32 @@ def test_a_thin_obstacle_between_path_samples_is_not_missed(error_of):
     speck = "obstacle speck sphere radius 2 mm at trans(600 mm, 1 mm, 300 mm) influence 3 mm\n"
     path = "move to trans(600 mm, -300 mm, 300 mm) * rotx(180 deg)\nmove to trans(600 mm, 300 mm, 300 mm) * rotx(180 deg)\n"
     assert "runs into obstacle 'speck'" in error_of(speck + path).message
+
+
+POST = "tool peg\nobstacle post cylinder radius 40 mm length 400 mm at trans(500 mm, 0 mm, 200 mm)\n"
+NEAR, FAR_SIDE = "trans(650 mm, -150 mm, 300 mm) * rotx(180 deg)", "trans(650 mm, 150 mm, 300 mm) * rotx(180 deg)"
+
+
+def lines_of(errors) -> list[int]:
+    return [e.line for e in errors]
+
+
+def test_after_a_failed_motion_the_next_is_checked_from_its_intended_goal(errors_of):
+    # line 4 has a wrong unit, but its goal is known: line 5 goes from there, clear of the post
+    errors = errors_of(POST + f"move to {NEAR}\nmove to {FAR_SIDE} speed 10 deg\nmove to trans(350 mm, 150 mm, 300 mm) * rotx(180 deg)\n")
+    assert lines_of(errors) == [4], [e.format() for e in errors]  # not a bogus obstacle error on line 5, from line 3's goal
+    # an unreachable goal is a goal too: line 5's path from it runs into the post, and that is reported
+    errors = errors_of(POST + f"move to {NEAR}\nmove to {FAR_SIDE} * trans(0 mm, 0 mm, -2 m)\nmove to {FAR_SIDE}\nmove by trans(-300 mm, -300 mm, 0 mm)\n")
+    assert lines_of(errors) == [4, 6] and "runs into obstacle 'post'" in errors[1].message, [e.format() for e in errors]
+
+
+def test_after_a_motion_whose_goal_is_unknown_the_checks_resume_at_the_next_absolute_motion(errors_of):
+    errors = errors_of(
+        POST + f"move to {NEAR}\nmove to nosuch\n"
+        "move by trans(0 mm, 0 mm, 2 m)\n"  # relative to an unknown pose: not checked
+        "move to trans(5 m, 0 mm, 0 mm) * rotx(180 deg)\n"  # absolute: checked again
+    )
+    assert lines_of(errors) == [4, 6], [e.format() for e in errors]
+    # a loop whose first pass failed: the passes not compiled would have moved on, so the pose is unknown after it
+    errors = errors_of(POST + f"move to {NEAR}\nrepeat 3 {{ move by trans(0 mm, 100 mm, 0 mm) speed 1 deg }}\nmove by trans(0 mm, 0 mm, 2 m)\n")
+    assert lines_of(errors) == [4], [e.format() for e in errors]
