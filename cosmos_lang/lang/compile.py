@@ -55,7 +55,8 @@ class Compiler(Flow):
         self.depth = 0  # run-time branches around the statement being compiled
         self.compliance = None
         self.guards: list[plan.Guard] = []
-        self.calls: list[str] = []
+        self.calls: list[tuple[str, Span]] = []  # the procedure calls being expanded: (name, call site), outermost first
+        self.call_chains: dict[int, tuple[tuple[str, Span], ...]] = {}  # id(error) -> the calls it was found in
         self.includes: list[Path] = []  # the files being included now (to find cycles)
         self.included: dict[Path, Span] = {}  # every file included, and where
         self.include_sources: list[tuple[str, str]] = []
@@ -82,10 +83,7 @@ class Compiler(Flow):
         except TooBig as error:
             self.errors.append(error)
         if self.errors:
-            unique: dict = {}  # a procedure's error once, not once per call
-            for error in self.errors:
-                unique.setdefault((error.span, error.message), error)
-            raise CompileErrors(list(unique.values()))
+            raise CompileErrors(self._once_per_statement())
         return plan.Plan(
             filename=self.filename,
             files=tuple(self.files),
@@ -99,6 +97,21 @@ class Compiler(Flow):
             instructions=tuple(self.instructions),
             flags=tuple(self.flags),
         )
+
+    def _once_per_statement(self) -> list[CompileError]:
+        """The errors, a procedure's once per statement of its body, with a note naming the calls it fails in."""
+        groups: dict = {}
+        for error in self.errors:
+            chain = self.call_chains.get(id(error), ())
+            key = error.span if chain else (error.span, error.message)
+            groups.setdefault(key, []).append((error, chain))
+        unique = []
+        for found in groups.values():
+            error, chains = found[0][0], list(dict.fromkeys(chain for _, chain in found if chain))
+            if chains:
+                error = error.with_calls(tuple(chains))
+            unique.append(error)
+        return unique
 
     def block(self, statements, scope: Scope, top: bool = False) -> None:
         if len(self.nesting) >= MAX_NESTING and statements:
@@ -117,8 +130,11 @@ class Compiler(Flow):
             except TooBig:
                 raise
             except CompileError as error:
-                found = error.errors if isinstance(error, CompileErrors) else [error]
-                self.errors.extend(e for e in found if not isinstance(e, Reported))
+                found = [e for e in (error.errors if isinstance(error, CompileErrors) else [error]) if not isinstance(e, Reported)]
+                self.errors.extend(found)
+                if self.calls:
+                    for e in found:
+                        self.call_chains.setdefault(id(e), tuple(self.calls))
                 self.after_error(statement, scope)
             if len(self.instructions) > MAX_UNROLLED:
                 raise self.too_big(f"the program expands to more than {MAX_UNROLLED} instructions", statement.span)

@@ -56,7 +56,7 @@ class Flow:
         if binding.kind != "proc":
             raise self.error(f"'{s.name}' is not a procedure", s.span)
         proc: Procedure = binding.value
-        if s.name in self.calls:
+        if s.name in (name for name, _ in self.calls):
             raise self.error(f"'{s.name}' calls itself", s.span, "procedures are expanded at compile time and cannot recurse")
         if len(s.args) != len(proc.params):
             raise self.error(f"'{s.name}' takes {len(proc.params)} argument(s), got {len(s.args)}", s.span)
@@ -65,7 +65,7 @@ class Flow:
             value = self.checker.eval(arg, scope)
             _check_param(param, value, arg.span, self.checker)
             local.names[param.name] = Binding("param", value, param.span, self.depth)
-        self.calls.append(s.name)
+        self.calls.append((s.name, s.span))
         try:
             self.block(proc.body, local)
         finally:

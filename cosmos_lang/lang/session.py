@@ -228,8 +228,15 @@ def blanked(text: str, spans: list[Span]) -> str:
 
 def _relocated(error: CompileError, input_line: int, text: str) -> CompileError:
     """An error of the compiled text, on the input's own lines (or the session's, if it is there)."""
-    s = error.span
-    if s.filename != SESSION or s.line < input_line:
+    def moved(s: Span) -> Span:
+        if s.filename != SESSION or s.line < input_line:
+            return s
+        return Span(INPUT, s.line - input_line + 1, s.column, s.end_line - input_line + 1, s.end_column)
+
+    span = moved(error.span)
+    if span == error.span and not error.calls:
         return error
-    span = Span(INPUT, s.line - input_line + 1, s.column, s.end_line - input_line + 1, s.end_column)
-    return CompileError(error.message, span, error.hint, _line(text, span))
+    relocated = CompileError(error.message, span, error.hint, _line(text, span) if span != error.span else error.source_line)
+    if error.calls:  # the calls it fails in, named on the input's lines too
+        relocated = relocated.with_calls(tuple(tuple((name, moved(site)) for name, site in chain) for chain in error.calls))
+    return relocated

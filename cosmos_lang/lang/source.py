@@ -38,14 +38,27 @@ def code_of(line: str) -> str:
 class CompileError(CosmosError):
     """One error in a program: `.filename`, `.line`, `.column` (1-based), `.message`, `.hint`."""
 
-    def __init__(self, message: str, span: Span, hint: str | None = None, source_line: str | None = None):
+    def __init__(self, message: str, span: Span, hint: str | None = None, source_line: str | None = None,
+                 notes: tuple[str, ...] = ()):
         super().__init__(message, where=str(span), hint=hint)
         self.span = span
         self.filename, self.line, self.column = span.filename, span.line, span.column
         self.source_line = source_line
+        self.notes = tuple(notes)  # more context: where a procedure with this error was called, ...
+        self.calls: tuple[tuple[tuple[str, Span], ...], ...] = ()  # in a procedure: the calls it fails in (with_calls)
+
+    def with_calls(self, chains) -> "CompileError":
+        """The same error found in a procedure's body, noting the calls it fails in (a new error).
+
+        `chains`: for each call the statement fails in, the calls being expanded, (name, call
+        site), outermost first.
+        """
+        error = CompileError(self.message, self.span, self.hint, self.source_line, self.notes + call_notes(chains, self.filename))
+        error.calls = tuple(chains)
+        return error
 
     def format(self) -> str:
-        """`file:line:col: error: message`, the line, a caret under the spot, and the hint."""
+        """`file:line:col: error: message`, the line, a caret under the spot, the hint and the notes."""
         text = f"{self.span}: error: {self.message}"
         if self.source_line is not None:
             line = self.source_line.rstrip("\n").expandtabs(1)
@@ -56,6 +69,8 @@ class CompileError(CosmosError):
             text += f"\n    {line}\n    {' ' * (self.span.column - 1)}^{'~' * (width - 1)}"
         if self.hint:
             text += f"\n  hint: {self.hint}"
+        for note in self.notes:
+            text += f"\n  note: {note}"
         return text
 
     def __str__(self) -> str:
@@ -70,7 +85,32 @@ class CompileError(CosmosError):
             "end_column": self.span.end_column,
             "message": self.message,
             "hint": self.hint,
+            "notes": list(self.notes),
         }
+
+
+def call_notes(chains, filename: str) -> tuple[str, ...]:
+    """'called from line 12' (and the other calls the same statement fails in), for an error in a procedure."""
+
+    def where(span: Span) -> str:
+        return f"line {span.line}" if span.filename == filename else f"{span.filename}:{span.line}"
+
+    def chain_text(chain) -> str:
+        *outer, (_, site) = chain  # the innermost call is the one whose body has the error
+        text = where(site)
+        if outer:
+            text += f" (in '{outer[-1][0]}', called from " + ", from ".join(where(s) for _, s in reversed(outer)) + ")"
+        return text
+
+    notes = [f"called from {chain_text(chains[0])}"]
+    others = [chain_text(c) for c in chains[1:]]
+    if others:
+        plain = all(text.startswith("line ") and text[5:].isdigit() for text in others)
+        shown = [text[5:] for text in others] if plain and len(others) > 1 else others
+        shown = shown[:8] + ([f"{len(shown) - 8} more"] if len(shown) > 8 else [])
+        listed = shown[0] if len(shown) == 1 else ", ".join(shown[:-1]) + " and " + shown[-1]
+        notes.append(f"the same statement fails when called from {'lines ' if plain and len(others) > 1 else ''}{listed}")
+    return tuple(notes)
 
 
 class Reported(CompileError):
@@ -87,7 +127,8 @@ class CompileErrors(CompileError):
         if not errors:
             raise ValueError("CompileErrors needs at least one error")
         first = errors[0]
-        super().__init__(first.message, first.span, first.hint, first.source_line)
+        super().__init__(first.message, first.span, first.hint, first.source_line, first.notes)
+        self.calls = first.calls
         self.errors = list(errors)
 
     def format(self) -> str:

@@ -275,3 +275,40 @@ def test_after_a_motion_whose_goal_is_unknown_the_checks_resume_at_the_next_abso
     # a loop whose first pass failed: the passes not compiled would have moved on, so the pose is unknown after it
     errors = errors_of(POST + f"move to {NEAR}\nrepeat 3 {{ move by trans(0 mm, 100 mm, 0 mm) speed 1 deg }}\nmove by trans(0 mm, 0 mm, 2 m)\n")
     assert lines_of(errors) == [4], [e.format() for e in errors]
+
+
+def test_an_error_in_a_procedure_is_reported_once_naming_its_calls(errors_of):
+    text = (
+        "tool peg\n"
+        "proc visit(f: frame) {\n"
+        "    move to f speed 10 deg/s\n"  # line 3: wrong whatever the call
+        "}\n"
+        "proc twice(f: frame) {\n"
+        "    visit(f)\n"
+        "    visit(f * trans(0 mm, 10 mm, 0 mm))\n"
+        "}\n"
+        f"visit({A})\n"  # line 9
+        f"twice({A})\n"  # line 10
+        f"visit({B})\n"  # line 11
+    )
+    [error] = errors_of(text)
+    assert error.line == 3 and "speed" in error.message
+    assert error.notes == (
+        "called from line 9",
+        "the same statement fails when called from line 6 (in 'twice', called from line 10), "
+        "line 7 (in 'twice', called from line 10) and line 11",
+    )
+    shown = error.format().splitlines()
+    assert shown[-2:] == [f"  note: {error.notes[0]}", f"  note: {error.notes[1]}"]
+    assert error.to_dict()["notes"] == list(error.notes)
+
+
+def test_a_procedure_statement_failing_differently_per_call_is_one_error_with_its_first_call(errors_of):
+    """One error per statement: each call's target is unreachable in its own way, the statement is reported once."""
+    text = "proc visit(f: frame) {\n    move to f\n}\n" + "".join(f"visit(trans({x} m, 0 mm, 300 mm) * rotx(180 deg))\n" for x in (2, 3, 4))
+    [error] = errors_of(text)
+    assert (error.line, "(2000, 0, 300) mm" in error.message) == (2, True)
+    assert error.notes == ("called from line 4", "the same statement fails when called from lines 5 and 6")
+    # a call statement's own error is the call's, with no note
+    [error] = errors_of("proc p(d: length) { depart d }\np(3 deg)\n")
+    assert error.line == 2 and error.notes == ()

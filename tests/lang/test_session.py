@@ -110,3 +110,13 @@ def test_objects_and_procedures_are_still_declared_once():
     with pytest.raises(CompileError) as caught:
         session.compile("obstacle ball sphere radius 30 mm at trans(0 mm, 500 mm, 300 mm)", QDOWN)
     assert "already declared" in caught.value.errors[0].message
+
+
+def test_an_error_in_a_procedure_of_the_session_names_the_call_on_the_input_line():
+    session = SessionProgram()
+    session.keep(session.compile("proc visit(f: frame) {\n    move to f\n}", QDOWN))
+    with pytest.raises(CompileError) as caught:
+        session.compile("wait 1 s\nvisit(trans(2 m, 0 mm, 300 mm) * rotx(180 deg))", QDOWN)
+    [error] = caught.value.errors
+    assert "cannot reach" in error.message
+    assert error.notes == ("called from <input>:2",)  # the procedure is the session's, its call the input's line 2
