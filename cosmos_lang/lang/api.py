@@ -5,7 +5,6 @@ from __future__ import annotations
 from pathlib import Path
 
 from cosmos_lang.lang.plan import Plan
-from cosmos_lang.lang.source import CompileError, Span
 
 
 def compile_source(text: str, filename: str = "<input>", *, root: str | Path | None = None) -> Plan:
@@ -20,13 +19,13 @@ def compile_source(text: str, filename: str = "<input>", *, root: str | Path | N
 
 
 def compile_file(path: str | Path) -> Plan:
+    """Compile the program in the file `path`: a regular file of UTF-8 text (`lang.files.read_program`).
+
+    A path that cannot be read as a program raises `lang.files.UnreadableProgram` (a
+    `CompileError` at `path:1:1`; `.reason` says why: "no such file", "it is a directory", "it
+    is not a regular file but a character device", "permission denied").
+    """
+    from cosmos_lang.lang.files import read_program
+
     path = Path(path)
-    try:
-        text = path.read_bytes()
-    except OSError as exc:
-        raise CompileError(f"cannot read the file ({exc.strerror})", Span(str(path), 1, 1, 1, 1)) from None
-    try:
-        source = text.decode("utf-8")
-    except UnicodeDecodeError as exc:
-        raise CompileError(f"the file is not UTF-8 text (byte {exc.start})", Span(str(path), 1, 1, 1, 2)) from None
-    return compile_source(source, str(path), root=path.resolve().parent)
+    return compile_source(read_program(path), str(path), root=path.resolve().parent)

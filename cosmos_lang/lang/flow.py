@@ -13,6 +13,7 @@ from pathlib import Path
 from cosmos_lang.lang import ast, plan
 from cosmos_lang.lang import units as U
 from cosmos_lang.lang.check import BUILTINS, Binding, Checker, Scope
+from cosmos_lang.lang.files import Unreadable, decode, read_bytes
 from cosmos_lang.lang.ast import AXES
 from cosmos_lang.lang.parsing import keywords, parse
 from cosmos_lang.lang.source import CompileError, Span
@@ -87,11 +88,12 @@ class Flow:
             raise self.error(f"'{s.path}' is already included", s.span, f"at {self.included[path]}; a file is included once")
         self.included[path] = s.span
         try:
-            text = path.read_text(encoding="utf-8")
-        except (OSError, UnicodeDecodeError) as exc:
-            raise self.error(f"cannot read '{s.path}' ({getattr(exc, 'strerror', None) or exc})", s.span) from None
+            data = read_bytes(path)  # a regular file only: a FIFO would block for ever
+        except Unreadable as why:
+            raise self.error(f"cannot read '{s.path}': {why}", s.span, "include a .cos file" if "regular" in str(why) or "directory" in str(why) else None) from None
         # named as the program is (relative to where it was given from), so messages read alike
         shown = str(Path(self.filename).parent / path.relative_to(self.root.resolve()))
+        text = decode(data, shown, (f"included at {s.span}",))
         self.display_paths[shown] = path
         self.files.append(shown)
         self.include_sources.append((shown, text))

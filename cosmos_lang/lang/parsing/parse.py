@@ -181,10 +181,9 @@ def parse(text: str | bytes, filename: str = "<input>", sources: Sources | None 
     """Parse a program; every problem is a `CompileError` located in `filename`."""
     sources = sources if sources is not None else Sources()
     if isinstance(text, bytes):
-        try:
-            text = text.decode("utf-8")
-        except UnicodeDecodeError as exc:
-            raise CompileError(f"the file is not UTF-8 text (byte {exc.start})", Span(filename, 1, 1, 1, 2)) from None
+        from cosmos_lang.lang.files import decode
+
+        text = decode(text, filename)
     sources.add(filename, text)
     if len(text.encode("utf-8", "surrogatepass")) > MAX_SOURCE_BYTES:
         raise sources.error(f"the program is larger than {MAX_SOURCE_BYTES // 1000} kB", Span(filename, 1, 1, 1, 2))
