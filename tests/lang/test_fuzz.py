@@ -7,8 +7,13 @@ The property, for every input text (`check_no_crash`):
 * a `CompileError` (and each error of a `CompileErrors`) is located in the file:
   its filename is "fuzz.cos", 1 <= line <= lines of the text + 1, 1 <= column,
   its message is a non-empty string, and `str()`, `format()`, `to_dict()` work;
-* it finishes within a time limit: a compile-time loop that does not end, or a
-  compile that takes minutes, is a failure too.
+* it stays within a bound on its work, counted, not timed (`WORK_BUDGET`:
+  statements compiled, expressions evaluated, characters parsed, IK searches),
+  so a compile-time loop that does not end, or a blow-up, fails the same way on
+  a quiet and on a busy machine; the size families also scale linearly in it
+  (`test_work_grows_linearly_with_the_input`). A very generous watchdog
+  (`HANG_GUARD_S`) only stops a compile stuck where nothing is counted: it is a
+  hang guard, not a timing assertion.
 
 The inputs: mutations of valid seed programs, grammar-shaped random programs,
 random token sequences, random text and bytes, and pathological inputs (deep
@@ -19,6 +24,7 @@ unless COSMOS_FUZZ_RANDOM=1 (then Hypothesis draws new ones each run: fuzzing pr
 
 from __future__ import annotations
 
+import importlib
 import os
 import re
 import signal
@@ -32,20 +38,40 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from cosmos_lang import CosmosError, compile_source
+from cosmos_lang.lang.check import Checker
+from cosmos_lang.lang.compile import Compiler
+from cosmos_lang.lang.flow import MAX_PASSES, MAX_UNROLLED
+from cosmos_lang.lang.physical import World
 from cosmos_lang.lang.source import CompileError, CompileErrors
+
+_PARSE_MODULE = importlib.import_module("cosmos_lang.lang.parsing.parse")  # (the package's `parse` is the function)
+MAX_SOURCE_BYTES, MAX_RECOVERY_CHARS = _PARSE_MODULE.MAX_SOURCE_BYTES, _PARSE_MODULE.MAX_RECOVERY_CHARS
 
 # The grammar-shaped strategies are deep trees of strategies: Hypothesis warns that their repr is long.
 pytestmark = pytest.mark.filterwarnings("ignore:Generating overly large repr")
 
 FILENAME = "fuzz.cos"
-FUZZ_TIMEOUT_S = 10.0  # one generated example (a normal compile takes well under a second)
-PATHOLOGICAL_TIMEOUT_S = 20.0  # one hand-written pathological input (megabytes, loop bombs)
+HANG_GUARD_S = 300.0  # [s] a compile stuck where nothing is counted; not a timing assertion (a compile takes < 1 s)
+
+# The compiler's work on one input, counted; each bound is one the compiler itself keeps (or far above it).
+WORK_BUDGET = {
+    # every statement compiled, with loops unrolled and calls expanded: the compiler stops at MAX_UNROLLED
+    # instructions and MAX_PASSES loop passes; a pass of a body with no instructions costs its statements
+    "statements": 20 * MAX_PASSES,
+    "evaluations": 50 * MAX_PASSES,  # expressions evaluated (a long `print` evaluates each item)
+    "parsed_chars": MAX_SOURCE_BYTES + MAX_RECOVERY_CHARS,  # the first parse, then the syntax-error recovery's budget
+    "ik_searches": MAX_UNROLLED + 1_000,  # one per target known at compile time (at most one per instruction)
+}
 
 # ====================================================================== the property
 
 
 class _CompileTimeout(BaseException):
     """Raised in the compiler by the watchdog: a BaseException, so no `except Exception` in it can swallow it."""
+
+
+class _WorkExceeded(BaseException):
+    """Raised in the compiler when it does more work than `WORK_BUDGET` allows (a BaseException, for the same reason)."""
 
 
 @contextmanager
@@ -70,6 +96,57 @@ def _watchdog(seconds: float):
         signal.signal(signal.SIGALRM, previous)
 
 
+class _CountingParser:
+    """The LALR parser, counting the characters it is given."""
+
+    def __init__(self, lark, meter: "WorkMeter"):
+        self._lark, self._meter = lark, meter
+
+    def parse(self, text, *args, **kwargs):
+        self._meter.add("parsed_chars", len(text))
+        return self._lark.parse(text, *args, **kwargs)
+
+    def __getattr__(self, name):
+        return getattr(self._lark, name)
+
+
+class WorkMeter:
+    """Counts the compiler's work while active (`with WorkMeter() as work:`); past `budget`, it stops the compile."""
+
+    def __init__(self, budget: dict[str, int] | None = None):
+        self.budget = WORK_BUDGET if budget is None else budget
+        self.counts = dict.fromkeys(WORK_BUDGET, 0)
+
+    def add(self, what: str, n: int = 1) -> None:
+        self.counts[what] += n
+        if self.counts[what] > self.budget[what]:
+            raise _WorkExceeded(f"{what}: more than {self.budget[what]}")
+
+    def __enter__(self) -> "WorkMeter":
+        meter, lark = self, _PARSE_MODULE._parser()
+        statement, evaluate, reach = Compiler.statement, Checker.eval, World.reach
+
+        def counted_statement(compiler, *args, **kwargs):
+            meter.add("statements")
+            return statement(compiler, *args, **kwargs)
+
+        def counted_eval(checker, *args, **kwargs):
+            meter.add("evaluations")
+            return evaluate(checker, *args, **kwargs)
+
+        def counted_reach(world, *args, **kwargs):
+            meter.add("ik_searches")
+            return reach(world, *args, **kwargs)
+
+        self._saved = (statement, evaluate, reach, _PARSE_MODULE._parser)
+        Compiler.statement, Checker.eval, World.reach = counted_statement, counted_eval, counted_reach
+        _PARSE_MODULE._parser = lambda: _CountingParser(lark, meter)
+        return self
+
+    def __exit__(self, *exc) -> None:
+        Compiler.statement, Checker.eval, World.reach, _PARSE_MODULE._parser = self._saved
+
+
 def _line_count(text: str) -> int:
     return len(text.splitlines())
 
@@ -86,21 +163,29 @@ def _check_located(error: CompileError, text: str) -> None:
     assert isinstance(error.to_dict(), dict)
 
 
-def check_no_crash(text: str, timeout_s: float = FUZZ_TIMEOUT_S):
+def check_no_crash(text: str, meter: WorkMeter | None = None):
     """Compile `text`: a plan, or a located `CosmosError` (returned); anything else fails the test.
 
-    A non-`CosmosError` exception propagates with its own traceback, so that
+    The compile's work is counted in `meter` (a new one if not given) and must stay within its
+    budget. A non-`CosmosError` exception propagates with its own traceback, so that
     Hypothesis tells distinct bugs apart by where they are raised.
     """
+    meter = WorkMeter() if meter is None else meter
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", RuntimeWarning)  # inf/nan arithmetic warns; only the outcome matters
-            with _watchdog(timeout_s):
+            with _watchdog(HANG_GUARD_S), meter:
                 try:
                     return compile_source(text, FILENAME)
+                except _WorkExceeded as too_much:
+                    raise AssertionError(
+                        f"the compiler did more work than its bounds allow ({too_much}; input of {len(text)} characters, "
+                        f"starting {text[:120]!r})"
+                    ) from None
                 except _CompileTimeout:
                     raise AssertionError(
-                        f"the compiler did not finish within {timeout_s:g} s (input of {len(text)} characters, starting {text[:120]!r})"
+                        f"the compiler hung: it had not finished after {HANG_GUARD_S:g} s, with {meter.counts} "
+                        f"(input of {len(text)} characters, starting {text[:120]!r})"
                     ) from None
     except CompileError as error:
         errors = error.errors if isinstance(error, CompileErrors) else [error]
@@ -114,9 +199,9 @@ def check_no_crash(text: str, timeout_s: float = FUZZ_TIMEOUT_S):
         return error
 
 
-def expect_error(text: str, line: int | None = None, timeout_s: float = PATHOLOGICAL_TIMEOUT_S) -> CompileError:
+def expect_error(text: str, line: int | None = None) -> CompileError:
     """The input must be rejected with a located CompileError (at `line`, if given)."""
-    outcome = check_no_crash(text, timeout_s)
+    outcome = check_no_crash(text)
     assert isinstance(outcome, CompileError), f"expected a CompileError, got {type(outcome).__name__}"
     if line is not None:
         assert outcome.line == line, f"error at line {outcome.line}, expected {line}: {outcome.message}"
@@ -590,7 +675,7 @@ def pathological_programs(draw):
 
 @pytest.fixture(scope="module", autouse=True)
 def _warm_compiler():
-    """The first compile loads the arm model (seconds): not to be counted against an example's time limit."""
+    """The first compile loads the arm model (seconds): done once, before the examples."""
     try:
         compile_source(SEEDS["first_program"], FILENAME)
     except CosmosError:
@@ -696,32 +781,70 @@ def test_seeds_compile(name):
 
 
 def test_deep_parentheses():
-    check_no_crash("let x = " + "(" * 5000 + "1" + ")" * 5000, PATHOLOGICAL_TIMEOUT_S)
+    check_no_crash("let x = " + "(" * 5000 + "1" + ")" * 5000)
     expect_error("let x = " + "(" * 5000 + "1", line=1)
     expect_error("let x = " + "(" * 5000, line=1)
 
 
 def test_deep_blocks():
     expect_error("if true {" * 2000, line=1)
-    check_no_crash("if true {" * 2000 + "wait 1 ms" + "}" * 2000, PATHOLOGICAL_TIMEOUT_S)
-    check_no_crash("if true {\n" * 2000 + "wait 1 ms\n" + "}\n" * 2000, PATHOLOGICAL_TIMEOUT_S)
+    check_no_crash("if true {" * 2000 + "wait 1 ms" + "}" * 2000)
+    check_no_crash("if true {\n" * 2000 + "wait 1 ms\n" + "}\n" * 2000)
 
 
 def test_deep_expressions():
     expect_error("let x = " + "-" * 10000 + "1", line=1)
     expect_error("let x = " + "not " * 5000 + "true", line=1)
-    check_no_crash("let x = " + " + ".join(["1 mm"] * 5000), PATHOLOGICAL_TIMEOUT_S)
-    check_no_crash("let x = " + " * ".join(["1 mm"] * 300), PATHOLOGICAL_TIMEOUT_S)
+    check_no_crash("let x = " + " + ".join(["1 mm"] * 5000))
+    check_no_crash("let x = " + " * ".join(["1 mm"] * 300))
 
 
 def test_huge_files():
     expect_error("# " + "x" * 3_000_000 + "\nwait 1 ms\n", line=1)  # over the size guard
     expect_error("wait 1 ms\n" * 300_000, line=1)
-    check_no_crash("#" * 999_000 + "\nwait 1 ms\n", PATHOLOGICAL_TIMEOUT_S)  # just under it
-    check_no_crash("wait 1 ms\n" * 20_000, PATHOLOGICAL_TIMEOUT_S)  # more instructions than the unrolling guard
-    check_no_crash("print " + ", ".join(['"a"'] * 20_000), PATHOLOGICAL_TIMEOUT_S)  # one long line
-    check_no_crash("let x = 1 mm\n" + "x @\n" * 20_000, PATHOLOGICAL_TIMEOUT_S)  # thousands of syntax errors
+    check_no_crash("#" * 999_000 + "\nwait 1 ms\n")  # just under it
+    check_no_crash("wait 1 ms\n" * 20_000)  # more instructions than the unrolling guard
+    check_no_crash("print " + ", ".join(['"a"'] * 20_000))  # one long line
+    check_no_crash("let x = 1 mm\n" + "x @\n" * 20_000)  # thousands of syntax errors
     expect_error("wait 1 ms\n" * 30_000 + "@\n" * 30, line=30_001)  # a long valid part, then many syntax errors
+
+
+def _work(text: str) -> dict[str, int]:
+    meter = WorkMeter()
+    check_no_crash(text, meter)
+    return meter.counts
+
+
+# Inputs of a size n: each is compiled at n and 2n, and no count of the work may grow faster than the input.
+GROWING = {
+    "statements": lambda n: "wait 1 ms\n" * n,
+    "comment": lambda n: "#" * (100 * n) + "\nwait 1 ms\n",
+    "long_line": lambda n: "print " + ", ".join(['"a"'] * n),
+    "long_sum": lambda n: "let x = " + " + ".join(["1 mm"] * (n // 20)),  # (400 terms are nested too deeply)
+    "syntax_errors": lambda n: "let x = 1 mm\n" + "x @\n" * n,
+    "valid_then_errors": lambda n: "wait 1 ms\n" * n + "@\n" * 30,
+    "nesting": lambda n: "if true {\n" * (n // 100) + "wait 1 ms\n" + "}\n" * (n // 100),  # (blocks nest 100 deep at most)
+    "loop_passes": lambda n: f"let k = 0\nrepeat {n} {{ k = k + 1 }}\n",
+    "call_chain": lambda n: "".join(f"proc a{i}() {{ a{i + 1}() }}\n" for i in range(n // 10)) + f"proc a{n // 10}() {{ wait 1 ms }}\na0()\n",
+}
+
+
+@pytest.mark.parametrize("name", sorted(GROWING))
+def test_work_grows_linearly_with_the_input(name):
+    """Twice the input, at most about twice the work (quadratic work would be four times): counted, not timed."""
+    make = GROWING[name]
+    small, large = _work(make(2_000)), _work(make(4_000))
+    assert small["statements"] or small["evaluations"] or name in ("syntax_errors", "valid_then_errors"), small  # it compiled
+    for what in small:
+        assert large[what] <= 2.2 * small[what] + 10, f"{name}: {what} grew from {small[what]} to {large[what]}"
+
+
+def test_the_work_budget_stops_a_compile_that_does_too_much():
+    """The bound is real: a budget below what an input needs fails the check, whatever the machine's speed."""
+    tight = dict(WORK_BUDGET, statements=100)
+    with pytest.raises(AssertionError, match="more work than its bounds allow"):
+        check_no_crash("repeat 1000 { let y = 1 }\n", WorkMeter(tight))
+    assert Compiler.statement.__name__ == "statement"  # and the meter has put the compiler back as it was
 
 
 def test_nul_bytes():
@@ -751,8 +874,8 @@ def test_loops_that_never_end_at_compile_time():
 def test_loop_unrolling_guard():
     expect_error("repeat 1000000 { wait 1 ms }\n", line=1)
     expect_error("repeat 10 { repeat 100000 { wait 1 ms } }\n", line=1)
-    check_no_crash("repeat 1e300 { }\n", PATHOLOGICAL_TIMEOUT_S)  # no instructions, but 1e300 iterations
-    check_no_crash("repeat 10000 { repeat 10000 { } }\n", PATHOLOGICAL_TIMEOUT_S)
+    check_no_crash("repeat 1e300 { }\n")  # no instructions, but 1e300 iterations
+    check_no_crash("repeat 10000 { repeat 10000 { } }\n")
     check_no_crash("repeat 1e999 { wait 1 ms }\n")
 
 
@@ -767,7 +890,7 @@ def test_recursive_procedures():
     expect_error("proc a() { a() }\na()\n", line=1)
     expect_error("proc a() { b() }\nproc b() { a() }\na()\n")
     chain = "".join(f"proc a{i}() {{ a{i + 1}() }}\n" for i in range(1000)) + "proc a1000() { wait 1 ms }\na0()\n"
-    check_no_crash(chain, PATHOLOGICAL_TIMEOUT_S)  # a deep but finite chain: a plan, or an error, never a RecursionError
+    check_no_crash(chain)  # a deep but finite chain: a plan, or an error, never a RecursionError
 
 
 @pytest.mark.parametrize(
