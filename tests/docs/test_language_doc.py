@@ -12,6 +12,7 @@ output blocks from the real outputs (then read the diff before committing).
 
 from __future__ import annotations
 
+import argparse
 import os
 import re
 from pathlib import Path
@@ -101,3 +102,25 @@ def test_the_page_names_every_word_of_the_language():
 def test_the_page_describes_every_reading():
     for reading in READINGS:
         assert f"`{reading}" in DOC, reading
+
+
+PROGRAMS_README = DOC_PATH.parents[1] / "programs" / "README.md"
+NOT_THERE = re.compile(r"not merged|once `cosmos \w+` lands|not (?:yet )?(?:available|implemented)|coming soon", re.I)
+
+
+def _commands() -> set[str]:
+    from cosmos_lang.cli.main import build_parser
+
+    parser = build_parser()
+    [subparsers] = [a for a in parser._actions if isinstance(a, argparse._SubParsersAction)]
+    return set(subparsers.choices)
+
+
+@pytest.mark.parametrize("path", [DOC_PATH, PROGRAMS_README], ids=lambda p: p.name)
+def test_the_commands_a_page_names_exist_and_none_is_said_to_be_missing(path):
+    text = path.read_text()
+    named = set(re.findall(r"(?:`|^[ \t]+)cosmos (\w+)", text, re.M))  # in code spans and indented command lines
+    assert named <= _commands(), f"{path.name} names commands that do not exist: {named - _commands()}"
+    assert "run" in named, f"{path.name} does not say how to run a program"
+    stale = NOT_THERE.search(text)
+    assert stale is None, f"{path.name} says a part is missing: {text[max(0, stale.start() - 60): stale.end() + 20]!r}"
