@@ -258,7 +258,7 @@ class Checker:
         value = self._eval_Name(ast.Name(ref.name, ref.span), scope)
         if isinstance(value, CapturedFrame):
             return plan.FrameSpec("captured", value.right, value.name)
-        return plan.FrameSpec("fixed", self.expect_frame(value, f"`in {ref.name}`", ref.span))
+        return plan.FrameSpec("fixed", self.expect_frame(value, f"`in {ref.name}`", ref.span), ref.name)
 
     def _eval_WrenchReading(self, e: ast.WrenchReading, scope):
         if e.axis is not None and (e.kind == "force") == e.axis.startswith("r"):

@@ -40,7 +40,9 @@ def target_text(target) -> str:
 def _frame(spec: plan.FrameSpec) -> str:
     if spec.kind in ("world", "tool"):
         return spec.kind
-    return f"[{spec.name}]" if spec.kind == "captured" else "a fixed frame"
+    if spec.kind == "captured":
+        return f"[{spec.name}]"
+    return spec.name or "a fixed frame"
 
 
 def condition_text(c) -> str:

@@ -88,7 +88,7 @@ class FrameSpec:
 
     kind: str  # world, tool, fixed, captured
     pose: Pose | None = None
-    name: str | None = None
+    name: str | None = None  # the frame's name in the program (captured: the `here` name; fixed: as written)
 
 
 @dataclass(frozen=True)

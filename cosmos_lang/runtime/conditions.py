@@ -148,11 +148,11 @@ def observed(condition, sensed: Sensed) -> str:
                 if isinstance(side, plan.WrenchValue):
                     unit = "N" if side.kind == "force" else "N m"
                     axis = "" if side.axis is None else " " + ("r" if side.kind == "moment" else "") + "xyz"[side.axis]
-                    parts.append(f"{side.kind}{axis} = {reader(side)(sensed):.2f} {unit}")
+                    parts.append(f"{side.kind}{axis}{_in(side.frame)} = {reader(side)(sensed):.2f} {unit}")
                 elif isinstance(side, plan.DistanceValue):
                     parts.append(f"distance = {reader(side)(sensed) * 1e3:.1f} mm")
                 elif isinstance(side, plan.PositionValue):
-                    parts.append(f"position {'xyz'[side.axis]} = {reader(side)(sensed) * 1e3:.1f} mm")
+                    parts.append(f"position {'xyz'[side.axis]}{_in(side.frame)} = {reader(side)(sensed) * 1e3:.1f} mm")
                 elif isinstance(side, plan.ClearanceValue):
                     parts.append(f"clearance = {sensed.clearance_m * 1e3:.1f} mm")
         elif isinstance(c, plan.Contact):
@@ -164,4 +164,11 @@ def observed(condition, sensed: Sensed) -> str:
             visit(c.operand)
 
     visit(condition)
-    return ", ".join(parts)
+    return ", ".join(dict.fromkeys(parts))  # a value compared twice (`force z > 9 N and force z < 11 N`) is shown once
+
+
+def _in(frame: plan.FrameSpec) -> str:
+    """' in tool', ' in NAME' for a reading's frame ('' for the world's)."""
+    if frame.kind == "tool":
+        return " in tool"
+    return f" in {frame.name}" if frame.kind != "world" and frame.name else ""

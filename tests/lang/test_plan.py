@@ -99,3 +99,12 @@ def test_the_listing_shows_turn_accel_and_profile_when_given(compile_ok):
     assert "v<=250 mm/s  w<=30 deg/s" in goal
     assert "qd<=30 deg/s  qdd<=90 deg/s^2  smooth" in joints
     assert plain.rstrip().endswith("v<=250 mm/s")  # the defaults are not repeated on every line
+
+
+def test_the_listing_names_a_reading_s_fixed_frame(compile_ok):
+    p = compile_ok(
+        "frame surface = trans(600 mm, 0 mm, 0 mm) * rotx(180 deg)\n"
+        "move to surface * trans(0 mm, 0 mm, -100 mm) until force z in surface > 3 N or position z in surface > -5 mm\n"
+    )
+    text = listing(p)
+    assert "until force z in surface > 3 N" in text and "until position z in surface > -5 mm" in text  # not "in a fixed frame"

@@ -71,4 +71,13 @@ def test_distance_to_a_moving_obstacle_is_to_where_it_is_at_the_time_of_the_tick
 
 def test_observed_names_the_values_compared():
     c = plan.Compare("<", plan.WrenchValue("moment", 2, plan.FrameSpec("tool")), 1.0)
-    assert observed(c, sensed(moment=(0, 0, -0.5))) == "moment rz = 0.50 N m"
+    assert observed(c, sensed(moment=(0, 0, -0.5))) == "moment rz in tool = 0.50 N m"
+
+
+def test_observed_shows_a_value_compared_twice_once_and_names_its_frame():
+    surface = plan.FrameSpec("fixed", Pose.from_matrix(rotx(np.pi)), "surface")  # z down, into the table
+    press = plan.WrenchValue("force", 2, surface)
+    band = plan.Logic("and", plan.Compare(">", press, 9.0), plan.Compare("<", press, 11.0))
+    assert observed(band, sensed(force=(0, 0, -10.04))) == "force z in surface = 10.04 N"  # not "force z = 10.04 N, force z = 10.04 N"
+    both = plan.Logic("and", plan.Compare(">", press, 9.0), plan.Compare("<", plan.WrenchValue("force", 2, plan.FrameSpec("world")), 0.0))
+    assert observed(both, sensed(force=(0, 0, -10.04))) == "force z in surface = 10.04 N, force z = -10.04 N"
