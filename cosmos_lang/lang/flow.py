@@ -13,6 +13,7 @@ from pathlib import Path
 from cosmos_lang.lang import ast, plan
 from cosmos_lang.lang import units as U
 from cosmos_lang.lang.check import BUILTINS, Binding, Checker, Scope
+from cosmos_lang.lang.files import Unreadable, decode, read_bytes
 from cosmos_lang.lang.ast import AXES
 from cosmos_lang.lang.parsing import keywords, parse
 from cosmos_lang.lang.source import CompileError, Span
@@ -56,7 +57,7 @@ class Flow:
         if binding.kind != "proc":
             raise self.error(f"'{s.name}' is not a procedure", s.span)
         proc: Procedure = binding.value
-        if s.name in self.calls:
+        if s.name in (name for name, _ in self.calls):
             raise self.error(f"'{s.name}' calls itself", s.span, "procedures are expanded at compile time and cannot recurse")
         if len(s.args) != len(proc.params):
             raise self.error(f"'{s.name}' takes {len(proc.params)} argument(s), got {len(s.args)}", s.span)
@@ -65,7 +66,7 @@ class Flow:
             value = self.checker.eval(arg, scope)
             _check_param(param, value, arg.span, self.checker)
             local.names[param.name] = Binding("param", value, param.span, self.depth)
-        self.calls.append(s.name)
+        self.calls.append((s.name, s.span))
         try:
             self.block(proc.body, local)
         finally:
@@ -87,11 +88,12 @@ class Flow:
             raise self.error(f"'{s.path}' is already included", s.span, f"at {self.included[path]}; a file is included once")
         self.included[path] = s.span
         try:
-            text = path.read_text(encoding="utf-8")
-        except (OSError, UnicodeDecodeError) as exc:
-            raise self.error(f"cannot read '{s.path}' ({getattr(exc, 'strerror', None) or exc})", s.span) from None
+            data = read_bytes(path)  # a regular file only: a FIFO would block for ever
+        except Unreadable as why:
+            raise self.error(f"cannot read '{s.path}': {why}", s.span, "include a .cos file" if "regular" in str(why) or "directory" in str(why) else None) from None
         # named as the program is (relative to where it was given from), so messages read alike
         shown = str(Path(self.filename).parent / path.relative_to(self.root.resolve()))
+        text = decode(data, shown, (f"included at {s.span}",))
         self.display_paths[shown] = path
         self.files.append(shown)
         self.include_sources.append((shown, text))
@@ -138,6 +140,7 @@ class Flow:
                 errors = len(self.errors)
                 self.block(s.body, scope.child())
                 if len(self.errors) > errors:
+                    self.pose = None  # the passes not compiled would have moved on from here
                     return  # every further pass would repeat the error, and the condition may hang on it
                 condition = self.condition(s.condition, scope, "`while`")
                 if isinstance(condition, Measured):
@@ -173,6 +176,7 @@ class Flow:
             errors = len(self.errors)
             self.block(s.body, scope.child())
             if len(self.errors) > errors:
+                self.pose = None  # the passes not compiled would have moved on from here
                 return  # every further pass would repeat the error
             if len(self.instructions) > MAX_UNROLLED:
                 raise self.too_big(f"the program expands to more than {MAX_UNROLLED} instructions", s.span)

@@ -9,6 +9,7 @@ from cosmos_lang.lang import ast, plan
 from cosmos_lang.lang import units as U
 from cosmos_lang.lang.declarations import check_joint_limits
 from cosmos_lang.lang.physical import describe_point
+from cosmos_lang.lang.source import CompileError
 from cosmos_lang.lang.values import CapturedFrame, Frame, Joints, Measured
 from cosmos_lang.setpoints.motion import MotionLimits
 
@@ -96,6 +97,16 @@ def build_segment(compiler, s, scope) -> plan.Segment:
 
     limits, profile = _limits(s.options, checker, scope, s.kind)
     stops, timeout, label, labels = _stops(s.until, compiler, scope)
+    kind, target = motion_target(compiler, s, scope)
+    _check_physical(compiler, kind, target, s.target.span)
+    if stops:  # it may stop anywhere on the way
+        compiler.pose = None
+    return _segment(compiler, kind, target, limits, profile, stops, timeout, label, False, labels, s.span)
+
+
+def motion_target(compiler, s: ast.Motion, scope) -> tuple[str, plan.Target]:
+    """The segment kind and the target of a motion statement (not yet checked against the arm)."""
+    checker = compiler.checker
     value = checker.eval(s.target, scope)
     kind = {"move_to": "line", "move_by": "line", "approach": "line", "depart": "line", "go_to": "goal", "joints": "joints"}[s.kind]
     if s.kind in ("move_to", "go_to"):
@@ -119,10 +130,37 @@ def build_segment(compiler, s, scope) -> plan.Segment:
             raise compiler.error(f"`move joints to` needs a joint configuration, got {_type(value)}", s.target.span, "qn, qr, ... or joints(...)")
         check_joint_limits(value.q_rad, checker, s.target.span, compiler.params)
         target = plan.JointTarget(value.q_rad)
-    _check_physical(compiler, kind, target, s.target.span)
-    if stops:  # it may stop anywhere on the way
-        compiler.pose = None
-    return _segment(compiler, kind, target, limits, profile, stops, timeout, label, False, labels, s.span)
+    return kind, target
+
+
+def intended_pose(compiler, s, scope, start: Pose | None) -> Pose | None:
+    """Where a motion that has an error was meant to end, if the compiler can tell; None if not.
+
+    The statements after it are checked from there (`cosmos check` goes on after an error). Not
+    known: a guarded motion (it may stop anywhere), one in a `comply` block, a target captured
+    at run time, a relative move from an unknown pose, or a target that cannot be computed.
+    """
+    if isinstance(s, ast.Wait):
+        return start  # a dwell stays where it is
+    if s.until or compiler.compliance is not None:
+        return None
+    try:
+        _, target = motion_target(compiler, s, scope)
+    except CompileError:
+        if s.kind != "joints":
+            return None
+        try:  # joints outside their limits: still where the tool would be
+            value = compiler.checker.eval(s.target, scope)
+        except CompileError:
+            return None
+        target = plan.JointTarget(value.q_rad) if isinstance(value, Joints) else None
+    if isinstance(target, plan.PoseTarget):
+        return target.pose
+    if isinstance(target, plan.RelativeTarget):
+        return target.apply(start) if start is not None else None
+    if isinstance(target, plan.JointTarget):
+        return Pose.from_matrix(compiler.ensure_world().arm.tool_pose(np.array(target.q_rad)))
+    return None
 
 
 def _segment(compiler, kind, target, limits, profile, stops, timeout, label, timeout_is_end, labels, span) -> plan.Segment:
@@ -171,15 +209,23 @@ def _check_physical(compiler, kind, target, span) -> None:
             "the obstacle's repulsion would stop the arm short: move the target away or reduce the influence",
         )
     if kind == "line" and start is not None and compiler.compliance is None:
-        path = world.path_influence(start, goal)
-        if path is not None:
-            obstacle, distance, point = path
-            raise compiler.error(
-                f"the straight path passes {distance * 1e3:.0f} mm from obstacle '{obstacle.name}' at {describe_point(point)}, inside its influence distance",
-                span,
-                "use `go to` to let the obstacles steer the arm around, or move the path",
-            )
+        near = world.path_influence(start, goal)
+        if near is not None:
+            raise compiler.error(_path_message(near, start), span, "use `go to` to let the obstacles steer the arm around, or move the path")
     compiler.pose = goal if not compiler.compliance else None
+
+
+def _path_message(near, start: Pose) -> str:
+    """Where the tool point's straight path comes closest to the obstacle, in words."""
+    name, along_mm = near.obstacle.name, 1e3 * float(np.linalg.norm(near.on_path_m - start.position))
+    where = f"{describe_point(near.on_path_m)} on the path ({along_mm:.0f} mm from its start)"
+    if near.distance_m <= 0.0:
+        return f"the tool point's straight path runs into obstacle '{name}': {-near.distance_m * 1e3:.0f} mm deep at {where}"
+    return (
+        f"the tool point's straight path comes within {near.distance_m * 1e3:.0f} mm of obstacle '{name}', inside its "
+        f"influence distance ({near.obstacle.rho0_m * 1e3:.0f} mm): closest at {where}, "
+        f"to {describe_point(near.on_obstacle_m)} on the obstacle's surface"
+    )
 
 
 def _type(value) -> str:

@@ -5,7 +5,8 @@ that tick's measurement, whatever it was before (an `until force > 5 N` that
 starts in contact fires at once, not never). Forces and moments are those
 the robot applies to the environment, from the wrist sensor, moved to the
 tool point; a reading "in" a frame gives its components along that frame's
-axes (the moment still about the tool point).
+axes (the moment still about the tool point). `distance to` a moving obstacle
+measures to where the obstacle is at the tick's time.
 """
 
 from __future__ import annotations
@@ -21,6 +22,7 @@ from cosmos_lang.geometry.pose import Pose
 from cosmos_lang.lang import plan
 from cosmos_lang.lang.plan import CONTACT_THRESHOLD_N
 from cosmos_lang.runtime.targets import resolve_pose
+from cosmos_lang.setpoints.obstacles import Obstacle
 
 
 @dataclass
@@ -33,6 +35,8 @@ class Sensed:
     clearance_m: float = float("inf")  # smallest arm-obstacle distance, at the last parameter evaluation
     captured: dict[str, Pose] = field(default_factory=dict)  # `here` poses
     flags: dict[str, bool] = field(default_factory=dict)  # which labelled condition stopped its motion
+    time_s: float = 0.0  # [s] the task time of this measurement (where the moving obstacles are)
+    obstacles: dict[str, Obstacle] = field(default_factory=dict)  # the plan's obstacles, by name
 
 
 Predicate = Callable[[Sensed], bool]
@@ -88,6 +92,14 @@ def reader(value) -> Reader:
         return coordinate
     if isinstance(value, plan.DistanceValue):
         target = value.target
+        if isinstance(target, plan.ObstacleTarget):
+            name = target.name
+
+            def to_obstacle(s: Sensed) -> float:
+                p = s.obstacles[name].pose_at(s.time_s)[0].position_m
+                return math.dist(p, s.position_m)
+
+            return to_obstacle
         return lambda s: float(np.linalg.norm(resolve_pose(target, s.captured).position - s.position_m))
     if isinstance(value, plan.ClearanceValue):
         return lambda s: s.clearance_m
@@ -127,31 +139,24 @@ def predicate(condition) -> Predicate:
 
 
 def observed(condition, sensed: Sensed) -> str:
-    """The measured values a condition compared, in words (for messages: `force z = 5.20 N`).
-
-    Each distinct reading once (`force z in tool > 9 N and force z in tool < 11 N` reads one
-    force); two readings that differ only by their frame name it (`force z in tool = ...`).
-    """
-    readings: dict[str, tuple[str, str, str]] = {}  # the plan value, as text -> (quantity, frame, "= value unit")
+    """The measured values a condition compared, in words (for messages: `force z in tool = 5.2 N`)."""
+    parts: list[str] = []
 
     def visit(c):
         if isinstance(c, plan.Compare):
             for side in (c.left, c.right):
-                if repr(side) in readings:
-                    continue
                 if isinstance(side, plan.WrenchValue):
                     unit = "N" if side.kind == "force" else "N m"
                     axis = "" if side.axis is None else " " + ("r" if side.kind == "moment" else "") + "xyz"[side.axis]
-                    readings[repr(side)] = (f"{side.kind}{axis}", _frame_words(side.frame), f"= {reader(side)(sensed):.2f} {unit}")
+                    parts.append(f"{side.kind}{axis}{_in(side.frame)} = {reader(side)(sensed):.2f} {unit}")
                 elif isinstance(side, plan.DistanceValue):
-                    readings[repr(side)] = ("distance", "", f"= {reader(side)(sensed) * 1e3:.1f} mm")
+                    parts.append(f"distance = {reader(side)(sensed) * 1e3:.1f} mm")
                 elif isinstance(side, plan.PositionValue):
-                    readings[repr(side)] = (f"position {'xyz'[side.axis]}", _frame_words(side.frame),
-                                            f"= {reader(side)(sensed) * 1e3:.1f} mm")
+                    parts.append(f"position {'xyz'[side.axis]}{_in(side.frame)} = {reader(side)(sensed) * 1e3:.1f} mm")
                 elif isinstance(side, plan.ClearanceValue):
-                    readings[repr(side)] = ("clearance", "", f"= {sensed.clearance_m * 1e3:.1f} mm")
+                    parts.append(f"clearance = {sensed.clearance_m * 1e3:.1f} mm")
         elif isinstance(c, plan.Contact):
-            readings.setdefault("contact", ("|force|", "", f"= {np.linalg.norm(sensed.wrench_world[:3]):.2f} N"))
+            parts.append(f"|force| = {np.linalg.norm(sensed.wrench_world[:3]):.2f} N")
         elif isinstance(c, plan.Logic):
             visit(c.left)
             visit(c.right)
@@ -159,13 +164,11 @@ def observed(condition, sensed: Sensed) -> str:
             visit(c.operand)
 
     visit(condition)
-    quantities = [quantity for quantity, _, _ in readings.values()]
-    return ", ".join(f"{quantity}{' ' + frame if frame and quantities.count(quantity) > 1 else ''} {value}"
-                     for quantity, frame, value in readings.values())
+    return ", ".join(dict.fromkeys(parts))  # a value compared twice (`force z > 9 N and force z < 11 N`) is shown once
 
 
-def _frame_words(frame: plan.FrameSpec) -> str:
-    """`in tool`, `in world`, `in NAME` (a `here` frame), `in a fixed frame` (the plan keeps no name for it)."""
-    if frame.kind in ("tool", "world"):
-        return f"in {frame.kind}"
-    return f"in {frame.name}" if frame.kind == "captured" else "in a fixed frame"
+def _in(frame: plan.FrameSpec) -> str:
+    """' in tool', ' in NAME' for a reading's frame ('' for the world's)."""
+    if frame.kind == "tool":
+        return " in tool"
+    return f" in {frame.name}" if frame.kind != "world" and frame.name else ""

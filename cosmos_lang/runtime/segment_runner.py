@@ -51,7 +51,8 @@ class SegmentRunner:
         q = self.plant.q
         self.state = self.controller.new_state(None)
         T = self.arm.tool_pose(q)
-        self.sensed = Sensed(np.zeros(6), T[:3, 3].copy(), T[:3, :3].copy())
+        self.sensed = Sensed(np.zeros(6), T[:3, 3].copy(), T[:3, :3].copy(), time_s=self.t,
+                             obstacles={o.name: o for o in executor.plan.obstacles})
         self.out = np.zeros(K.OUT_SIZE)
         self.hold = Pose.from_matrix(T)  # what a dwell holds: the last target reached, or where the arm is
         self.compliance: Compliance | None = None  # of the last segment (a selection blends out in its frame)
@@ -217,8 +218,9 @@ class SegmentRunner:
             self._saturated_since_s = self.t
         self.ex.recorder.tick(self.t, self.out, row, crow, pc, line, evaluated, saturated, self.loop.clearance_m,
                               self.plant.applied_torque)
-        self.t += self.period_s
         s, out = self.sensed, self.out
+        s.time_s = self.t  # the time of this measurement, as the recording logs it
+        self.t += self.period_s
         s.wrench_world = out[K.O_WRENCH_WORLD : K.O_WRENCH_WORLD + 6].copy()
         s.position_m = out[K.O_POS : K.O_POS + 3].copy()
         s.rotation = out[K.O_ROT : K.O_ROT + 9].reshape(3, 3).copy()
@@ -245,9 +247,18 @@ class SegmentRunner:
         result.max_force_N = max(result.max_force_N, math.hypot(*self.sensed.wrench_world[:3]))
         if len(self.loop.clearance_m):
             result.min_clearance_mm = min(result.min_clearance_mm, float(np.min(self.loop.clearance_m)) * 1e3)
-        weights = self.out[K.O_SEL : K.O_SEL + 3]
-        if np.all(weights > 0.5):
-            result.max_error_mm = max(result.max_error_mm, math.hypot(*self.out[K.O_ERR : K.O_ERR + 3]) * 1e3)
+        result.max_error_mm = max(result.max_error_mm, self.position_error_m() * 1e3)
+
+    def position_error_m(self) -> float:
+        """The position error on the position-controlled axes: |Omega C^T (x_d - x)| [m].
+
+        Omega is the selection in the compliance frame C (1 position, 0 force,
+        blending in between; Khatib 1987, section 9): a force axis's position
+        error is what the force control lets go, not an error.
+        """
+        c = self.compliance_frame_rotation()
+        e_frame = c.T @ self.out[K.O_ERR : K.O_ERR + 3]
+        return float(np.linalg.norm(self.out[K.O_SEL : K.O_SEL + 3] * e_frame))
 
     def _stiff_axes(self, compliance: Compliance, crow: np.ndarray) -> np.ndarray:
         """Which compliance-frame axes must settle: position-controlled with a stiffness."""

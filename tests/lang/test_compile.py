@@ -201,3 +201,114 @@ def test_a_failed_declaration_is_one_error_not_one_per_use(errors_of):
 def test_distance_to_takes_a_call(compile_ok):
     [segment] = compile_ok(f"move to {A} until distance to trans(550 mm, -150 mm, 250 mm) < 1 mm").instructions
     assert isinstance(segment.stops[0].condition.left, plan.DistanceValue)
+
+
+def test_a_moving_path_is_made_of_world_poses(compile_ok):
+    """The path's poses are world poses and replace `at` (docs/language.md, section 7), wherever `at` is."""
+    p = compile_ok(
+        "obstacle ball sphere radius 50 mm at trans(800 mm, 30 mm, 470 mm)\n"
+        "    moving path (0 s: trans(800 mm, 30 mm, 470 mm), 2 s: trans(800 mm, 230 mm, 470 mm) * rotz(90 deg))\n"
+    )
+    [ball] = p.obstacles
+    np.testing.assert_allclose(ball.pose_at(0.0)[0].position_m, (0.8, 0.03, 0.47), atol=1e-12)
+    np.testing.assert_allclose(ball.pose_at(1.0)[0].position_m, (0.8, 0.13, 0.47), atol=1e-12)
+    np.testing.assert_allclose(ball.pose_at(5.0)[0].matrix()[:3, :2], [[0, -1], [1, 0], [0, 0]], atol=1e-12)
+    assert ball.pose == ball.pose_at(0.0)[0]  # its frame, as a value, is where the path starts
+
+
+def test_distance_to_a_moving_obstacle_measures_to_where_it_is(compile_ok, error_of):
+    moving = "obstacle ball sphere radius 50 mm at trans(800 mm, 0 mm, 400 mm) moving velocity (0 mm/s, 10 mm/s, 0 mm/s)\n"
+    fixed = "obstacle post sphere radius 50 mm at trans(800 mm, 0 mm, 400 mm)\n"
+    [until] = compile_ok(moving + "wait until distance to ball < 100 mm").instructions[0].stops
+    assert until.condition.left.target == plan.ObstacleTarget("ball", plan.Pose((0.8, 0.0, 0.4)))
+    [until] = compile_ok(fixed + "wait until distance to post < 100 mm").instructions[0].stops
+    assert until.condition.left.target == plan.PoseTarget(plan.Pose((0.8, 0.0, 0.4)))
+    error = error_of(moving + "wait until distance to (ball * trans(0 mm, 0 mm, 50 mm)) < 100 mm")
+    assert "moves" in error.message and "distance to ball" in error.hint
+
+
+def test_a_path_error_reports_the_closest_approach_and_where_it_is(error_of):
+    """Not where the path enters the influence distance: the minimum distance, its point on the path and on the obstacle."""
+    ball = "obstacle ball sphere radius 50 mm at trans(500 mm, 0 mm, 300 mm) influence 100 mm\n"
+    path = "move to trans(600 mm, -150 mm, 300 mm) * rotx(180 deg)\nmove to trans(600 mm, 150 mm, 300 mm) * rotx(180 deg)\n"
+    # the segment x = 600 mm passes the centre at 100 mm: 50 mm from the surface, at (600, 0, 300), 150 mm along
+    message = error_of(ball + path).message
+    assert "comes within 50 mm of obstacle 'ball'" in message and "influence distance (100 mm)" in message
+    assert "closest at (600, 0, 300) mm on the path (150 mm from its start)" in message
+    assert "to (550, 0, 300) mm on the obstacle's surface" in message
+    # a path through the obstacle says so, with the depth of its deepest point
+    through = path.replace("600 mm, 150", "400 mm, 150")  # (600, -150) -> (400, 150) crosses the centre
+    assert "runs into obstacle 'ball': 50 mm deep at (500, 0, 300) mm on the path (180 mm from its start)" in error_of(ball + through).message
+
+
+def test_a_thin_obstacle_between_path_samples_is_not_missed(error_of):
+    """The closest approach is exact: a 2 mm sphere with a 3 mm influence in the middle of a 600 mm path is found."""
+    speck = "obstacle speck sphere radius 2 mm at trans(600 mm, 1 mm, 300 mm) influence 3 mm\n"
+    path = "move to trans(600 mm, -300 mm, 300 mm) * rotx(180 deg)\nmove to trans(600 mm, 300 mm, 300 mm) * rotx(180 deg)\n"
+    assert "runs into obstacle 'speck'" in error_of(speck + path).message
+
+
+POST = "tool peg\nobstacle post cylinder radius 40 mm length 400 mm at trans(500 mm, 0 mm, 200 mm)\n"
+NEAR, FAR_SIDE = "trans(650 mm, -150 mm, 300 mm) * rotx(180 deg)", "trans(650 mm, 150 mm, 300 mm) * rotx(180 deg)"
+
+
+def lines_of(errors) -> list[int]:
+    return [e.line for e in errors]
+
+
+def test_after_a_failed_motion_the_next_is_checked_from_its_intended_goal(errors_of):
+    # line 4 has a wrong unit, but its goal is known: line 5 goes from there, clear of the post
+    errors = errors_of(POST + f"move to {NEAR}\nmove to {FAR_SIDE} speed 10 deg\nmove to trans(350 mm, 150 mm, 300 mm) * rotx(180 deg)\n")
+    assert lines_of(errors) == [4], [e.format() for e in errors]  # not a bogus obstacle error on line 5, from line 3's goal
+    # an unreachable goal is a goal too: line 5's path from it runs into the post, and that is reported
+    errors = errors_of(POST + f"move to {NEAR}\nmove to {FAR_SIDE} * trans(0 mm, 0 mm, -2 m)\nmove to {FAR_SIDE}\nmove by trans(-300 mm, -300 mm, 0 mm)\n")
+    assert lines_of(errors) == [4, 6] and "runs into obstacle 'post'" in errors[1].message, [e.format() for e in errors]
+
+
+def test_after_a_motion_whose_goal_is_unknown_the_checks_resume_at_the_next_absolute_motion(errors_of):
+    errors = errors_of(
+        POST + f"move to {NEAR}\nmove to nosuch\n"
+        "move by trans(0 mm, 0 mm, 2 m)\n"  # relative to an unknown pose: not checked
+        "move to trans(5 m, 0 mm, 0 mm) * rotx(180 deg)\n"  # absolute: checked again
+    )
+    assert lines_of(errors) == [4, 6], [e.format() for e in errors]
+    # a loop whose first pass failed: the passes not compiled would have moved on, so the pose is unknown after it
+    errors = errors_of(POST + f"move to {NEAR}\nrepeat 3 {{ move by trans(0 mm, 100 mm, 0 mm) speed 1 deg }}\nmove by trans(0 mm, 0 mm, 2 m)\n")
+    assert lines_of(errors) == [4], [e.format() for e in errors]
+
+
+def test_an_error_in_a_procedure_is_reported_once_naming_its_calls(errors_of):
+    text = (
+        "tool peg\n"
+        "proc visit(f: frame) {\n"
+        "    move to f speed 10 deg/s\n"  # line 3: wrong whatever the call
+        "}\n"
+        "proc twice(f: frame) {\n"
+        "    visit(f)\n"
+        "    visit(f * trans(0 mm, 10 mm, 0 mm))\n"
+        "}\n"
+        f"visit({A})\n"  # line 9
+        f"twice({A})\n"  # line 10
+        f"visit({B})\n"  # line 11
+    )
+    [error] = errors_of(text)
+    assert error.line == 3 and "speed" in error.message
+    assert error.notes == (
+        "called from line 9",
+        "the same statement fails when called from line 6 (in 'twice', called from line 10), "
+        "line 7 (in 'twice', called from line 10) and line 11",
+    )
+    shown = error.format().splitlines()
+    assert shown[-2:] == [f"  note: {error.notes[0]}", f"  note: {error.notes[1]}"]
+    assert error.to_dict()["notes"] == list(error.notes)
+
+
+def test_a_procedure_statement_failing_differently_per_call_is_one_error_with_its_first_call(errors_of):
+    """One error per statement: each call's target is unreachable in its own way, the statement is reported once."""
+    text = "proc visit(f: frame) {\n    move to f\n}\n" + "".join(f"visit(trans({x} m, 0 mm, 300 mm) * rotx(180 deg))\n" for x in (2, 3, 4))
+    [error] = errors_of(text)
+    assert (error.line, "(2000, 0, 300) mm" in error.message) == (2, True)
+    assert error.notes == ("called from line 4", "the same statement fails when called from lines 5 and 6")
+    # a call statement's own error is the call's, with no note
+    [error] = errors_of("proc p(d: length) { depart d }\np(3 deg)\n")
+    assert error.line == 2 and error.notes == ()
