@@ -9,7 +9,7 @@ from pathlib import Path
 
 from rich.table import Table
 
-from cosmos_lang.cli.common import console
+from cosmos_lang.cli.common import console, say_if_compiling
 from cosmos_lang.errors import CosmosError
 from cosmos_lang.platform_info import describe_machine
 from cosmos_lang.wording import counted
@@ -50,7 +50,8 @@ def run(args: argparse.Namespace) -> int:
     if args.repeats < 1:
         raise CosmosError(f"--repeats must be at least 1, got {args.repeats}")
     out = console()
-    out.print("benchmarking (the first run after installing also compiles the controller's kernels: a minute or more)...")
+    say_if_compiling("bench")
+    out.print("benchmarking...")
     rows = run_bench(repeats=args.repeats)
     stamp = datetime.now(timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
     machine = describe_machine()

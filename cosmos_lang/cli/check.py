@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+from cosmos_lang.wording import counted
 
 from cosmos_lang.cli.common import input_problem
 from cosmos_lang.recording.files import check_destination, write_atomically
@@ -68,10 +69,9 @@ def run_check(args: argparse.Namespace) -> int:
             failed = True
             if not args.json:
                 print("\n".join(e.format() for e in errors), file=sys.stderr)
-                n = len(errors)
-                print(f"{path}: {n} error{'s' if n > 1 else ''}", file=sys.stderr)
+                print(f"{path}: {counted(len(errors), 'error')}", file=sys.stderr)
         elif not args.json and not args.quiet:
-            print(f"{path}: ok ({len(plan.instructions)} instructions, {len(plan.segments())} motion segments)")
+            print(f"{path}: ok ({counted(len(plan.instructions), 'instruction')}, {counted(len(plan.segments()), 'motion segment')})")
     if args.json:
         print(json.dumps({"files": [{"file": f, "errors": e} for f, e in report.items()]}, indent=1))
     return EXIT_ERRORS if failed else EXIT_OK

@@ -68,13 +68,11 @@ def say_if_compiling(command: str) -> None:
         print(f"cosmos {command}: {COMPILING}...", file=sys.stderr, flush=True)
 
 
-def input_problem(path: str | Path, kind: str = "a .cos program") -> str | None:
-    """What is wrong with `path` as an input file (`kind` names what it should be), or None if it is a regular file."""
-    path = Path(path)
-    if path.is_file():
-        return None
-    if path.is_dir():
-        return f"{path}: is a directory, not {kind}"
-    if path.exists():  # /dev/null, a FIFO (reading it could block forever), a socket
-        return f"{path}: not a regular file, so not {kind}"
-    return f"no such file: {path}"
+def input_problem(path: str | Path) -> str | None:
+    """What is wrong with `path` as a program to read (the compiler's own words), or None if it is a regular file.
+
+    Said before any slow import: a directory, /dev/null or a FIFO is refused at once (a FIFO would block)."""
+    from cosmos_lang.lang.files import unreadable_reason
+
+    reason = unreadable_reason(path)
+    return None if reason is None else f"cannot read {path}: {reason}"

@@ -8,6 +8,7 @@ from pathlib import Path
 from rich.table import Table
 
 from cosmos_lang.cli.common import console, say_if_compiling
+from cosmos_lang.wording import counted
 
 VERDICT = {True: "pass", False: "FAIL", None: "info"}
 
@@ -51,7 +52,8 @@ def run(args: argparse.Namespace) -> int:
     report = run_validation(quick=args.quick, progress=lambda name: out.print(f"  {name}"))
     out.print(render(report))
     failed = [row for row in report.rows if row.passed is False]
-    out.print(f"{len(report.rows) - len(failed)} of {len(report.rows)} rows hold; {report.wall_time_s:.1f} s wall time")
+    held = len(report.rows) - len(failed)
+    out.print(f"{held} of {counted(len(report.rows), 'row')} {'holds' if held == 1 else 'hold'}; {report.wall_time_s:.1f} s wall time")
     if args.json:
         Path(args.json).write_text(report.to_json())
         out.print(f"figures written to {args.json}")

@@ -58,14 +58,20 @@ def _why(error: OSError) -> str:
     return (error.strerror or str(error)).lower()
 
 
-def read_bytes(path: Path) -> bytes:
-    """The bytes of the regular file `path` (at most MAX_SOURCE_BYTES + 1 of them); `Unreadable` if not."""
+def unreadable_reason(path: str | Path) -> str | None:
+    """Why `path` cannot be read as a program ("no such file", "it is a directory", ...); None for a regular file."""
     try:
         mode = os.stat(path).st_mode
     except OSError as error:
-        raise Unreadable(_why(error)) from None
-    if not stat.S_ISREG(mode):
-        raise Unreadable(_kind(mode))
+        return _why(error)
+    return None if stat.S_ISREG(mode) else _kind(mode)
+
+
+def read_bytes(path: Path) -> bytes:
+    """The bytes of the regular file `path` (at most MAX_SOURCE_BYTES + 1 of them); `Unreadable` if not."""
+    reason = unreadable_reason(path)
+    if reason is not None:
+        raise Unreadable(reason)
     try:
         fd = os.open(path, _OPEN_FLAGS)
     except OSError as error:

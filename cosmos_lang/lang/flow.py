@@ -26,6 +26,7 @@ from cosmos_lang.lang.values import (
     Quantity,
     type_name,
 )
+from cosmos_lang.wording import counted
 
 MAX_UNROLLED = 10_000  # instructions a program may expand to (loops and calls unrolled)
 MAX_PASSES = 100_000  # loop passes in one compile, all loops together (empty bodies emit nothing)
@@ -60,7 +61,7 @@ class Flow:
         if s.name in (name for name, _ in self.calls):
             raise self.error(f"'{s.name}' calls itself", s.span, "procedures are expanded at compile time and cannot recurse")
         if len(s.args) != len(proc.params):
-            raise self.error(f"'{s.name}' takes {len(proc.params)} argument(s), got {len(s.args)}", s.span)
+            raise self.error(f"'{s.name}' takes {counted(len(proc.params), 'argument')}, got {len(s.args)}", s.span)
         local = proc.scope.child()
         for param, arg in zip(proc.params, s.args):
             value = self.checker.eval(arg, scope)

@@ -8,6 +8,7 @@ from cosmos_lang.geometry.pose import Pose
 from cosmos_lang.geometry.transforms import rpy_from_matrix
 from cosmos_lang.lang import plan
 from cosmos_lang.setpoints.motion import MotionLimits
+from cosmos_lang.wording import counted
 
 AXES = ("x", "y", "z", "rx", "ry", "rz")
 OPS = {"<": "<", "<=": "<=", ">": ">", ">=": ">=", "==": "==", "!=": "!="}
@@ -151,8 +152,8 @@ def listing(p: plan.Plan) -> str:
     """The plan's instructions, numbered, each with the line of source it came from."""
     width = len(str(len(p.instructions)))
     rows = [
-        f"{p.filename}: {len(p.instructions)} instructions, {len(p.segments())} motion segments, "
-        f"{len(p.obstacles)} obstacles, {len(p.fixtures)} fixtures, tool {p.tool.name}"
+        f"{p.filename}: {counted(len(p.instructions), 'instruction')}, {counted(len(p.segments()), 'motion segment')}, "
+        f"{counted(len(p.obstacles), 'obstacle')}, {counted(len(p.fixtures), 'fixture')}, tool {p.tool.name}"
     ]
     for k, i in enumerate(p.instructions):
         rows.append(f"{k:>{width}}  {instruction_text(i):<90}  {i.span.filename}:{i.span.line}")

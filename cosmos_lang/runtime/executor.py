@@ -118,7 +118,7 @@ class Executor:
         failed_expectations = [e for e in r.expectations if not e.passed]
         if r.status == "success" and failed_expectations:
             e = failed_expectations[0]
-            r.status, r.message = "failed", f"{len(failed_expectations)} expectation(s) failed, first at line {e.line}: {e.text}"
+            r.status, r.message = "failed", f"{counted(len(failed_expectations), 'expectation')} failed, first at line {e.line}: {e.text}"
         if r.status == "success" and not r.message:
             r.message = f"done: {counted(len(r.segments), 'segment')}, {counted(len(r.expectations), 'expectation')} met"
         r.simulated_s, r.wall_s = self.runner.t, time.perf_counter() - wall0

@@ -255,9 +255,10 @@ def test_two_concurrent_runs_with_default_names_keep_both(cosmos_child, tmp_path
 @pytest.mark.parametrize("command", ["run", "check", "compile"])
 def test_a_folder_or_a_device_given_as_the_program_is_named_as_such(capsys, tmp_path, command):
     code, _, err = run(capsys, command, str(tmp_path))
-    assert code == 2 and f"{tmp_path}: is a directory, not a .cos program" in err
+    assert code == 2 and f"cannot read {tmp_path}: it is a directory" in err
     code, _, err = run(capsys, command, os.devnull)
-    assert code == 2 and f"{os.devnull}: not a regular file" in err and "no such file" not in err
+    assert code == 2 and f"cannot read {os.devnull}: it is not a regular file but a character device" in err
+    assert "no such file" not in err
     code, _, err = run(capsys, command, str(tmp_path / "none.cos"))
     assert code == 2 and "no such file" in err
 

@@ -5,6 +5,7 @@ from __future__ import annotations
 from rich.console import Console
 
 from cosmos_lang import compile_source
+from cosmos_lang.cli.main import main
 from cosmos_lang.cli.summary import render_summary
 from cosmos_lang.runtime.api import run_plan
 from cosmos_lang.runtime.outcome import ExpectationResult, RunResult, SegmentResult
@@ -57,3 +58,10 @@ def test_the_end_message_counts_in_the_singular_and_the_measured_column_says_eac
     (expectation,) = result.expectations
     assert expectation.observed.count("force z") == 1, expectation.observed
     assert expectation.observed in text_of(render_summary(result, plan))
+
+
+def test_cosmos_run_shows_a_multi_line_statement_whole(capsys, tmp_path):
+    program = tmp_path / "ml.cos"
+    program.write_text("tool peg\nstart at qdown\nwait until contact   # nothing to touch\n    or timeout 0.05 s as clear\n")
+    assert main(["run", str(program), "--no-record"]) == 0
+    assert "wait until contact or timeout 0.05 s as clear" in capsys.readouterr().out
