@@ -23,7 +23,7 @@ def add_parser(commands) -> None:
         help="run a program on the simulated PUMA 560 and record it",
         description="Compile a .cos program and execute its plan with the operational-space controller on the "
         "simulated PUMA 560 (headless). Prints progress, then a summary: one row per motion segment (source "
-        "line, statement, outcome, duration, largest tracking error, largest force, smallest obstacle "
+        "line, statement, outcome, duration, largest position error (on the position-controlled axes), largest force, smallest obstacle "
         "clearance), the expectations, and the totals. The run is recorded (every servo tick) whatever "
         "its outcome: by default to runs/<program>-<date>-<time>.npz in the current folder (-2, -3, ... added "
         "if two runs start in the same second). A recording is written whole or not at all, and never "

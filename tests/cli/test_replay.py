@@ -94,12 +94,33 @@ def test_run_with_viz_shows_the_url_and_without_meshcat_runs_headless(capsys, tm
     assert load_recording(tmp_path / "b.npz").meta["status"] == "success"
 
 
-def test_speed_paces_the_run_and_must_be_positive(capsys, tmp_path):
+class VirtualClock:
+    """A wall clock that moves only when the run sleeps: the pacing is checked without timing the machine."""
+
+    def __init__(self):
+        self.now_s = 0.0
+
+    def perf_counter(self) -> float:
+        return self.now_s
+
+    def sleep(self, seconds: float) -> None:
+        assert seconds > 0
+        self.now_s += seconds
+
+
+@pytest.mark.parametrize("speed", [1.0, 4.0])
+def test_speed_paces_the_run_and_must_be_positive(capsys, tmp_path, monkeypatch, speed):
+    from cosmos_lang.runtime import segment_runner
+
+    clock = VirtualClock()
+    monkeypatch.setattr(segment_runner, "time", clock)
     program = tmp_path / "w.cos"
     program.write_text("wait 200 ms\n")
-    start = time.monotonic()
-    assert run(capsys, "run", str(program), "--speed", "1", "-q", "--no-record")[0] == 0
-    assert time.monotonic() - start >= 0.25 * 0.95  # 50 ms of settling + the 200 ms wait, in real time
+    assert run(capsys, "run", str(program), "--speed", f"{speed:g}", "-q", "--record", str(tmp_path / "r.npz"))[0] == 0
+    ticks = load_recording(tmp_path / "r.npz").time_s
+    # every tick after the first waits until the wall clock is where the simulated time says: (t - t0) / speed
+    assert clock.now_s == pytest.approx((ticks[-1] - ticks[0]) / speed, abs=1e-9)
+    assert ticks[-1] - ticks[0] > 0.2  # the 200 ms wait (and the 50 ms settle) were paced
     assert run(capsys, "run", str(program), "--speed", "0", "--no-record")[0] == 2
     assert run(capsys, "run", str(program), "--speed", "-1", "--no-record")[0] == 2
 
