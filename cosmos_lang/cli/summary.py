@@ -42,7 +42,7 @@ def render_summary(result: RunResult, plan: Plan | None = None) -> Group:
     """The summary of `result`; with the run's `plan`, multi-line statements are shown whole."""
     segments = Table(title="segments", title_justify="left")
     for header, justify in (("line", "right"), ("statement", "left"), ("outcome", "left"), ("time [s]", "right"),
-                            ("max position error [mm]", "right"), ("max force [N]", "right"), ("min clearance [mm]", "right")):
+                            ("max position\nerror [mm]", "right"), ("max force [N]", "right"), ("min clearance [mm]", "right")):
         segments.add_column(header, justify=justify, overflow="fold")
     for s in result.segments:
         outcome = s.outcome + (f" ({s.label})" if s.label else "") + (f": {s.detail}" if s.detail and s.failed else "")

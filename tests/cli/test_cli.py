@@ -100,8 +100,13 @@ def test_validate_quick_prints_the_table_and_writes_json(capsys, tmp_path):
 def test_bench_reports_ratios_to_mj_step(capsys, tmp_path):
     path = tmp_path / "bench.json"
     code, out, _ = run(capsys, "bench", "--repeats", "1", "--json", str(path))
-    assert code == 0 and "real-time factor" in out
+    assert "real-time factor" in out
     rows = json.loads(path.read_text())["rows"]
+    # Whether a speed target is met depends on the machine's load (this test runs beside others): the exit
+    # code must say which, and a miss must be named; the targets themselves are `cosmos bench`'s business.
+    missed = [r for r in rows if r.get("met") is False]
+    assert code == (1 if missed else 0), (code, missed)
+    assert all(f"target missed: {r['name'].strip()}" in out for r in missed)
     assert rows[0]["ratio_to_mj_step"] == 1.0
     assert all(r["value"] > 0 for r in rows)  # timings exist; their size is the benchmark's business, not a test's
 
