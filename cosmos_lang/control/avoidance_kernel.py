@@ -24,17 +24,47 @@ import math
 import numpy as np
 from numba import njit
 
+from cosmos_lang.control.buffer_layout import Layout
 from cosmos_lang.control.chain_kernel import chain_frames
+from cosmos_lang.control.kernel_layout import N_JOINTS, SPACE
 from cosmos_lang.geometry.distance import capsule_distance
 
-# capsule rows: link, a (3), b (3), radius, in the link's joint frame
-CAP_LINK, CAP_A, CAP_B, CAP_R, CAP_SIZE = 0, 1, 4, 7, 8
-# primitive rows: obstacle, kind, dims (3), R (9, row-major), p (3), bounding radius
-PR_OBST, PR_KIND, PR_DIMS, PR_R, PR_P, PR_BOUND, PR_SIZE = 0, 1, 2, 5, 14, 17, 18
-# obstacle rows: eta, rho0, linear velocity (3), angular velocity (3), frame origin (3)
-OB_ETA, OB_RHO0, OB_V, OB_W, OB_O, OB_SIZE = 0, 1, 2, 5, 8, 11
-# pair rows (output): rho, g (6), eta, rho0, drho/dt, link, obstacle, point on link (3), point on obstacle (3)
-PA_RHO, PA_G, PA_ETA, PA_RHO0, PA_RATE, PA_LINK, PA_OBST, PA_PA, PA_PB, PAIR_SIZE = 0, 1, 7, 8, 9, 10, 11, 12, 15, 18
+# The rows of the kernels' 2-D arrays (one row per capsule, primitive, obstacle, pair).
+CAPSULE = Layout("capsule row")  # a link shape as a capsule, in the link's joint frame
+CAP_LINK = CAPSULE.add("link")
+CAP_A = CAPSULE.add("a", SPACE)
+CAP_B = CAPSULE.add("b", SPACE)
+CAP_R = CAPSULE.add("radius")
+CAP_SIZE = CAPSULE.size
+
+PRIMITIVE = Layout("primitive row")  # an obstacle's part, posed in the world
+PR_OBST = PRIMITIVE.add("obstacle")
+PR_KIND = PRIMITIVE.add("kind")
+PR_DIMS = PRIMITIVE.add("dims", SPACE)
+PR_R = PRIMITIVE.add("rotation", SPACE, SPACE)
+PR_P = PRIMITIVE.add("position", SPACE)
+PR_BOUND = PRIMITIVE.add("bounding_radius")
+PR_SIZE = PRIMITIVE.size
+
+OBSTACLE = Layout("obstacle row")
+OB_ETA = OBSTACLE.add("eta")
+OB_RHO0 = OBSTACLE.add("rho0")
+OB_V = OBSTACLE.add("linear_velocity", SPACE)
+OB_W = OBSTACLE.add("angular_velocity", SPACE)
+OB_O = OBSTACLE.add("frame_origin", SPACE)
+OB_SIZE = OBSTACLE.size
+
+PAIR = Layout("pair row")  # output: a (link, obstacle) pair within reach
+PA_RHO = PAIR.add("rho")
+PA_G = PAIR.add("g", N_JOINTS)  # J_p^T n
+PA_ETA = PAIR.add("eta")
+PA_RHO0 = PAIR.add("rho0")
+PA_RATE = PAIR.add("drho_dt")
+PA_LINK = PAIR.add("link")
+PA_OBST = PAIR.add("obstacle")
+PA_PA = PAIR.add("point_on_link", SPACE)
+PA_PB = PAIR.add("point_on_obstacle", SPACE)
+PAIR_SIZE = PAIR.size
 
 RHO_FLOOR = 1e-3  # [m] the force is held at its value here: bounded even in (unwanted) contact
 

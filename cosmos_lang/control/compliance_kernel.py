@@ -24,6 +24,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from cosmos_lang.control.buffer_layout import Layout
 from cosmos_lang.control.kernel_layout import (
     C_ATTACHED,
     C_FD,
@@ -37,6 +38,7 @@ from cosmos_lang.control.kernel_layout import (
     C_SEL,
     C_TSW,
     C_VLIM,
+    N_JOINTS,
     P_DT,
     P_GRAVITY,
     P_PTF,
@@ -49,15 +51,48 @@ from cosmos_lang.control.kernel_layout import (
     S_FREE,
     S_INT,
     S_SEL,
+    SPACE,
     T_AINV,
     T_J,
     T_LAM,
+    TASK,
+    TWIST,
 )
 
 
 INTEGRATION_BAND = 0.3  # integrate only within 30 % of the desired force (+ 1 N)
 FREE_BELOW_N = 1.0  # [N, N m] force axes sensing less than this are out of contact (fully so below it)
 FREE_AFTER_S = 0.1  # [s] ...for this long (fully free after it)
+
+# The scratch of each function below (the servo nests them in its own, by size).
+SENSE = Layout("sense_wrench scratch")
+SN_RS = SENSE.add("R_sensor", SPACE, SPACE)  # the sensor frame in the world
+SN_FORCE = SENSE.add("force", SPACE)
+SN_MOMENT = SENSE.add("moment", SPACE)
+SN_COM = SENSE.add("tool_com_world", SPACE)
+SN_D = SENSE.add("lever", SPACE)
+SN_WEIGHT = SENSE.add("weight", SPACE)
+SENSE_SIZE = SENSE.size
+
+EXTERNAL = Layout("external_force_decoupling scratch")
+EX_G = EXTERNAL.add("F_ext_frame", TWIST)  # then _lambda_u_world's scratch
+EX_H = EXTERNAL.add("h", TWIST)
+EX_U = EXTERNAL.add("u", TWIST)
+EX_BU = EXTERNAL.add("Lambda_R_u", TWIST)
+EX_BH = EXTERNAL.add("R_h", TWIST)
+EX_LF = EXTERNAL.add("Lambda_frame", TWIST, TWIST)
+EXTERNAL_SIZE = EXTERNAL.size
+
+FORCE_AXES = Layout("force_axes_decoupling scratch")
+FA_NF = FORCE_AXES.add("n_frame", TWIST)
+FA_NW = FORCE_AXES.add("n_world", TWIST)
+FA_RF = FORCE_AXES.add("rhs", TWIST)
+FA_CF = FORCE_AXES.add("c_frame", TWIST)
+FA_CW = FORCE_AXES.add("c_world", TWIST)
+FA_LIW = FORCE_AXES.add("Lambda_inv_world", TWIST, TWIST)
+FA_M = FORCE_AXES.add("system", TWIST, TWIST)
+FA_TMP = FORCE_AXES.add("A_inv_JT", N_JOINTS, TWIST)
+FORCE_AXES_SIZE = FORCE_AXES.size
 
 
 @njit(cache=True)
@@ -87,12 +122,13 @@ def sense_wrench(wrench_raw, position, rotation, origin, Rc, state, params, fram
     moment about the tool point.
     """
     # the sensor (flange) frame in the world from the estimated tool pose: R_s = R R_tf, p_s = p + R p_tf
-    Rs = scratch[0:9].reshape((3, 3))  # scratch: 24 floats
+    Rs = scratch[SN_RS : SN_RS + SPACE * SPACE].reshape((SPACE, SPACE))  # scratch: SENSE_SIZE floats
     for i in range(3):
         for j in range(3):
             Rs[i, j] = rotation[i, 0] * params[P_RTF + j] + rotation[i, 1] * params[P_RTF + 3 + j] + rotation[i, 2] * params[P_RTF + 6 + j]
     m = params[P_TOOLMASS]
-    force, moment, c_world, d, weight = scratch[9:12], scratch[12:15], scratch[15:18], scratch[18:21], scratch[21:24]
+    force, moment = scratch[SN_FORCE : SN_FORCE + SPACE], scratch[SN_MOMENT : SN_MOMENT + SPACE]
+    c_world, d, weight = scratch[SN_COM : SN_COM + SPACE], scratch[SN_D : SN_D + SPACE], scratch[SN_WEIGHT : SN_WEIGHT + SPACE]
     for i in range(3):
         f_acc, t_acc, c_acc, p_acc = 0.0, 0.0, 0.0, 0.0
         for j in range(3):
@@ -133,7 +169,7 @@ def _lambda_u_world(Rc, u, h, terms, n_axes, Ru, Lu_world, h_world):
         acc = 0.0
         if r < n_axes:
             for c in range(n_axes):
-                acc += terms[T_LAM + 6 * r + c] * Ru[c]
+                acc += terms[T_LAM + TASK * r + c] * Ru[c]
         Lu_world[r] = acc
 
 
@@ -149,8 +185,9 @@ def external_force_decoupling(tool_wrench_world, weights, Rc, compliance, terms,
     Writes C (world axes, task rows of Lambda) into out.
     """
     m = task_dim
-    g, h, u, Bu, Bh = scratch[0:6], scratch[6:12], scratch[12:18], scratch[18:24], scratch[24:30]  # scratch: 66 floats
-    Lf = scratch[30:66].reshape((6, 6))  # Lambda in frame axes (per 3-block rotation), for its diagonal
+    g, h, u = scratch[EX_G : EX_G + TWIST], scratch[EX_H : EX_H + TWIST], scratch[EX_U : EX_U + TWIST]  # EXTERNAL_SIZE
+    Bu, Bh = scratch[EX_BU : EX_BU + TWIST], scratch[EX_BH : EX_BH + TWIST]
+    Lf = scratch[EX_LF : EX_LF + TWIST * TWIST].reshape((TWIST, TWIST))  # Lambda in frame axes (per 3-block rotation), for its diagonal
     u[:] = 0.0
     Lf[:, :] = 0.0
     for b in range(0, 6, 3):  # into the frame: g = -R^T F
@@ -166,7 +203,7 @@ def external_force_decoupling(tool_wrench_world, weights, Rc, compliance, terms,
             acc = 0.0
             for r in range(3):
                 for s in range(3):
-                    acc += Rc[r, ia] * terms[T_LAM + 6 * (ba + r) + bc + s] * Rc[s, ic]
+                    acc += Rc[r, ia] * terms[T_LAM + TASK * (ba + r) + bc + s] * Rc[s, ic]
             Lf[a, c] = acc
     for a in range(6):
         h[a] = weights[a] * g[a] if a < n_axes else 0.0
@@ -206,10 +243,11 @@ def force_axes_decoupling(tool_wrench_world, F_force_frame, weights, Rc, state, 
     """
     if task_dim != 6 or not enabled:
         return
-    n_f, n_w, r_f, c_f, c_w = scratch[0:6], scratch[6:12], scratch[12:18], scratch[18:24], scratch[24:30]
-    Li_w = scratch[30:66].reshape((6, 6))  # Lambda^-1 = J A^-1 J^T, world
-    M = scratch[66:102].reshape((6, 6))  # Lambda^-1 in the frame, then the system for c
-    tmp = scratch[102:138].reshape((6, 6))  # scratch: 138 floats
+    n_f, n_w, r_f = scratch[FA_NF : FA_NF + TWIST], scratch[FA_NW : FA_NW + TWIST], scratch[FA_RF : FA_RF + TWIST]
+    c_f, c_w = scratch[FA_CF : FA_CF + TWIST], scratch[FA_CW : FA_CW + TWIST]  # scratch: FORCE_AXES_SIZE floats
+    Li_w = scratch[FA_LIW : FA_LIW + TWIST * TWIST].reshape((TWIST, TWIST))  # Lambda^-1 = J A^-1 J^T, world
+    M = scratch[FA_M : FA_M + TWIST * TWIST].reshape((TWIST, TWIST))  # Lambda^-1 in the frame, then the system for c
+    tmp = scratch[FA_TMP : FA_TMP + N_JOINTS * TWIST].reshape((N_JOINTS, TWIST))
     sensed_sq, force_axes = 0.0, False
     for b in range(0, 6, 3):  # n in the frame: (1 - w) (-sensed) + the force command
         for i in range(3):
@@ -231,13 +269,13 @@ def force_axes_decoupling(tool_wrench_world, F_force_frame, weights, Rc, state, 
         for c in range(6):
             acc = 0.0
             for k in range(6):
-                acc += terms[T_AINV + 6 * j + k] * terms[T_J + 6 * c + k]
+                acc += terms[T_AINV + N_JOINTS * j + k] * terms[T_J + N_JOINTS * c + k]
             tmp[j, c] = acc
     for r in range(6):
         for c in range(6):
             acc = 0.0
             for j in range(6):
-                acc += terms[T_J + 6 * r + j] * tmp[j, c]
+                acc += terms[T_J + N_JOINTS * r + j] * tmp[j, c]
             Li_w[r, c] = acc
     for a in range(6):  # into the frame, block by block
         ba, ia = 3 * (a // 3), a % 3

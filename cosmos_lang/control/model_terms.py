@@ -69,42 +69,42 @@ class ModelTerms(NamedTuple):
         x = np.clip((self.sigma - self.singular_low_1_kg) / (self.singular_high_1_kg - self.singular_low_1_kg), 0.0, 1.0)
         return x * x * (3.0 - 2.0 * x)
 
-    def _block(self, offset: int, shape: tuple[int, ...]) -> np.ndarray:
-        return self.packed[offset : offset + int(np.prod(shape))].reshape(shape)
+    def _block(self, name: str) -> np.ndarray:
+        return K.TERMS[name].view(self.packed)
 
     @property
     def J_tool(self) -> np.ndarray:
         """(6, 6) geometric Jacobian of the tool point, world axes, rows [v; w]."""
-        return self._block(K.T_J, (6, 6))
+        return self._block("J_tool")
 
     @property
     def JT_Lambda(self) -> np.ndarray:
         """(6, m) J^T Lambda: maps the unit-mass command F* to torque."""
-        return self._block(K.T_JTL, (6, 6))[:, : self.task_dim]
+        return self._block("JT_Lambda")[:, : self.task_dim]
 
     @property
     def velocity_products(self) -> np.ndarray:
         """(6, 36) Q: Q @ kron(qd, qd) = b - J^T Lambda J_dot qd [N m]."""
-        return self._block(K.T_Q, (6, 36))
+        return self._block("Q")
 
     @property
     def gravity(self) -> np.ndarray:
         """(6,) g(q): the torque that holds the arm [N m]."""
-        return self._block(K.T_G, (6,))
+        return self._block("g")
 
     @property
     def NT_A(self) -> np.ndarray:
         """(6, 6) N^T A = A - J^T Lambda J."""
-        return self._block(K.T_NTA, (6, 6))
+        return self._block("NT_A")
 
     @property
     def A_inv(self) -> np.ndarray:
-        return self._block(K.T_AINV, (6, 6))
+        return self._block("A_inv")
 
     @property
     def axis_basis(self) -> np.ndarray:
         """(2, 3) world directions normal to the tool axis (the position_axis task's rotation rows)."""
-        return self._block(K.T_BASIS, (2, 3))
+        return self._block("axis_basis")
 
 
 class ParameterEvaluator:

@@ -15,6 +15,7 @@ import numpy as np
 from numba import njit
 
 from cosmos_lang.control.kernel_layout import (
+    N_JOINTS,
     T_ADIAG,
     T_AINV,
     T_BASIS,
@@ -28,6 +29,7 @@ from cosmos_lang.control.kernel_layout import (
     T_Q,
     T_QC,
     T_RC,
+    TASK,
     TASK_POSE,
     TASK_POSITION,
 )
@@ -266,7 +268,7 @@ def assemble_terms(
     packed[:] = 0.0
     for r in range(m):
         for c in range(m):
-            packed[T_LAM + 6 * r + c] = Lam[r, c]
+            packed[T_LAM + TASK * r + c] = Lam[r, c]
     for i in range(n):
         for j in range(n):
             packed[T_J + n * i + j] = J_tool[i, j]
@@ -276,7 +278,7 @@ def assemble_terms(
                 acc += JTL[i, c] * Jt[c, j]
             packed[T_NTA + n * i + j] = A_full[i, j] - acc
         for c in range(m):
-            packed[T_JTL + n * i + c] = JTL[i, c]
+            packed[T_JTL + TASK * i + c] = JTL[i, c]
         for jk in range(n * n):
             acc = 0.0
             for c in range(m):
@@ -301,4 +303,4 @@ def assemble_terms(
             packed[T_RC + 3 * r + c] = tool_rotation[r, c]
         for j in range(n):
             for k in range(n):
-                packed[T_H + 36 * r + 6 * j + k] = Jdot[r, j, k]
+                packed[T_H + N_JOINTS * N_JOINTS * r + N_JOINTS * j + k] = Jdot[r, j, k]

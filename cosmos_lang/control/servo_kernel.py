@@ -21,7 +21,11 @@ import math
 import numpy as np
 from numba import njit
 
+from cosmos_lang.control.buffer_layout import Layout
 from cosmos_lang.control.compliance_kernel import (
+    EXTERNAL_SIZE,
+    FORCE_AXES_SIZE,
+    SENSE_SIZE,
     external_force_decoupling,
     force_axes_decoupling,
     force_commands,
@@ -36,6 +40,7 @@ from cosmos_lang.control.kernel_layout import (
     C_KV,
     C_SEL,
     KIND_ATTRACT,
+    N_JOINTS,
     O_ERR,
     O_F,
     O_OBST,
@@ -72,6 +77,7 @@ from cosmos_lang.control.kernel_layout import (
     R_WMAX,
     S_OFF,
     S_SEL,
+    SPACE,
     T_ADIAG,
     T_AINV,
     T_BASIS,
@@ -80,13 +86,48 @@ from cosmos_lang.control.kernel_layout import (
     T_JTL,
     T_NTA,
     T_Q,
+    TASK,
     TASK_POSE,
     TASK_POSITION,
     TASK_POSITION_AXIS,
+    TWIST,
 )
-from cosmos_lang.control.so3_kernel import estimate_pose, log3
+from cosmos_lang.control.so3_kernel import ESTIMATE_SIZE, estimate_pose, log3
 
-WORK_SIZE = 429  # the servo's scratch floats (offsets in servo_kernel)
+# The servo's scratch (WORK_SIZE floats): each intermediate of a tick has a block of its own, the
+# helpers' scratch is nested by size. "frame": axes of the compliance frame; "world": world axes.
+WORK = Layout("servo work")
+W_POS = WORK.add("position", SPACE)  # the estimated tool pose
+W_ROT = WORK.add("rotation", SPACE, SPACE)
+W_VEL = WORK.add("velocity", TWIST)  # [v; w] of the tool point
+W_RE = WORK.add("R_d_RT", SPACE, SPACE)
+W_ORIGIN = WORK.add("frame_origin", SPACE)  # the compliance frame in the world
+W_RC = WORK.add("frame_rotation", SPACE, SPACE)
+W_EF = WORK.add("error_frame", TWIST)
+W_VF = WORK.add("velocity_frame", TWIST)
+W_FM = WORK.add("motion_command_frame", TWIST)
+W_ECLIP = WORK.add("error_clipped_world", TWIST)  # goal attraction
+W_FW = WORK.add("attraction_world", TWIST)
+W_FF = WORK.add("feedforward_frame", TWIST)  # tracking
+W_VD = WORK.add("twist_d_frame", TWIST)
+W_FFORCE = WORK.add("force_command_frame", TWIST)
+W_FSTAR_W = WORK.add("motion_command_world", TWIST)
+W_FFORCE_W = WORK.add("force_command_world", TWIST)
+W_FFORCE_T = WORK.add("force_command_task", TASK)
+W_DECOUPLING = WORK.add("decoupling_world", TWIST)
+W_YIELDING = WORK.add("yielding_world", TWIST)
+W_QDD0 = WORK.add("qdd_0", N_JOINTS)
+W_TAU_MOTION = WORK.add("tau_motion", N_JOINTS)
+W_FORCE_WORLD = WORK.add("force_task_world", TWIST)
+W_TAU_APPLIED = WORK.add("tau_applied", N_JOINTS)
+W_PRODUCTS = WORK.add("qd_qd", N_JOINTS * N_JOINTS)
+W_EXPECTED = WORK.add("tau_expected", N_JOINTS)
+W_QDD_INTENDED = WORK.add("qdd_intended", N_JOINTS)
+W_ESTIMATE = WORK.add("estimate_pose scratch", ESTIMATE_SIZE)
+W_SENSE = WORK.add("sense_wrench scratch", SENSE_SIZE)
+W_EXTERNAL = WORK.add("external_force_decoupling scratch", EXTERNAL_SIZE)
+W_FORCE_AXES = WORK.add("force_axes_decoupling scratch", FORCE_AXES_SIZE)
+WORK_SIZE = WORK.size
 
 
 @njit(cache=True)
@@ -167,35 +208,36 @@ def servo_kernel(q, qd, wrench_raw, row, compliance, state, obstacle_torque, ter
 
     `work` (WORK_SIZE floats) is scratch space: the tick allocates nothing.
     """
-    tau, tau_raw, error, F = out[O_TAU : O_TAU + 6], out[O_RAW : O_RAW + 6], out[O_ERR : O_ERR + 6], out[O_F : O_F + 6]
-    kp, kv, ratio = compliance[C_KP : C_KP + 6], compliance[C_KV : C_KV + 6], params[P_KPKV : P_KPKV + 6]
+    tau, tau_raw = out[O_TAU : O_TAU + N_JOINTS], out[O_RAW : O_RAW + N_JOINTS]
+    error, F = out[O_ERR : O_ERR + TWIST], out[O_F : O_F + TASK]
+    kp, kv, ratio = compliance[C_KP : C_KP + TWIST], compliance[C_KV : C_KV + TWIST], params[P_KPKV : P_KPKV + TASK]
     task = int(params[P_TASK])
-    position, rotation = work[0:3], work[3:12].reshape((3, 3))
-    estimate_pose(q, terms, position, rotation, work[273:291])
+    position, rotation = work[W_POS : W_POS + SPACE], work[W_ROT : W_ROT + SPACE * SPACE].reshape((SPACE, SPACE))
+    estimate_pose(q, terms, position, rotation, work[W_ESTIMATE : W_ESTIMATE + ESTIMATE_SIZE])
     for i in range(6):
         out[O_Q + i], out[O_QD + i] = q[i], qd[i]
     for i in range(3):
         out[O_POS + i] = position[i]
         for j in range(3):
             out[O_ROT + 3 * i + j] = rotation[i, j]
-    velocity = work[12:18]  # [v; w] of the tool point: fresh rates, cached Jacobian
-    _matvec(terms, T_J, 6, 6, qd, velocity, False)
+    velocity = work[W_VEL : W_VEL + TWIST]  # [v; w] of the tool point: fresh rates, cached Jacobian
+    _matvec(terms, T_J, TWIST, N_JOINTS, qd, velocity, False)
 
     # 1. pose error (world), R_d R^T's rotation vector exact up to 180 degrees
     for i in range(3):
         error[i] = row[R_P + i] - position[i]
-    R_e = work[18:27].reshape((3, 3))
+    R_e = work[W_RE : W_RE + SPACE * SPACE].reshape((SPACE, SPACE))
     for i in range(3):
         for j in range(3):
             R_e[i, j] = row[R_R + 3 * i] * rotation[j, 0] + row[R_R + 3 * i + 1] * rotation[j, 1] + row[R_R + 3 * i + 2] * rotation[j, 2]
-    log3(R_e, error[3:6])
+    log3(R_e, error[SPACE:TWIST])
     if task == TASK_POSITION_AXIS:
         _axis_error(rotation, row, terms, error)
 
     # 2. the unit-mass motion command in the compliance frame's axes (eq. 11, per-axis gains there)
-    origin, Rc = work[27:30], work[30:39].reshape((3, 3))
+    origin, Rc = work[W_ORIGIN : W_ORIGIN + SPACE], work[W_RC : W_RC + SPACE * SPACE].reshape((SPACE, SPACE))
     frame_pose(position, rotation, compliance, origin, Rc)
-    e_f, v_f, F_m = work[39:45], work[45:51], work[51:57]
+    e_f, v_f, F_m = work[W_EF : W_EF + TWIST], work[W_VF : W_VF + TWIST], work[W_FM : W_FM + TWIST]
     _to_frame(Rc, error, e_f)
     _to_frame(Rc, velocity, v_f)
     for i in range(6):
@@ -206,47 +248,50 @@ def servo_kernel(q, qd, wrench_raw, row, compliance, state, obstacle_torque, ter
         limit = compliance[C_DEV + i]
         e_f[i] = min(limit, max(-limit, e_f[i]))
     if row[R_KIND] == KIND_ATTRACT:
-        e_clip, F_w = work[57:63], work[63:69]
+        e_clip, F_w = work[W_ECLIP : W_ECLIP + TWIST], work[W_FW : W_FW + TWIST]
         _to_world(Rc, e_f, e_clip)
-        _attract(e_clip, velocity, 0, ratio, params[P_KV : P_KV + 6], row[R_VMAX], F_w)
-        _attract(e_clip, velocity, 3, ratio, params[P_KV : P_KV + 6], row[R_WMAX], F_w)
+        _attract(e_clip, velocity, 0, ratio, params[P_KV : P_KV + TASK], row[R_VMAX], F_w)
+        _attract(e_clip, velocity, 3, ratio, params[P_KV : P_KV + TASK], row[R_WMAX], F_w)
         _to_frame(Rc, F_w, F_m)
     else:
-        feedforward, v_d = work[57:63], work[63:69]
-        _to_frame(Rc, row[R_A : R_A + 6], feedforward)
-        _to_frame(Rc, row[R_V : R_V + 6], v_d)
+        feedforward, v_d = work[W_FF : W_FF + TWIST], work[W_VD : W_VD + TWIST]
+        _to_frame(Rc, row[R_A : R_A + TWIST], feedforward)
+        _to_frame(Rc, row[R_V : R_V + TWIST], v_d)
         for i in range(6):
             F_m[i] = feedforward[i] + kv[i] * (v_d[i] - v_f[i]) + kp[i] * e_f[i]
 
     # 3. force axes and the selection blend (section 9)
-    sensed, weights, F_force = out[O_WRENCH : O_WRENCH + 6], out[O_SEL : O_SEL + 6], work[69:75]
-    tool_wrench = out[O_WRENCH_WORLD : O_WRENCH_WORLD + 6]  # robot on environment, world axes, about the tool point
-    sense_wrench(wrench_raw, position, rotation, origin, Rc, state, params, sensed, tool_wrench, work[183:207])
+    sensed, weights, F_force = out[O_WRENCH : O_WRENCH + TWIST], out[O_SEL : O_SEL + TWIST], work[W_FFORCE : W_FFORCE + TWIST]
+    tool_wrench = out[O_WRENCH_WORLD : O_WRENCH_WORLD + TWIST]  # robot on environment, world axes, about the tool point
+    sense_wrench(wrench_raw, position, rotation, origin, Rc, state, params, sensed, tool_wrench, work[W_SENSE : W_SENSE + SENSE_SIZE])
     update_selection(compliance, state, params, weights)
     force_commands(v_f, sensed, weights, compliance, state, params, F_m, F_force)
-    F_star_w, F_force_w, F_force_task = work[81:87], work[87:93], work[93:99]
+    F_star_w, F_force_w = work[W_FSTAR_W : W_FSTAR_W + TWIST], work[W_FFORCE_W : W_FFORCE_W + TWIST]
+    F_force_task = work[W_FFORCE_T : W_FFORCE_T + TASK]
     _to_world(Rc, F_m, F_star_w)
     _to_world(Rc, F_force, F_force_w)
     # external forces on position axes act on each axis alone (and are what position axes yield to)
-    decoupling, yielding = work[99:105], work[105:111]
+    decoupling, yielding = work[W_DECOUPLING : W_DECOUPLING + TWIST], work[W_YIELDING : W_YIELDING + TWIST]
     task_dim = 6 if task == TASK_POSE else (3 if task == TASK_POSITION else 5)
     enabled = params[P_DECOUPLE] != 0.0 and compliance[C_DECOUPLE] != 0.0
-    external_force_decoupling(tool_wrench, weights, Rc, compliance, terms, task_dim, enabled, decoupling, yielding, work[207:273])
-    force_axes_decoupling(tool_wrench, F_force, weights, Rc, state, params, terms, task_dim, enabled, decoupling, yielding, work[291:429])
+    scratch = work[W_EXTERNAL : W_EXTERNAL + EXTERNAL_SIZE]
+    external_force_decoupling(tool_wrench, weights, Rc, compliance, terms, task_dim, enabled, decoupling, yielding, scratch)
+    scratch = work[W_FORCE_AXES : W_FORCE_AXES + FORCE_AXES_SIZE]
+    force_axes_decoupling(tool_wrench, F_force, weights, Rc, state, params, terms, task_dim, enabled, decoupling, yielding, scratch)
     _task_rows(task, terms, F_star_w, F)
     for i in range(6):
         F_force_w[i] += decoupling[i]
     _task_rows(task, terms, F_force_w, F_force_task)
 
     # 4. torques. Section 7: the remaining freedom damps joint motion and pulls to the posture.
-    qdd_0 = work[111:117]
+    qdd_0 = work[W_QDD0 : W_QDD0 + N_JOINTS]
     for i in range(6):
         qdd_0[i] = -params[P_KVNULL] * qd[i] + params[P_KPPOST] * (params[P_QPOST + i] - q[i])
-    tau_motion = work[117:123]
-    _matvec(terms, T_JTL, 6, 6, F, tau_motion, False)  # J^T Lambda F*            (eqs. 10, 11)
-    _matvec(terms, T_NTA, 6, 6, qdd_0, tau_motion, True)  # + N^T Gamma_0          (section 7)
+    tau_motion = work[W_TAU_MOTION : W_TAU_MOTION + N_JOINTS]
+    _matvec(terms, T_JTL, N_JOINTS, TASK, F, tau_motion, False)  # J^T Lambda F*            (eqs. 10, 11)
+    _matvec(terms, T_NTA, N_JOINTS, N_JOINTS, qdd_0, tau_motion, True)  # + N^T Gamma_0          (section 7)
     # + J^T Fa: J_task^T F = J_tool^T [F_lin; B^T F_B] for the axis task, J_tool rows otherwise
-    force_world = work[123:129]
+    force_world = work[W_FORCE_WORLD : W_FORCE_WORLD + TWIST]
     force_world[:] = 0.0
     for i in range(3):
         force_world[i] = F_force_task[i]
@@ -256,18 +301,18 @@ def servo_kernel(q, qd, wrench_raw, row, compliance, state, obstacle_torque, ter
     elif task == TASK_POSITION_AXIS:
         for c in range(3):
             force_world[3 + c] = terms[T_BASIS + c] * F_force_task[3] + terms[T_BASIS + 3 + c] * F_force_task[4]
-    tau_applied = work[129:135]  # torques that need not move the arm: contact forces, repulsion
+    tau_applied = work[W_TAU_APPLIED : W_TAU_APPLIED + N_JOINTS]  # torques that need not move the arm: contact forces, repulsion
     for j in range(6):
         acc = 0.0
         for r in range(6):
-            acc += terms[T_J + 6 * r + j] * force_world[r]
+            acc += terms[T_J + N_JOINTS * r + j] * force_world[r]
         tau_applied[j] = acc + obstacle_torque[j]
         out[O_OBST + j] = obstacle_torque[j]
-    products = work[135:171]
+    products = work[W_PRODUCTS : W_PRODUCTS + N_JOINTS * N_JOINTS]
     for j in range(6):
         for k in range(6):
             products[6 * j + k] = qd[j] * qd[k]
-    _matvec(terms, T_Q, 6, 36, products, tau_raw, False)  # J^T mu + N^T b  (eqs. 7, 13, 15)
+    _matvec(terms, T_Q, N_JOINTS, N_JOINTS * N_JOINTS, products, tau_raw, False)  # J^T mu + N^T b  (eqs. 7, 13, 15)
     for i in range(6):
         tau_raw[i] += tau_motion[i] + tau_applied[i] + terms[T_G + i]  # + J^T p + N^T g
 
@@ -280,14 +325,14 @@ def servo_kernel(q, qd, wrench_raw, row, compliance, state, obstacle_torque, ter
         # in steady motion, along qdd* for one being started (by the task or by a push), ~0 for a
         # joint meant to stay (stiction then helps). Force axes are left out: pressing on a table
         # moves nothing, and a Coulomb term along the force command would add a +-Tc push to it.
-        expected = work[171:177]
+        expected = work[W_EXPECTED : W_EXPECTED + N_JOINTS]
         for j in range(6):
             acc = 0.0
             for r in range(6):
-                acc += terms[T_J + 6 * r + j] * yielding[r]
+                acc += terms[T_J + N_JOINTS * r + j] * yielding[r]
             expected[j] = tau_motion[j] + obstacle_torque[j] + acc
-        qdd_intended = work[177:183]
-        _matvec(terms, T_AINV, 6, 6, expected, qdd_intended, False)
+        qdd_intended = work[W_QDD_INTENDED : W_QDD_INTENDED + N_JOINTS]
+        _matvec(terms, T_AINV, N_JOINTS, N_JOINTS, expected, qdd_intended, False)
         vs = params[P_VS]
         for i in range(6):
             u = qd[i] + params[P_H] * qdd_intended[i]

@@ -7,7 +7,14 @@ import math
 import numpy as np
 from numba import njit
 
-from cosmos_lang.control.kernel_layout import T_H, T_J, T_PC, T_QC, T_RC
+from cosmos_lang.control.buffer_layout import Layout
+from cosmos_lang.control.kernel_layout import N_JOINTS, SPACE, T_H, T_J, T_PC, T_QC, T_RC
+
+ESTIMATE = Layout("estimate_pose scratch")
+E_DQ = ESTIMATE.add("dq", N_JOINTS)  # q - q_c
+E_W = ESTIMATE.add("w", SPACE)  # J_w dq
+E_EXP = ESTIMATE.add("exp_w", SPACE, SPACE)  # exp([w])
+ESTIMATE_SIZE = ESTIMATE.size
 
 
 @njit(cache=True)
@@ -52,18 +59,19 @@ def estimate_pose(q, terms, position, rotation, scratch):
     evaluation point; off by O(dq^3) in position and O(dq^2) in angle in between (micrometres
     at 250 Hz).
     """
-    dq, w, E = scratch[0:6], scratch[6:9], scratch[9:18].reshape((3, 3))  # scratch: 18 floats
+    dq, w = scratch[E_DQ : E_DQ + N_JOINTS], scratch[E_W : E_W + SPACE]  # scratch: ESTIMATE_SIZE floats
+    E = scratch[E_EXP : E_EXP + SPACE * SPACE].reshape((SPACE, SPACE))
     for i in range(6):
         dq[i] = q[i] - terms[T_QC + i]
     w[:] = 0.0
     for r in range(3):
         acc, accw = 0.0, 0.0
         for j in range(6):
-            acc += terms[T_J + 6 * r + j] * dq[j]
-            accw += terms[T_J + 6 * (r + 3) + j] * dq[j]
+            acc += terms[T_J + N_JOINTS * r + j] * dq[j]
+            accw += terms[T_J + N_JOINTS * (r + SPACE) + j] * dq[j]
             half = 0.0
             for k in range(6):
-                half += terms[T_H + 36 * r + 6 * j + k] * dq[k]
+                half += terms[T_H + N_JOINTS * N_JOINTS * r + N_JOINTS * j + k] * dq[k]
             acc += 0.5 * half * dq[j]
         position[r] = terms[T_PC + r] + acc
         w[r] = accw
