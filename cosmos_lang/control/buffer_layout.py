@@ -74,5 +74,11 @@ class Layout:
     def __getitem__(self, name: str) -> Block:
         return self._blocks[name]
 
+    def unpack(self, buffer: np.ndarray) -> dict[str, np.ndarray | float]:
+        """Every block of `buffer` by name: a copy shaped as the block, a float for a scalar."""
+        if len(buffer) != self.size:
+            raise ValueError(f"a {self.name} buffer has {self.size} floats, got {len(buffer)}")
+        return {b.name: float(buffer[b.offset]) if b.shape == () else b.view(buffer).copy() for b in self.blocks}
+
     def __repr__(self) -> str:
         return f"Layout({self.name!r}, {len(self._blocks)} blocks, {self.size} floats)"

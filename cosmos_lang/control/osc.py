@@ -122,6 +122,11 @@ class OperationalSpaceController:
         p[K.P_DECOUPLE] = 1.0 if cfg.external_force_decoupling else 0.0
         return p
 
+    @property
+    def kernel_params(self) -> np.ndarray:
+        """The servo kernel's params buffer (kernel_layout.PARAMS), constant for this controller: not to be modified."""
+        return self._params
+
     # -- the two levels --------------------------------------------------------
 
     def evaluate_parameters(self, q_rad) -> ModelTerms:

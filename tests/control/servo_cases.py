@@ -1,0 +1,166 @@
+"""Random servo ticks for the kernel-against-reference tests, and the kernel run inside guard bands.
+
+A case is a set of discrete choices (which branch of the control law: task kind, setpoint kind,
+frame, selection, blend, contact, friction, decoupling...) drawn by Hypothesis, so that a failure
+shrinks to the branch that broke, and a seed for the continuous values (configuration, rates,
+setpoint, gains, state), drawn with numpy as in test_parameter_kernel.py.
+"""
+
+from __future__ import annotations
+
+import functools
+from dataclasses import dataclass
+
+import numpy as np
+from hypothesis import strategies as st
+
+from cosmos_lang.control import kernel_layout as K
+from cosmos_lang.control.osc import OperationalSpaceController, setpoint_row
+from cosmos_lang.control.servo_kernel import WORK_SIZE, servo_kernel
+from cosmos_lang.geometry import Pose
+from cosmos_lang.geometry.rotations import exp_so3
+from cosmos_lang.robot import Puma560
+from cosmos_lang.setpoints import CartesianSample, ControllerConfig, GoalAttraction, NullSpaceGains, TaskSpace
+from cosmos_lang.setpoints.compliance import Compliance, ForceGains
+
+ARM = Puma560("peg")
+MAX_ANGLE = np.pi - 0.01  # the rotation-vector error near 180 degrees picks one of two opposite axes: kept away
+
+
+@dataclass(frozen=True)
+class Choices:
+    task: TaskSpace = TaskSpace.POSE
+    attract: bool = False  # goal attraction (velocity saturation) instead of trajectory tracking
+    saturate: bool = False  # attraction: a speed limit below the commanded speed
+    attached: bool = False  # the compliance frame on the tool, else fixed in the world
+    force_axes: tuple[bool, ...] = (False,) * 6
+    compliant: tuple[bool, ...] = (False,) * 6  # position axes of zero stiffness
+    mid_blend: bool = False  # the selection blend between its old and new value (a switch under way)
+    contact: str = "free"  # "free" (nothing but noise sensed), "pushed" (a wrench of some 10 N)
+    friction: bool = True
+    decouple: bool = True  # the controller's external_force_decoupling
+    decouple_here: bool = True  # the compliance's decouple_external
+    fast: bool = False  # joint rates up to 4 rad/s, beyond the 3 rad/s limit
+    obstacles: bool = False  # an obstacle torque
+
+
+choices = st.builds(
+    Choices,
+    task=st.sampled_from(list(TaskSpace)),
+    attract=st.booleans(),
+    saturate=st.booleans(),
+    attached=st.booleans(),
+    force_axes=st.tuples(*[st.booleans()] * 6),
+    compliant=st.tuples(*[st.booleans()] * 6),
+    mid_blend=st.booleans(),
+    contact=st.sampled_from(["free", "pushed"]),
+    friction=st.booleans(),
+    decouple=st.booleans(),
+    decouple_here=st.booleans(),
+    fast=st.booleans(),
+    obstacles=st.booleans(),
+)
+seeds = st.integers(0, 2**32 - 1)
+
+
+@functools.lru_cache(maxsize=None)
+def controller(task: TaskSpace, friction: bool, decouple: bool) -> OperationalSpaceController:
+    posture = NullSpaceGains(kv_1_s=10.0, kp_1_s2=20.0, q_posture_rad=tuple(np.radians([10, 40, -150, 5, 30, 0])))
+    config = ControllerConfig(task=task, friction_compensation=friction, external_force_decoupling=decouple, null_space=posture)
+    return OperationalSpaceController(ARM, config)
+
+
+@dataclass(frozen=True)
+class TickInputs:
+    """The servo kernel's arguments (but its output and scratch), for one tick."""
+
+    q: np.ndarray
+    qd: np.ndarray
+    wrench_raw: np.ndarray
+    row: np.ndarray
+    compliance: np.ndarray
+    state: np.ndarray
+    obstacle_torque: np.ndarray
+    terms: np.ndarray
+    params: np.ndarray
+
+
+def _rotation(rng, angle_max: float) -> np.ndarray:
+    axis = rng.normal(size=3)
+    return exp_so3(axis / np.linalg.norm(axis) * rng.uniform(0.0, angle_max))
+
+
+def make_tick(c: Choices, seed: int) -> TickInputs:
+    """One tick's inputs; q_c anywhere within the joint limits (singular blends included)."""
+    rng = np.random.default_rng(seed)
+    ctl = controller(c.task, c.friction, c.decouple)
+    q_c = rng.uniform(ARM.q_min, ARM.q_max)
+    terms = ctl.evaluate_parameters(q_c)
+    q = q_c + rng.uniform(-0.03, 0.03, 6)  # the estimator between two parameter evaluations
+    qd = rng.uniform(-4.0, 4.0, 6) if c.fast else rng.uniform(-1.0, 1.0, 6)
+    T = ARM.tool_pose(q_c)
+    R_d = _rotation(rng, MAX_ANGLE) @ T[:3, :3]
+    x_d = T[:3, 3] + rng.uniform(-0.05, 0.05, 3)
+    if c.attract:
+        v_max, w_max = (0.002, 0.005) if c.saturate else (5.0, 20.0)
+        setpoint = GoalAttraction(Pose.from_matrix(np.block([[R_d, x_d[:, None]], [np.zeros((1, 3)), 1.0]])), v_max, w_max)
+    else:
+        setpoint = CartesianSample(x_d, R_d, rng.normal(size=6) * 0.2, rng.normal(size=6))
+    frame_T = np.eye(4)
+    frame_T[:3, :3], frame_T[:3, 3] = _rotation(rng, np.pi), rng.uniform(-0.3, 0.3, 3) + (0.0 if c.attached else T[:3, 3])
+    stiffness = np.where(c.compliant, 0.0, rng.uniform(10.0, 400.0, 6))
+    compliance = Compliance(
+        frame=Pose.from_matrix(frame_T),
+        attached_to_tool=c.attached,
+        force_axes=c.force_axes,
+        wrench_N=tuple(rng.uniform(-20.0, 20.0, 6)),
+        stiffness_1_s2=tuple(stiffness),
+        damping_1_s=tuple(rng.uniform(0.0, 40.0, 6)),
+        max_deviation=tuple(np.where(rng.random(6) < 0.3, rng.uniform(0.001, 0.02, 6), np.inf)),
+        velocity_limit=tuple(rng.uniform(0.01, 0.5, 6)),
+        force_gains=ForceGains(kp=rng.uniform(0, 2), ki_1_s=rng.uniform(0, 50), kv_1_s=rng.uniform(0, 30), pi_limit_N=rng.uniform(1, 50)),
+        switch_time_s=rng.uniform(0.01, 0.2),
+        decouple_external=c.decouple_here,
+    )
+    crow = ctl.compliance_row(compliance)
+    state = ctl.new_state(compliance)
+    if c.mid_blend:  # from the other selection toward this one, part of the way
+        state[K.S_SEL : K.S_SEL + 6] = np.where(rng.random(6) < 0.5, rng.uniform(0.0, 1.0, 6), 1.0 - state[K.S_SEL : K.S_SEL + 6])
+    state[K.S_INT : K.S_INT + 6] = rng.uniform(-5.0, 5.0, 6)
+    state[K.S_OFF : K.S_OFF + 6] = rng.uniform(-0.01, 0.01, 6)
+    state[K.S_BIAS : K.S_BIAS + 6] = rng.uniform(-0.5, 0.5, 6)
+    state[K.S_FD : K.S_FD + 6] = rng.uniform(-10.0, 10.0, 6)
+    state[K.S_FREE] = rng.uniform(0.0, 0.3)  # across both of the free-space ramps (0.1 s each)
+    noise = np.concatenate([rng.uniform(-0.2, 0.2, 3), rng.uniform(-0.02, 0.02, 3)])
+    if c.contact == "pushed":
+        noise = np.concatenate([rng.uniform(-20.0, 20.0, 3), rng.uniform(-2.0, 2.0, 3)])
+    wrench_raw = ctl.static_wrench(terms) + state[K.S_BIAS : K.S_BIAS + 6] + noise
+    obstacle = rng.normal(size=6) * 5.0 if c.obstacles else np.zeros(6)
+    return TickInputs(q, qd, wrench_raw, setpoint_row(setpoint), crow, state, obstacle, terms.packed, ctl.kernel_params)
+
+
+GUARD = 16  # floats of sentinel on either side of each buffer the kernel writes
+SENTINEL = -7.77e77
+
+
+def run_kernel(t: TickInputs, scratch_fill: float = np.nan) -> tuple[np.ndarray, np.ndarray, bool]:
+    """(out, new state, saturated) from the compiled servo, every buffer it writes inside guard bands.
+
+    The scratch starts as `scratch_fill` (NaN: a block read before it is written shows in the
+    result) and the out line as NaN (a block left unwritten shows). Raises AssertionError if a
+    guard band changed: a write past the end of a buffer.
+    """
+
+    def guarded(values: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        big = np.full(len(values) + 2 * GUARD, SENTINEL)
+        big[GUARD:-GUARD] = values
+        return big, big[GUARD:-GUARD]
+
+    out_big, out = guarded(np.full(K.OUT_SIZE, np.nan))
+    state_big, state = guarded(t.state)
+    work_big, work = guarded(np.full(WORK_SIZE, scratch_fill))
+    saturated = servo_kernel(t.q, t.qd, t.wrench_raw, t.row, t.compliance, state, t.obstacle_torque, t.terms, t.params, out, work)
+    for name, big in (("out", out_big), ("state", state_big), ("work", work_big)):
+        guards = np.concatenate([big[:GUARD], big[-GUARD:]])
+        assert np.all(guards == SENTINEL), f"the servo kernel wrote past the ends of its {name} buffer"
+    return out.copy(), state.copy(), bool(saturated)
