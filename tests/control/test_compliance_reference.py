@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from hypothesis import assume, given, settings
+from hypothesis import assume, example, given, settings
 from hypothesis import strategies as st
 
 from cosmos_lang.control import compliance_kernel as CK
@@ -58,6 +58,15 @@ def well_conditioned(T: ServoTerms) -> bool:
     return np.linalg.cond(T.J @ T.A_inv @ T.J.T) < 1e6
 
 
+Z_FORCE = ("position", "position", "force", "position", "position", "position")
+MIXED = ("force", "blend", "position", "blend", "position", "force")
+
+
+# every stage of the free-space gate, whatever Hypothesis draws: fading in, free, wholly free, in contact
+@example(TaskSpace.POSE, Z_FORCE, True, 0.05, False, 1)
+@example(TaskSpace.POSE, Z_FORCE, True, 0.15, False, 2)
+@example(TaskSpace.POSE, MIXED, True, 0.3, False, 3)
+@example(TaskSpace.POSE, MIXED, True, 0.3, True, 4)
 @settings(max_examples=300, deadline=None)
 @given(st.sampled_from(list(TaskSpace)), weight_kinds, st.booleans(), st.sampled_from([0.0, 0.05, 0.15, 0.3]), st.booleans(), st.integers(0, 2**32 - 1))
 def test_force_axes_decoupling_agrees_with_the_reference(task, kinds, enabled, free_for_s, pushed, seed):
