@@ -52,7 +52,7 @@ class Progress:
 
     def _statement(self, pc: int) -> str:
         span = self.plan.instructions[pc].span
-        return f"line {span.line}: {self.plan.source_line(span)}"
+        return f"line {span.line}: {self.plan.statement_text(span)}"
 
     def tick(self, t_s: float, pc: int, line: int) -> None:
         if pc != self.instruction:

@@ -109,7 +109,7 @@ def run(args: argparse.Namespace) -> int:
     finally:
         if view is not None:
             view.close()
-    _report(args, program, plan, result, record, view, out)
+    _report(args, program, result, record, view, out)
     written = _write_outputs(args, result, recording, out)
     if not written:
         return EXIT_USAGE
@@ -134,11 +134,11 @@ def _check_destinations(args: argparse.Namespace, program: Path) -> Path | None:
     return record
 
 
-def _report(args, program: Path, plan, result, record: Path | None, view, out) -> None:
+def _report(args, program: Path, result, record: Path | None, view, out) -> None:
     from cosmos_lang.cli.summary import render_summary
 
     if not args.quiet:
-        out.print(render_summary(result, plan))
+        out.print(render_summary(result))
     status = {"success": "ok", "failed": "FAILED", "interrupted": "INTERRUPTED"}[result.status]
     from cosmos_lang.cli.debug import debug_requested
     from cosmos_lang.runtime.outcome import outcome_line

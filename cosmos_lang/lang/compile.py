@@ -22,7 +22,7 @@ from cosmos_lang.lang.check import BUILTINS, Binding, Checker, Scope
 from cosmos_lang.lang.flow import MAX_UNROLLED, Flow, TooBig
 from cosmos_lang.lang.parsing import keywords, parse
 from cosmos_lang.lang.physical import World
-from cosmos_lang.lang.source import CompileError, CompileErrors, Reported, Sources, Span, code_of
+from cosmos_lang.lang.source import CompileError, CompileErrors, Reported, Sources, Span
 from cosmos_lang.lang.values import CapturedFrame, Failed, Frame, Joints, Measured, Procedure, Quantity, Reading, Vector
 from cosmos_lang.robot.params import ArmParams, load_arm_params
 from cosmos_lang.robot.puma560 import Puma560
@@ -330,7 +330,7 @@ class Compiler(Flow):
             return
         if not isinstance(value, Measured):
             raise self.error(f"`expect` needs a condition, got {_type(value)}", s.condition.span)
-        text = code_of(self.sources.line(s.span) or "expect")
+        text = self.sources.statement(s.span) or "expect"
         self.emit(plan.Expect(value.condition, text, s.span))
 
     # ------------------------------------------------------------ control flow

@@ -21,7 +21,7 @@ import numpy as np
 
 from cosmos_lang.geometry.pose import Pose
 from cosmos_lang.geometry.shapes import PlacedShape
-from cosmos_lang.lang.source import Span, code_of
+from cosmos_lang.lang.source import Span, code_of, statement_code
 from cosmos_lang.setpoints.compliance import Compliance
 from cosmos_lang.setpoints.motion import MotionLimits
 from cosmos_lang.setpoints.obstacles import Obstacle
@@ -281,6 +281,12 @@ class Plan:
         texts = {self.filename: self.source, **dict(self.include_sources)}
         lines = texts.get(span.filename, "").splitlines()
         return code_of(lines[span.line - 1]) if 1 <= span.line <= len(lines) else ""
+
+    def statement_text(self, span: Span) -> str:
+        """The whole statement at `span` (a statement may continue over several lines), or '' if unknown."""
+        texts = {self.filename: self.source, **dict(self.include_sources)}
+        lines = texts.get(span.filename, "").splitlines()
+        return statement_code(lines[span.line - 1 : max(span.line, span.end_line)]) if 1 <= span.line <= len(lines) else ""
 
     def to_dict(self) -> dict:
         return _plain(self)

@@ -24,6 +24,11 @@ class Span:
 NO_SPAN = Span("<builtin>", 1, 1, 1, 1)
 
 
+def statement_code(lines: list[str]) -> str:
+    """A statement written over `lines` as one line of code: each without its comment, joined by a space."""
+    return " ".join(code for code in map(code_of, lines) if code)
+
+
 def code_of(line: str) -> str:
     """A source line without its comment (a # outside a string starts one) and surrounding blanks."""
     quoted = False
@@ -149,6 +154,13 @@ class Sources:
         if lines is None or not 1 <= span.line <= len(lines):
             return None
         return lines[span.line - 1]
+
+    def statement(self, span: Span) -> str | None:
+        """The code of the statement at `span`: its lines without comments, joined by a space."""
+        lines = self._lines.get(span.filename)
+        if lines is None or not 1 <= span.line <= len(lines):
+            return None
+        return statement_code(lines[span.line - 1 : max(span.line, span.end_line)])
 
     def error(self, message: str, span: Span, hint: str | None = None) -> CompileError:
         return CompileError(message, span, hint, self.line(span))

@@ -135,8 +135,10 @@ class Executor:
                 if self.on_result is not None:
                     self.on_result(result)
                 if result.failed:
-                    status = "interrupted" if result.outcome == O.INTERRUPTED else "failed"
-                    self._fail(status, f"line {result.line}: {result.outcome}: {result.detail}", pc, record=False)
+                    if result.outcome == O.INTERRUPTED:  # not "INTERRUPTED: line 3: interrupted: Ctrl-C"
+                        self._fail("interrupted", f"stopped at line {result.line} by {result.detail}", pc, record=False)
+                    else:
+                        self._fail("failed", f"line {result.line}: {result.outcome}: {result.detail}", pc, record=False)
                     return
             elif isinstance(instruction, P.Branch):
                 if not predicate(instruction.condition)(self.runner.sensed):

@@ -107,7 +107,7 @@ class SegmentRunner:
     def run(self, pc: int, segment: P.Segment) -> O.SegmentResult:
         ex, plan = self.ex, self.ex.plan
         line = segment.span.line
-        result = O.SegmentResult(pc, line, plan.source_line(segment.span), segment.kind, O.REACHED, start_s=self.t)
+        result = O.SegmentResult(pc, line, plan.statement_text(segment.span), segment.kind, O.REACHED, start_s=self.t)
         start = self.measured_pose()
         motion = segment_motion(segment, self.arm, start, self.plant.q, self.hold, self.sensed.captured, self.period_s)
         compliance = self._compliance(segment)
@@ -173,7 +173,7 @@ class SegmentRunner:
             return True
         for holds, guard in guards:
             if not holds(s):
-                text = self.ex.plan.source_line(guard.span)
+                text = self.ex.plan.statement_text(guard.span)
                 result.outcome = O.GUARD
                 result.detail = f"guard at line {guard.span.line} ({text}) did not hold: {observed(guard.condition, s)}"
                 return True

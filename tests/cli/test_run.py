@@ -88,7 +88,7 @@ def test_a_signal_stops_the_run_exits_130_and_keeps_the_recording(cosmos_child, 
     child.send_signal(signum)
     code, out, err = child.finish()
     assert code == 130, (out, err)
-    assert f"INTERRUPTED: line 3: interrupted: {name}" in out and "recording: " in out and "Traceback" not in err
+    assert f"INTERRUPTED: stopped at line 3 by {name}" in out and "recording: " in out and "Traceback" not in err
     recording = load_recording(tmp_path / "r.npz")
     assert recording.meta["status"] == "interrupted" and recording.ticks > 0
     assert recording.meta["run"]["pid"] == child.pid

@@ -8,7 +8,6 @@ from cosmos_lang import compile_source
 from cosmos_lang.cli.main import main
 from cosmos_lang.cli.summary import render_summary
 from cosmos_lang.runtime.api import run_plan
-from cosmos_lang.runtime.outcome import ExpectationResult, RunResult, SegmentResult
 
 PROGRAM = """\
 tool probe
@@ -28,26 +27,14 @@ def text_of(renderable) -> str:
     return console.export_text()
 
 
-def result_of(plan) -> RunResult:
-    """A result for the plan's two segments and its expectation, as the executor fills it (first lines only)."""
-    segments = [SegmentResult(k, plan.instructions[k].span.line, plan.source_line(plan.instructions[k].span), "line",
-                              "reached", end_s=1.0) for k, i in enumerate(plan.instructions) if type(i).__name__ == "Segment"]
-    expect = next(i for i in plan.instructions if type(i).__name__ == "Expect")
-    return RunResult("t.cos", "success", "done", segments, [ExpectationResult(expect.span.line, expect.text, True, "", 2.0)])
-
-
-def test_a_multi_line_statement_is_shown_whole_and_a_one_line_one_as_it_is():
-    plan = compile_source(PROGRAM, "t.cos")
-    text = text_of(render_summary(result_of(plan), plan))
-    assert "move by trans(0 mm, 0 mm, 20 mm) in tool speed 20 mm/s until force z in tool > 3 N as touched" in text
-    assert "expect position z in world < 400 mm and position z in world > 200 mm" in text
-    assert "move to over speed 150 mm/s " in text and "comment" not in text
-
-
-def test_without_the_plan_the_summary_shows_what_the_result_carries():
-    plan = compile_source(PROGRAM, "t.cos")
-    text = text_of(render_summary(result_of(plan)))
-    assert "move by trans(0 mm, 0 mm, 20 mm) in tool speed 20 mm/s " in text and "until" not in text
+def test_a_multi_line_statement_is_carried_whole_by_the_result_its_json_and_the_summary():
+    result, recording = run_plan(compile_source(PROGRAM, "t.cos"))
+    whole = "move by trans(0 mm, 0 mm, 20 mm) in tool speed 20 mm/s until force z in tool > 3 N as touched"
+    assert [s.statement for s in result.segments] == ["move to over speed 150 mm/s", whole]
+    assert [e.text for e in result.expectations] == ["expect position z in world < 400 mm and position z in world > 200 mm"]
+    assert recording.meta["summary"]["segments"][1]["statement"] == whole  # --json and the meta: the same words
+    text = text_of(render_summary(result))
+    assert whole in text and result.expectations[0].text in text and "comment" not in text
 
 
 def test_the_end_message_counts_in_the_singular_and_the_measured_column_says_each_reading_once(tmp_path):
@@ -57,7 +44,7 @@ def test_the_end_message_counts_in_the_singular_and_the_measured_column_says_eac
     assert result.ok and result.message == "done: 1 segment, 1 expectation met"
     (expectation,) = result.expectations
     assert expectation.observed.count("force z") == 1, expectation.observed
-    assert expectation.observed in text_of(render_summary(result, plan))
+    assert expectation.observed in text_of(render_summary(result))
 
 
 def test_cosmos_run_shows_a_multi_line_statement_whole(capsys, tmp_path):

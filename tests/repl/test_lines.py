@@ -22,7 +22,7 @@ def test_lines_of_the_compiled_program_become_the_inputs_lines():
 
 def interrupted(where: int) -> RunResult:
     segment = SegmentResult(0, where, "wait 120 s", "dwell", "interrupted", "Ctrl-C", end_s=2.0)
-    return RunResult("<session>", "interrupted", f"line {where}: interrupted: Ctrl-C", [segment])
+    return RunResult("<session>", "interrupted", f"stopped at line {where} by Ctrl-C", [segment])
 
 
 def test_ctrl_c_during_a_motion_is_said_once():
