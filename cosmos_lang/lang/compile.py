@@ -21,6 +21,7 @@ from cosmos_lang.lang.ast import AXES
 from cosmos_lang.lang.check import BUILTINS, Binding, Checker, Scope
 from cosmos_lang.lang.flow import MAX_UNROLLED, Flow, TooBig
 from cosmos_lang.lang.parsing import keywords, parse
+from cosmos_lang.lang.parsing.parse import MAX_BLOCK_DEPTH
 from cosmos_lang.lang.physical import World
 from cosmos_lang.lang.source import CompileError, CompileErrors, Reported, Sources, Span
 from cosmos_lang.lang.values import CapturedFrame, Failed, Frame, Joints, Measured, Procedure, Quantity, Reading, Vector
@@ -29,7 +30,7 @@ from cosmos_lang.robot.puma560 import Puma560
 from cosmos_lang.robot.tools import sized_tool
 from cosmos_lang.setpoints.task import ControllerConfig, TaskGains
 
-MAX_NESTING = 100  # blocks within blocks and calls within calls
+MAX_NESTING = MAX_BLOCK_DEPTH  # blocks within blocks (the parser checks them first) and calls within calls
 SETTINGS = (ast.ToolDecl, ast.StartDecl, ast.RatesDecl, ast.GainsDecl)
 
 
@@ -114,7 +115,7 @@ class Compiler(Flow):
         return unique
 
     def block(self, statements, scope: Scope, top: bool = False) -> None:
-        if len(self.nesting) >= MAX_NESTING and statements:
+        if len(self.nesting) > MAX_NESTING and statements:  # the top level and MAX_NESTING blocks or calls
             raise self.error(f"blocks and calls nest more than {MAX_NESTING} deep here", statements[0].span)
         self.nesting.append(scope)
         try:
@@ -129,6 +130,10 @@ class Compiler(Flow):
                 self.statement(statement, scope, top)
             except TooBig:
                 raise
+            except RecursionError:  # calls within calls, blocks within blocks: a bound of Python's, not ours
+                self.errors.append(self.error("this statement nests too deeply to compile (procedure calls, blocks or "
+                                              "expressions within each other)", statement.span))
+                self.after_error(statement, scope)
             except CompileError as error:
                 found = [e for e in (error.errors if isinstance(error, CompileErrors) else [error]) if not isinstance(e, Reported)]
                 self.errors.extend(found)

@@ -820,7 +820,7 @@ GROWING = {
     "statements": lambda n: "wait 1 ms\n" * n,
     "comment": lambda n: "#" * (100 * n) + "\nwait 1 ms\n",
     "long_line": lambda n: "print " + ", ".join(['"a"'] * n),
-    "long_sum": lambda n: "let x = " + " + ".join(["1 mm"] * (n // 20)),  # (400 terms are nested too deeply)
+    "long_sum": lambda n: "let x = " + " + ".join(["1 mm"] * (n // 50)),  # (a statement nests 100 levels at most)
     "syntax_errors": lambda n: "let x = 1 mm\n" + "x @\n" * n,
     "valid_then_errors": lambda n: "wait 1 ms\n" * n + "@\n" * 30,
     "nesting": lambda n: "if true {\n" * (n // 100) + "wait 1 ms\n" + "}\n" * (n // 100),  # (blocks nest 100 deep at most)

@@ -6,6 +6,7 @@ import pytest
 
 from cosmos_lang.lang import ast
 from cosmos_lang.lang.parsing import parse
+from cosmos_lang import compile_source
 from cosmos_lang.lang.source import CompileError, CompileErrors
 
 
@@ -144,7 +145,7 @@ def test_an_unbalanced_block_is_one_error_not_an_avalanche():
     "text, message",
     [
         ("wait 1 s\x00", "NUL"),
-        ("-" * 5000 + "1", "nested too deeply"),
+        ("-" * 5000 + "1", "nests more than 100 levels deep"),
         ("# " + "x" * 1_100_000, "larger than"),
     ],
 )
@@ -152,6 +153,29 @@ def test_hostile_input_is_a_located_error(text, message):
     with pytest.raises(CompileError) as info:
         parse("const c = " + text if text.startswith("-") else text, "t.cos")
     assert message in info.value.message and info.value.line >= 1
+
+
+def deep_call(frames: int, function):
+    """`function()` called from `frames` more Python frames down the stack."""
+    return function() if frames == 0 else deep_call(frames - 1, function)
+
+
+@pytest.mark.parametrize("stack_frames", [0, 300])
+def test_how_deep_a_statement_or_its_blocks_may_nest_is_a_bound_of_the_language_not_of_the_callers_stack(stack_frames):
+    def outcome(text: str) -> str:
+        try:
+            deep_call(stack_frames, lambda: compile_source("tool peg\nstart at qdown\n" + text, "t.cos"))
+        except CompileError as error:
+            return f"{error.line}:{error.column}: {error.message}"
+        return "compiled"
+
+    assert outcome("let x = true" + " and true" * 90 + "\n") == "compiled"
+    assert outcome("let x = true" + " and true" * 400 + "\n") == "3:9: this statement nests more than 100 levels deep here"
+    assert outcome("let x = " + "(" * 400 + "1" + ")" * 400 + "\n") == "compiled"  # parentheses add no level
+    assert outcome("if true {" * 100 + "wait 1 ms" + "}" * 100 + "\n") == "compiled"
+    assert outcome("if true {" * 101 + "wait 1 ms" + "}" * 101 + "\n") == "3:909: blocks nest more than 100 deep here"
+    assert outcome("if true {" * 5000 + "wait 1 ms" + "}" * 5000 + "\n") == "3:909: blocks nest more than 100 deep here"
+    assert outcome("if false { } else " * 200 + "if true { wait 1 ms }\n").endswith("nests more than 100 levels deep here")
 
 
 def test_bytes_that_are_not_utf8_are_an_error():

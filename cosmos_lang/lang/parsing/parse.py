@@ -5,7 +5,7 @@ from __future__ import annotations
 import re
 from functools import lru_cache
 
-from lark import Lark, UnexpectedCharacters, UnexpectedInput, UnexpectedToken
+from lark import Lark, Tree, UnexpectedCharacters, UnexpectedInput, UnexpectedToken
 from lark.exceptions import VisitError
 
 from cosmos_lang.lang import ast
@@ -16,6 +16,11 @@ from cosmos_lang.resources import data_dir
 MAX_SOURCE_BYTES = 1_000_000  # a task program is a page or ten, not a megabyte
 MAX_RECOVERY_CHARS = 1_500_000  # text re-parsed in search of further syntax errors (a bound on the time)
 MAX_SYNTAX_ERRORS = 20
+# Levels of syntax a statement may nest (an operator, a call, a parenthesis, an `else if`), counted anew in each
+# `{ }` block: the tree is built and checked by recursion, and a bound here keeps that recursion far from
+# Python's limit whatever the caller's stack, so that a program compiles, or not, the same way everywhere.
+MAX_STATEMENT_DEPTH = 100
+MAX_BLOCK_DEPTH = 100  # `{ }` blocks within blocks (the compiler bounds calls within calls the same)
 
 # How the parser's terminals read in an error message.
 WORDS = {
@@ -177,6 +182,22 @@ def _more_syntax_errors(text: str, first: UnexpectedInput, filename: str, source
     return errors
 
 
+def _first_too_deep(tree: Tree) -> tuple[Tree, bool] | None:
+    """The first node nested too deeply, found without recursion, and whether it is blocks that nest too deeply
+    (more than MAX_BLOCK_DEPTH) rather than one statement (more than MAX_STATEMENT_DEPTH levels below its block)."""
+    stack = [(tree, 0, 0)]
+    while stack:
+        node, depth, blocks = stack.pop()
+        if node.data == "block":
+            depth, blocks = 0, blocks + 1
+            if blocks > MAX_BLOCK_DEPTH and not node.meta.empty:
+                return node, True
+        elif depth > MAX_STATEMENT_DEPTH and not node.meta.empty:
+            return node, False
+        stack.extend((child, depth + 1, blocks) for child in reversed(node.children) if isinstance(child, Tree))
+    return None
+
+
 def parse(text: str | bytes, filename: str = "<input>", sources: Sources | None = None) -> ast.Program:
     """Parse a program; every problem is a `CompileError` located in `filename`."""
     sources = sources if sources is not None else Sources()
@@ -195,6 +216,17 @@ def parse(text: str | bytes, filename: str = "<input>", sources: Sources | None 
     except UnexpectedInput as exc:
         errors = [_syntax_error(exc, filename, sources, text)] + _more_syntax_errors(text, exc, filename, sources)
         raise (CompileErrors(errors) if len(errors) > 1 else errors[0]) from None
+    too_deep = _first_too_deep(tree)
+    if too_deep is not None:
+        node, blocks = too_deep
+        line, column = node.meta.line, node.meta.column
+        span = Span(filename, line, column, line, column + 1)
+        if blocks:
+            raise sources.error(f"blocks nest more than {MAX_BLOCK_DEPTH} deep here", span)
+        raise sources.error(
+            f"this statement nests more than {MAX_STATEMENT_DEPTH} levels deep here", span,
+            "a chain such as `a + b + c ...` or `x and y and ...` counts a level per operator: split it, naming its "
+            "parts with `let`")
     try:
         return ast.Program(filename, ToAst(filename).transform(tree))
     except RecursionError:
