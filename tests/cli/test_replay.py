@@ -144,14 +144,10 @@ def _wait_gone(process: psutil.Process, timeout_s: float = 120.0) -> None:
             pass
 
 
-def _port_is_free(port: int) -> bool:
-    with socket.socket() as probe:
-        probe.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)  # as a server would bind it
-        try:
-            probe.bind(("127.0.0.1", port))
-        except OSError:
-            return False
-    return True
+def _listening_pids(port: int) -> set[int]:
+    """The processes with a socket listening on `port` (another test's server may take the port once it is free:
+    what matters is that the dead server's process holds it no more)."""
+    return {c.pid for c in psutil.net_connections(kind="tcp") if c.laddr and c.laddr.port == port and c.status == psutil.CONN_LISTEN}
 
 
 @pytest.mark.slow
@@ -165,7 +161,7 @@ def test_a_signal_to_a_run_with_a_live_view_takes_its_meshcat_server_with_it(cos
     child.send_signal(signum)
     code, out, err = child.finish()
     _wait_gone(server)
-    assert _port_is_free(port)
+    assert not {server.pid, child.pid} & _listening_pids(port)
     if signum == signal.SIGKILL:  # no handler runs: the server saw its stdin close and went
         assert code == -signal.SIGKILL
         return
