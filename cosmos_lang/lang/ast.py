@@ -3,11 +3,67 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from enum import StrEnum
 from typing import Union
 
 from cosmos_lang.lang.source import Span
 
 AXES = ("x", "y", "z", "rx", "ry", "rz")
+
+
+# ---------------------------------------------------------------- kinds
+# StrEnums: each member is its word of the language, so messages and listings print it as written.
+class FrameRefKind(StrEnum):
+    TOOL = "tool"
+    WORLD = "world"
+    NAMED = "named"
+
+
+class WrenchKind(StrEnum):
+    FORCE = "force"
+    MOMENT = "moment"
+
+
+class ShapeKind(StrEnum):
+    BOX = "box"
+    CYLINDER = "cylinder"
+    CONE = "cone"
+    SPHERE = "sphere"
+
+
+class ObjectOptionKind(StrEnum):
+    INFLUENCE = "influence"
+    REPEL = "repel"
+    VELOCITY = "velocity"  # moving velocity (vx, vy, vz)
+    PATH = "path"  # moving path t0, F0, t1, F1, ...
+
+
+class AxisSpecKind(StrEnum):
+    FORCE = "force"
+    MOMENT = "moment"
+    STIFFNESS = "stiffness"
+    HOLD = "hold"
+    DEVIATION = "deviation"
+
+
+class DeclareKind(StrEnum):
+    CONST = "const"
+    LET = "let"
+    FRAME = "frame"
+
+
+class ObjectKind(StrEnum):
+    OBSTACLE = "obstacle"
+    FIXTURE = "fixture"
+
+
+class MotionKind(StrEnum):
+    MOVE_TO = "move_to"
+    MOVE_BY = "move_by"
+    JOINTS = "joints"  # move joints to
+    GO_TO = "go_to"
+    APPROACH = "approach"
+    DEPART = "depart"
 
 
 # ---------------------------------------------------------------- expressions
@@ -92,14 +148,14 @@ class Here:
 
 @dataclass(frozen=True)
 class FrameRef:
-    kind: str  # "tool", "world" or "named"
+    kind: FrameRefKind
     name: str | None
     span: Span
 
 
 @dataclass(frozen=True)
 class WrenchReading:
-    kind: str  # "force" or "moment"
+    kind: WrenchKind
     axis: str | None  # None: the magnitude
     frame: FrameRef | None  # None: the world (for the magnitude it does not matter)
     span: Span
@@ -154,7 +210,7 @@ class UntilItem:
 
 @dataclass(frozen=True)
 class Shape:
-    kind: str  # box, cylinder, cone, sphere
+    kind: ShapeKind
     dims: tuple[Expr, ...]
     span: Span
 
@@ -168,7 +224,7 @@ class Part:
 
 @dataclass(frozen=True)
 class ObjectOption:
-    kind: str  # influence, repel, velocity, path
+    kind: ObjectOptionKind
     values: tuple[Expr, ...]  # path: time, frame, time, frame, ...
     span: Span
 
@@ -176,7 +232,7 @@ class ObjectOption:
 @dataclass(frozen=True)
 class AxisSpec:
     axis: str  # x y z rx ry rz
-    kind: str  # force, moment, stiffness, hold, deviation
+    kind: AxisSpecKind
     values: tuple[Expr, ...]  # force/moment: (value, limit); stiffness: (k,) or (k, damping); deviation: (d,)
     span: Span
 
@@ -219,7 +275,7 @@ class GainsDecl:
 class Declare:
     """const / let / frame NAME = expr."""
 
-    kind: str  # const, let, frame
+    kind: DeclareKind
     name: str
     value: Expr
     span: Span
@@ -234,7 +290,7 @@ class Assign:
 
 @dataclass(frozen=True)
 class ObjectDecl:
-    kind: str  # obstacle or fixture
+    kind: ObjectKind
     name: str
     parts: tuple[Part, ...]
     at: Expr
@@ -267,7 +323,7 @@ class Include:
 class Motion:
     """move to / move by / move joints to / go to / approach / depart."""
 
-    kind: str  # move_to, move_by, joints, go_to, approach, depart
+    kind: MotionKind
     target: Expr  # the pose, the offset, the joints, or (depart) the distance
     distance: Expr | None  # approach: how far before the target
     frame: FrameRef | None  # move by ... in FRAME

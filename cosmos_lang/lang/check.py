@@ -10,55 +10,18 @@ from __future__ import annotations
 
 import difflib
 import math
-from dataclasses import dataclass, field
 
 import numpy as np
 
 from cosmos_lang.geometry.pose import Pose
-from cosmos_lang.geometry.rotations import exp_so3
-from cosmos_lang.geometry.transforms import rotx, roty, rotz, rpy_matrix
 from cosmos_lang.lang import ast, plan
 from cosmos_lang.lang import units as U
+from cosmos_lang.lang.builtins import BUILTINS
+from cosmos_lang.lang.scope import Binding, BindingKind, Scope
 from cosmos_lang.lang.source import CompileError, Reported, Sources, Span
 from cosmos_lang.lang.values import CapturedFrame, Failed, Frame, Joints, Measured, Quantity, Reading, Vector, type_name
 
 AXIS_INDEX = {"x": 0, "y": 1, "z": 2, "rx": 0, "ry": 1, "rz": 2}
-
-
-@dataclass
-class Binding:
-    kind: str  # const, let, frame, param, proc, object, captured, flag, builtin
-    value: object
-    span: Span
-    depth: int = 0  # how many run-time branches deep it was declared
-
-
-@dataclass
-class Scope:
-    parent: "Scope | None" = None
-    names: dict[str, Binding] = field(default_factory=dict)
-
-    def lookup(self, name: str) -> Binding | None:
-        scope = self
-        while scope is not None:
-            if name in scope.names:
-                return scope.names[name]
-            scope = scope.parent
-        return None
-
-    def all_names(self) -> set[str]:
-        names, scope = set(), self
-        while scope is not None:
-            names |= set(scope.names)
-            scope = scope.parent
-        return names
-
-    def child(self) -> "Scope":
-        return Scope(self)
-
-
-def _matrix_pose(T: np.ndarray) -> Frame:
-    return Frame(Pose.from_matrix(T))
 
 
 class Checker:
@@ -120,41 +83,79 @@ class Checker:
 
     # ------------------------------------------------------------ expressions
     def eval(self, expr, scope: Scope):
-        method = getattr(self, f"_eval_{type(expr).__name__}", None)
-        if method is None:
-            raise self.error("this is not a value", expr.span)
-        value = method(expr, scope)
+        """The value of `expr` in `scope` (a `lang.values` value), or a CompileError at its span."""
+        match expr:
+            case ast.Quantity():
+                value = self._quantity(expr, scope)
+            case ast.String():
+                value = self._string(expr, scope)
+            case ast.Bool():
+                value = self._bool(expr, scope)
+            case ast.Name():
+                value = self._name(expr, scope)
+            case ast.Vector():
+                value = self._vector(expr, scope)
+            case ast.Here():
+                value = self._here(expr, scope)
+            case ast.Negate():
+                value = self._negate(expr, scope)
+            case ast.Not():
+                value = self._not(expr, scope)
+            case ast.Logic():
+                value = self._logic(expr, scope)
+            case ast.Compare():
+                value = self._compare(expr, scope)
+            case ast.Binary():
+                value = self._binary(expr, scope)
+            case ast.WrenchReading():
+                value = self._wrench_reading(expr, scope)
+            case ast.PositionReading():
+                value = self._position_reading(expr, scope)
+            case ast.DistanceReading():
+                value = self._distance_reading(expr, scope)
+            case ast.ContactReading():
+                value = self._contact_reading(expr, scope)
+            case ast.ClearanceReading():
+                value = self._clearance_reading(expr, scope)
+            case ast.Call():
+                value = self._call(expr, scope)
+            case _:
+                raise self.error("this is not a value", expr.span)
         if isinstance(value, Quantity) and not math.isfinite(value.value):
             raise self.error("this value is out of range (it overflows to infinity or is not a number)", expr.span, "use a finite value")
         return value
 
-    def _eval_Quantity(self, e: ast.Quantity, scope):
+    def _quantity(self, e: ast.Quantity, scope: Scope):
         if e.unit is None:
             return Quantity(e.value, U.NONE)
         factor, dim = U.UNITS[e.unit]
         return Quantity(e.value * factor, dim)
 
-    def _eval_String(self, e: ast.String, scope):
+    def _string(self, e: ast.String, scope: Scope):
         return e.value
 
-    def _eval_Bool(self, e: ast.Bool, scope):
+    def _bool(self, e: ast.Bool, scope: Scope):
         return e.value
 
-    def _eval_Name(self, e: ast.Name, scope):
-        binding = self.lookup(e.name, e.span, scope)
+    def _name(self, e: ast.Name, scope: Scope):
+        return self.name_value(e.name, e.span, scope)
+
+    def name_value(self, name: str, span: Span, scope: Scope):
+        """The value a name stands for here (a flag as a condition, an object as its frame at time 0)."""
+        binding = self.lookup(name, span, scope)
         if isinstance(binding.value, Failed):
-            raise Reported(e.span)
-        if binding.kind == "flag":
-            return Measured(plan.Flag(e.name))
-        if binding.kind == "object":
+            raise Reported(span)
+        if binding.kind is BindingKind.FLAG:
+            return Measured(plan.Flag(name))
+        if binding.kind is BindingKind.OBJECT:
             if getattr(binding.value, "moving", False):
-                self.moving_used.append(e.name)
+                self.moving_used.append(name)
             return Frame(binding.value.pose)  # a moving obstacle's pose at time 0
-        if binding.kind == "captured":
-            return CapturedFrame(Pose(), e.name, Pose())
+        if binding.kind is BindingKind.CAPTURED:
+            return CapturedFrame(Pose(), name, Pose())
         return binding.value
 
-    def _eval_Vector(self, e: ast.Vector, scope):
+    def _vector(self, e: ast.Vector, scope: Scope):
         items = tuple(self.eval(item, scope) for item in e.items)
         for item, node in zip(items, e.items):
             if not isinstance(item, Quantity):
@@ -163,22 +164,22 @@ class Checker:
             raise self.error("the parts of a vector must have the same unit kind", e.span)
         return Vector(items)
 
-    def _eval_Here(self, e: ast.Here, scope):
+    def _here(self, e: ast.Here, scope: Scope):
         raise self.error(
             "`here` is the pose at run time and cannot be computed here", e.span, "capture it with `here NAME`, then use NAME as a target"
         )
 
-    def _eval_Negate(self, e: ast.Negate, scope):
+    def _negate(self, e: ast.Negate, scope: Scope):
         value = self.eval(e.operand, scope)
         if isinstance(value, Quantity):
             return Quantity(-value.value, value.dim)
         raise self.error(f"cannot negate {type_name(value)}", e.span)
 
-    def _eval_Not(self, e: ast.Not, scope):
+    def _not(self, e: ast.Not, scope: Scope):
         value = self.expect_bool(self.eval(e.operand, scope), "`not`", e.operand.span)
         return (not value) if isinstance(value, bool) else Measured(plan.Negation(value.condition))
 
-    def _eval_Logic(self, e: ast.Logic, scope):
+    def _logic(self, e: ast.Logic, scope: Scope):
         left = self.expect_bool(self.eval(e.left, scope), f"`{e.op}`", e.left.span)
         right = self.expect_bool(self.eval(e.right, scope), f"`{e.op}`", e.right.span)
         if isinstance(left, bool) and isinstance(right, bool):
@@ -191,7 +192,7 @@ class Checker:
             return True if right else left
         return Measured(plan.Logic(e.op, left.condition, right.condition))
 
-    def _eval_Compare(self, e: ast.Compare, scope):
+    def _compare(self, e: ast.Compare, scope: Scope):
         left, right = self.eval(e.left, scope), self.eval(e.right, scope)
         if isinstance(left, Reading) or isinstance(right, Reading):
             measured, other = (left, right) if isinstance(left, Reading) else (right, left)
@@ -211,7 +212,7 @@ class Checker:
             return (left == right) == (e.op == "==")
         raise self.error(f"cannot compare {type_name(left)} with {type_name(right)}", e.span)
 
-    def _eval_Binary(self, e: ast.Binary, scope):
+    def _binary(self, e: ast.Binary, scope: Scope):
         left, right = self.eval(e.left, scope), self.eval(e.right, scope)
         if e.op == "*" and isinstance(left, (Frame, CapturedFrame)) and isinstance(right, (Frame, CapturedFrame)):
             return self._compose(left, right, e.span)
@@ -251,31 +252,32 @@ class Checker:
 
     # ------------------------------------------------------------ readings
     def frame_spec(self, ref: ast.FrameRef | None, scope: Scope) -> plan.FrameSpec:
-        if ref is None or ref.kind == "world":
+        if ref is None or ref.kind is ast.FrameRefKind.WORLD:
             return plan.FrameSpec("world")
-        if ref.kind == "tool":
+        if ref.kind is ast.FrameRefKind.TOOL:
             return plan.FrameSpec("tool")
-        value = self._eval_Name(ast.Name(ref.name, ref.span), scope)
+        value = self.name_value(ref.name, ref.span, scope)
         if isinstance(value, CapturedFrame):
             return plan.FrameSpec("captured", value.right, value.name)
         return plan.FrameSpec("fixed", self.expect_frame(value, f"`in {ref.name}`", ref.span), ref.name)
 
-    def _eval_WrenchReading(self, e: ast.WrenchReading, scope):
-        if e.axis is not None and (e.kind == "force") == e.axis.startswith("r"):
-            wanted = "x, y or z" if e.kind == "force" else "rx, ry or rz"
+    def _wrench_reading(self, e: ast.WrenchReading, scope: Scope):
+        is_force = e.kind is ast.WrenchKind.FORCE
+        if e.axis is not None and is_force == e.axis.startswith("r"):
+            wanted = "x, y or z" if is_force else "rx, ry or rz"
             raise self.error(f"a {e.kind} is along {wanted}, not {e.axis}", e.span)
         axis = None if e.axis is None else AXIS_INDEX[e.axis]
         value = plan.WrenchValue(e.kind, axis, self.frame_spec(e.frame, scope))
-        return Reading(value, U.FORCE if e.kind == "force" else U.TORQUE)
+        return Reading(value, U.FORCE if is_force else U.TORQUE)
 
-    def _eval_PositionReading(self, e: ast.PositionReading, scope):
+    def _position_reading(self, e: ast.PositionReading, scope: Scope):
         if e.axis not in ("x", "y", "z"):
             raise self.error(f"a position is along x, y or z, not {e.axis}", e.span)
-        if e.frame is not None and e.frame.kind == "tool":
+        if e.frame is not None and e.frame.kind is ast.FrameRefKind.TOOL:
             raise self.error("the tool point is always at the tool frame's origin", e.frame.span, "give a fixed frame: position z in hole")
         return Reading(plan.PositionValue(AXIS_INDEX[e.axis], self.frame_spec(e.frame, scope)), U.LENGTH)
 
-    def _eval_DistanceReading(self, e: ast.DistanceReading, scope):
+    def _distance_reading(self, e: ast.DistanceReading, scope: Scope):
         used = len(self.moving_used)
         value = self.eval(e.target, scope)
         moving = self.moving_used[used:]
@@ -294,10 +296,10 @@ class Checker:
             target = plan.PoseTarget(self.tool_pose_at(target.q_rad))  # where the tool point is at those joints
         return Reading(plan.DistanceValue(target), U.LENGTH)
 
-    def _eval_ContactReading(self, e: ast.ContactReading, scope):
+    def _contact_reading(self, e: ast.ContactReading, scope: Scope):
         return Measured(plan.Contact())
 
-    def _eval_ClearanceReading(self, e: ast.ClearanceReading, scope):
+    def _clearance_reading(self, e: ast.ClearanceReading, scope: Scope):
         return Reading(plan.ClearanceValue(), U.LENGTH)
 
     def target(self, value, span: Span) -> plan.Target:
@@ -311,11 +313,11 @@ class Checker:
         raise self.error(f"a target is a frame, got {type_name(value)}", span)
 
     # ------------------------------------------------------------ functions
-    def _eval_Call(self, e: ast.Call, scope):
+    def _call(self, e: ast.Call, scope: Scope):
         function = BUILTINS.get(e.name)
         if function is None:
             binding = scope.lookup(e.name)
-            if binding is not None and binding.kind == "proc":
+            if binding is not None and binding.kind is BindingKind.PROC:
                 raise self.error(f"'{e.name}' is a procedure: call it as a statement", e.span)
             close = difflib.get_close_matches(e.name, sorted(BUILTINS), n=1)
             raise self.error(f"unknown function '{e.name}'", e.span, f"did you mean '{close[0]}'?" if close else f"functions: {', '.join(sorted(BUILTINS))}")
@@ -339,70 +341,3 @@ class Checker:
             return make(*args)
         except ValueError as exc:
             raise self.error(f"{e.name}(): {exc}", e.span) from None
-
-
-def _axis_angle(axis: np.ndarray, angle: float) -> Frame:
-    norm = float(np.linalg.norm(axis))
-    if norm < 1e-12:
-        raise ValueError("the axis has no direction")
-    T = np.eye(4)
-    T[:3, :3] = exp_so3(axis / norm * angle)
-    return Frame(Pose.from_matrix(T))
-
-
-def _trans(x, y, z) -> Frame:
-    return Frame(Pose((x, y, z)))
-
-
-def _rpy(roll, pitch, yaw) -> Frame:
-    """Fixed-axis roll about x, then pitch about y, then yaw about z: R = Rz(yaw) Ry(pitch) Rx(roll)."""
-    T = np.eye(4)
-    T[:3, :3] = rpy_matrix(roll, pitch, yaw)
-    return _matrix_pose(T)
-
-
-def _quat(w, x, y, z) -> Frame:
-    return Frame(Pose((0.0, 0.0, 0.0), (w, x, y, z)))
-
-
-def _same_dim(name):
-    def make(a, b):
-        if not (isinstance(a, Quantity) and isinstance(b, Quantity) and a.dim == b.dim):
-            raise ValueError("needs two numbers of the same kind")
-        return Quantity(min(a.value, b.value) if name == "min" else max(a.value, b.value), a.dim)
-
-    return make
-
-
-def _abs(a):
-    if not isinstance(a, Quantity):
-        raise ValueError("needs a number")
-    return Quantity(abs(a.value), a.dim)
-
-
-def _sqrt(a):
-    if not isinstance(a, Quantity) or a.value < 0 or a.dim.root() is None:
-        raise ValueError("needs a non-negative number whose unit is a square")
-    return Quantity(math.sqrt(a.value), a.dim.root())
-
-
-def _inverse(frame: Pose) -> Frame:
-    return Frame(frame.inverse())
-
-
-# name -> (arity, argument kinds, constructor)
-BUILTINS = {
-    "trans": (3, (U.LENGTH, U.LENGTH, U.LENGTH), _trans),
-    "rotx": (1, (U.ANGLE,), lambda a: _matrix_pose(rotx(a))),
-    "roty": (1, (U.ANGLE,), lambda a: _matrix_pose(roty(a))),
-    "rotz": (1, (U.ANGLE,), lambda a: _matrix_pose(rotz(a))),
-    "rpy": (3, (U.ANGLE, U.ANGLE, U.ANGLE), _rpy),
-    "rot": (2, ("vector", U.ANGLE), _axis_angle),
-    "quat": (4, (U.NONE, U.NONE, U.NONE, U.NONE), _quat),
-    "joints": (6, (U.ANGLE,) * 6, lambda *q: Joints(tuple(q))),
-    "inverse": (1, ("frame",), _inverse),
-    "min": (2, ("any", "any"), _same_dim("min")),
-    "max": (2, ("any", "any"), _same_dim("max")),
-    "abs": (1, ("any",), _abs),
-    "sqrt": (1, ("any",), _sqrt),
-}

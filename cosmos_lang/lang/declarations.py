@@ -9,7 +9,8 @@ from cosmos_lang.geometry.pose import Pose
 from cosmos_lang.geometry.shapes import Box, Cone, Cylinder, PlacedShape, Sphere
 from cosmos_lang.lang import ast, plan
 from cosmos_lang.lang import units as U
-from cosmos_lang.lang.check import Checker, Scope
+from cosmos_lang.lang.check import Checker
+from cosmos_lang.lang.scope import Scope
 from cosmos_lang.lang.values import CapturedFrame, Frame, Joints, Quantity, Vector
 from cosmos_lang.robot.params import ArmParams
 from cosmos_lang.robot.tools import sized_tool
@@ -136,11 +137,11 @@ def gains(decl: ast.GainsDecl, checker: Checker, scope: Scope) -> TaskGains:
 
 def _shape(shape: ast.Shape, checker: Checker, scope: Scope):
     values = [checker.expect_positive(checker.eval(d, scope), U.LENGTH, f"the {shape.kind}'s size", d.span) for d in shape.dims]
-    if shape.kind == "box":
+    if shape.kind is ast.ShapeKind.BOX:
         return Box(tuple(0.5 * v for v in values))  # written as full sizes
-    if shape.kind == "cylinder":
+    if shape.kind is ast.ShapeKind.CYLINDER:
         return Cylinder(values[0], 0.5 * values[1])
-    if shape.kind == "cone":
+    if shape.kind is ast.ShapeKind.CONE:
         return Cone(values[0], values[1])
     return Sphere(values[0])
 
@@ -152,25 +153,25 @@ def object_decl(decl: ast.ObjectDecl, checker: Checker, scope: Scope):
         pose = Pose() if part.at is None else checker.expect_frame(checker.eval(part.at, scope), "a part's `at`", part.at.span)
         parts.append(PlacedShape(_shape(part.shape, checker, scope), pose))
     pose = checker.expect_frame(checker.eval(decl.at, scope), f"the {decl.kind}'s `at`", decl.at.span)
-    if decl.kind == "fixture":
+    if decl.kind is ast.ObjectKind.FIXTURE:
         if decl.options:
             raise checker.error("a fixture does not repel or move", decl.options[0].span, "make it an obstacle for that")
         return plan.Fixture(decl.name, tuple(parts), pose)
     rho0, repulsion, motion, seen = DEFAULT_RHO0_M, None, None, set()
     for option in decl.options:
-        kind = "moving" if option.kind in ("velocity", "path") else option.kind
+        kind = "moving" if option.kind in (ast.ObjectOptionKind.VELOCITY, ast.ObjectOptionKind.PATH) else option.kind
         if kind in seen:
             what = "an obstacle moves one way: `moving velocity` or `moving path`" if kind == "moving" else f"`{option.kind}` is given twice"
             raise checker.error(what, option.span)
         seen.add(kind)
-        if option.kind == "influence":
+        if option.kind is ast.ObjectOptionKind.INFLUENCE:
             rho0 = checker.expect_positive(checker.eval(option.values[0], scope), U.LENGTH, "the influence distance", option.span, MAX_INFLUENCE_M)
-        elif option.kind == "repel":
+        elif option.kind is ast.ObjectOptionKind.REPEL:
             force = checker.expect_positive(checker.eval(option.values[0], scope), U.FORCE, "the repulsion", option.values[0].span, MAX_FORCE_N)
             at = checker.expect_positive(checker.eval(option.values[1], scope), U.LENGTH, "the repulsion's distance", option.values[1].span)
             checker.expect_at_least(at, MIN_REPULSION_DISTANCE_M, U.LENGTH, "the repulsion's distance", option.values[1].span)
             repulsion = (force, at, option.span)
-        elif option.kind == "velocity":
+        elif option.kind is ast.ObjectOptionKind.VELOCITY:
             motion = ConstantVelocity(_velocity(checker.eval(option.values[0], scope), checker, option.values[0].span))
         else:
             motion = _waypoints(option, checker, scope)
@@ -203,11 +204,12 @@ def _waypoints(option: ast.ObjectOption, checker: Checker, scope: Scope) -> Wayp
 
 def compliance(block: ast.Comply, checker: Checker, scope: Scope, task_gains: TaskGains) -> Compliance:
     """The block's compliance frame and per-axis selection (Khatib 1987, section 9)."""
+    K = ast.AxisSpecKind
     attached, frame = block.on_tool, Pose()
-    if block.frame.kind == "tool":
+    if block.frame.kind is ast.FrameRefKind.TOOL:
         attached = True
-    elif block.frame.kind == "named":
-        value = checker._eval_Name(ast.Name(block.frame.name, block.frame.span), scope)
+    elif block.frame.kind is ast.FrameRefKind.NAMED:
+        value = checker.name_value(block.frame.name, block.frame.span, scope)
         if isinstance(value, CapturedFrame):
             raise checker.error("a compliance frame must be known when the program is compiled", block.frame.span)
         if not isinstance(value, Frame):
@@ -221,9 +223,9 @@ def compliance(block: ast.Comply, checker: Checker, scope: Scope, task_gains: Ta
         i = ("x", "y", "z", "rx", "ry", "rz").index(spec.axis)
         rotational = spec.axis.startswith("r")
         kinds = {spec.kind, *(other.kind for other in seen.get(spec.axis, ()))}
-        if spec.axis in seen and (spec.kind != "deviation") == any(o.kind != "deviation" for o in seen[spec.axis]):
+        if spec.axis in seen and (spec.kind is not K.DEVIATION) == any(o.kind is not K.DEVIATION for o in seen[spec.axis]):
             raise checker.error(f"axis {spec.axis} is given twice", spec.span, "give each axis one of force, moment, stiffness or hold (and at most one deviation)")
-        if "deviation" in kinds and kinds & {"force", "moment"}:
+        if K.DEVIATION in kinds and kinds & {K.FORCE, K.MOMENT}:
             raise checker.error(
                 f"axis {spec.axis} is force-controlled: a deviation limit applies to position axes only",
                 spec.span,
@@ -231,8 +233,8 @@ def compliance(block: ast.Comply, checker: Checker, scope: Scope, task_gains: Ta
             )
         seen.setdefault(spec.axis, []).append(spec)
         values = [checker.eval(v, scope) for v in spec.values]
-        if spec.kind in ("force", "moment"):
-            if (spec.kind == "moment") != rotational:
+        if spec.kind in (K.FORCE, K.MOMENT):
+            if (spec.kind is K.MOMENT) != rotational:
                 wanted = "moment" if rotational else "force"
                 raise checker.error(f"axis {spec.axis} takes a {wanted}, not a {spec.kind}", spec.span)
             wrench[i] = checker.expect_dim(values[0], U.TORQUE if rotational else U.FORCE, f"the {spec.kind} on {spec.axis}", spec.values[0].span)
@@ -242,7 +244,7 @@ def compliance(block: ast.Comply, checker: Checker, scope: Scope, task_gains: Ta
                 values[1], U.ANGULAR_SPEED if rotational else U.SPEED, f"the velocity limit on {spec.axis}", spec.values[1].span
             )
             force_axes[i] = True
-        elif spec.kind == "stiffness":
+        elif spec.kind is K.STIFFNESS:
             kp[i] = checker.expect_dim(values[0], U.STIFFNESS_GAIN, f"the stiffness on {spec.axis}", spec.values[0].span)
             if not 0 <= kp[i] <= MAX_STIFFNESS_1_S2:
                 raise checker.error(f"a stiffness is between 0 and {MAX_STIFFNESS_1_S2:g} /s^2", spec.values[0].span)
@@ -250,7 +252,7 @@ def compliance(block: ast.Comply, checker: Checker, scope: Scope, task_gains: Ta
                 kv[i] = checker.expect_positive(values[1], U.FREQUENCY, f"the damping on {spec.axis}", spec.values[1].span, MAX_DAMPING_1_S)
             elif kp[i] > 0.0:
                 kv[i] = 2.0 * np.sqrt(kp[i])  # critically damped, as the task's own gains are
-        elif spec.kind == "deviation":
+        elif spec.kind is K.DEVIATION:
             deviation[i] = checker.expect_positive(values[0], U.ANGLE if rotational else U.LENGTH, f"the deviation on {spec.axis}", spec.values[0].span)
     return Compliance(
         frame=frame,

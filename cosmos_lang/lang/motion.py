@@ -10,14 +10,24 @@ from cosmos_lang.lang import units as U
 from cosmos_lang.lang.declarations import check_joint_limits
 from cosmos_lang.lang.physical import describe_point
 from cosmos_lang.lang.source import CompileError
-from cosmos_lang.lang.values import CapturedFrame, Frame, Joints, Measured
+from cosmos_lang.lang.context import CompileContext
+from cosmos_lang.lang.scope import BindingKind, Scope
+from cosmos_lang.lang.values import CapturedFrame, Frame, Joints, Measured, type_name
 from cosmos_lang.setpoints.motion import MotionLimits
 
 PROFILES = {"trapezoidal": "trapezoidal", "smooth": "minimum_jerk"}
+SEGMENT_KIND = {  # the plan's segment kind of each motion statement
+    ast.MotionKind.MOVE_TO: "line",
+    ast.MotionKind.MOVE_BY: "line",
+    ast.MotionKind.APPROACH: "line",
+    ast.MotionKind.DEPART: "line",
+    ast.MotionKind.GO_TO: "goal",
+    ast.MotionKind.JOINTS: "joints",
+}
 DEFAULT_WAIT_S = 30.0  # `wait until ...` with no timeout of its own
 
 
-def _limits(options, checker, scope, kind: str) -> tuple[MotionLimits, str]:
+def _limits(options, checker, scope, kind: ast.MotionKind) -> tuple[MotionLimits, str]:
     defaults = MotionLimits()
     values = {"v_max_m_s": defaults.v_max_m_s, "a_max_m_s2": defaults.a_max_m_s2, "w_max_rad_s": defaults.w_max_rad_s}
     profile, seen = "trapezoidal", set()
@@ -28,24 +38,24 @@ def _limits(options, checker, scope, kind: str) -> tuple[MotionLimits, str]:
         if option.name == "profile":
             if option.value not in PROFILES:
                 raise checker.error(f"unknown profile '{option.value}'", option.span, "use trapezoidal or smooth")
-            if kind == "go_to":
+            if kind is ast.MotionKind.GO_TO:
                 raise checker.error("a goal has no profile: it is approached as an attractive pole", option.span)
             profile = PROFILES[option.value]
             continue
         value = checker.eval(option.value, scope)
         if option.name == "speed":
-            if kind == "joints":
+            if kind is ast.MotionKind.JOINTS:
                 values["w_max_rad_s"] = checker.expect_positive(value, U.ANGULAR_SPEED, "a joint move's speed", option.span)
             else:
                 values["v_max_m_s"] = checker.expect_positive(value, U.SPEED, "the speed", option.span)
-        elif option.name == "accel" and kind == "go_to":
+        elif option.name == "accel" and kind is ast.MotionKind.GO_TO:
             raise checker.error("a goal has no acceleration limit: it is approached as an attractive pole", option.span, "limit its speed instead")
-        elif option.name == "turn" and kind == "joints":
+        elif option.name == "turn" and kind is ast.MotionKind.JOINTS:
             raise checker.error("a joint move has one speed, for every joint: `speed`", option.span, "move joints to qn speed 30 deg/s")
         elif option.name == "accel":
-            dim = U.ANGULAR_ACCELERATION if kind == "joints" else U.ACCELERATION
+            dim = U.ANGULAR_ACCELERATION if kind is ast.MotionKind.JOINTS else U.ACCELERATION
             number = checker.expect_positive(value, dim, "the acceleration", option.span)
-            if kind == "joints":
+            if kind is ast.MotionKind.JOINTS:
                 values["alpha_max_rad_s2"] = number
             else:
                 values["a_max_m_s2"] = number
@@ -54,87 +64,107 @@ def _limits(options, checker, scope, kind: str) -> tuple[MotionLimits, str]:
     return MotionLimits(**values), profile
 
 
-def _stops(until, compiler, scope):
+def _stops(until, ctx, scope):
     stops, timeout, timeout_label, labels = [], None, None, []
     for item in until:
         if item.label is not None:
             if item.label in labels:
-                raise compiler.error(f"the label '{item.label}' is used twice", item.span)
+                raise ctx.error(f"the label '{item.label}' is used twice", item.span)
             labels.append(item.label)
         if item.timeout is not None:
             if timeout is not None:
-                raise compiler.error("a motion has one timeout", item.span)
-            timeout = compiler.checker.expect_positive(compiler.checker.eval(item.timeout, scope), U.TIME, "the timeout", item.timeout.span)
+                raise ctx.error("a motion has one timeout", item.span)
+            timeout = ctx.checker.expect_positive(ctx.checker.eval(item.timeout, scope), U.TIME, "the timeout", item.timeout.span)
             timeout_label = item.label
             continue
-        value = compiler.checker.eval(item.condition, scope)
+        value = ctx.checker.eval(item.condition, scope)
         if isinstance(value, bool):
-            raise compiler.error(f"this condition is always {str(value).lower()}: it does not depend on the robot", item.condition.span)
+            raise ctx.error(f"this condition is always {str(value).lower()}: it does not depend on the robot", item.condition.span)
         if not isinstance(value, Measured):
-            raise compiler.error("`until` needs a condition on the robot (force, distance, contact, ...)", item.condition.span)
+            raise ctx.error("`until` needs a condition on the robot (force, distance, contact, ...)", item.condition.span)
         stops.append(plan.StopCondition(value.condition, item.label, item.span))
     return tuple(stops), timeout, timeout_label, tuple(labels)
 
 
-def _frame_target(compiler, value, span) -> plan.Target:
+def _frame_target(ctx, value, span) -> plan.Target:
     if isinstance(value, Frame):
         return plan.PoseTarget(value.pose)
     if isinstance(value, CapturedFrame):
         return plan.CapturedTarget(value.left, value.name, value.right)
-    raise compiler.error(f"the target must be a frame, got {_type(value)}", span, "joint configurations go with `move joints to`")
+    raise ctx.error(f"the target must be a frame, got {_type(value)}", span, "joint configurations go with `move joints to`")
 
 
-def build_segment(compiler, s, scope) -> plan.Segment:
-    checker = compiler.checker
+def motion_statement(ctx: CompileContext, s: ast.Motion | ast.Wait, scope: Scope) -> None:
+    """Compile a motion or a wait: its labels, then its segment."""
+    # Labels are declared first, so that an error in the motion does not make every later test of them an error too.
+    for item in s.until:
+        label = item.label
+        if label is None:
+            continue
+        existing = scope.lookup(label)
+        if existing is None:
+            ctx.declare(label, BindingKind.FLAG, None, item.span, ctx.globals)
+            ctx.flags.append(label)
+        elif existing.kind is not BindingKind.FLAG:
+            raise ctx.error(f"'{label}' is already the name of something else", item.span, f"declared at line {existing.span.line}")
+    ctx.emit(build_segment(ctx, s, scope))
+    ctx.moved = True
+
+
+def build_segment(ctx: CompileContext, s: ast.Motion | ast.Wait, scope: Scope) -> plan.Segment:
+    checker = ctx.checker
     if isinstance(s, ast.Wait):
-        stops, timeout, label, labels = _stops(s.until, compiler, scope)
+        stops, timeout, label, labels = _stops(s.until, ctx, scope)
         if s.duration is not None:
             timeout = checker.expect_positive(checker.eval(s.duration, scope), U.TIME, "`wait`", s.duration.span)
-            return _segment(compiler, "dwell", None, MotionLimits(), "trapezoidal", (), timeout, None, True, (), s.span)
+            return _segment(ctx, "dwell", None, MotionLimits(), "trapezoidal", (), timeout, None, True, (), s.span)
         if timeout is None:
             timeout = DEFAULT_WAIT_S
-        return _segment(compiler, "dwell", None, MotionLimits(), "trapezoidal", stops, timeout, label, False, labels, s.span)
+        return _segment(ctx, "dwell", None, MotionLimits(), "trapezoidal", stops, timeout, label, False, labels, s.span)
 
     limits, profile = _limits(s.options, checker, scope, s.kind)
-    stops, timeout, label, labels = _stops(s.until, compiler, scope)
-    kind, target = motion_target(compiler, s, scope)
-    _check_physical(compiler, kind, target, s.target.span)
+    stops, timeout, label, labels = _stops(s.until, ctx, scope)
+    kind, target = motion_target(ctx, s, scope)
+    _check_physical(ctx, kind, target, s.target.span)
     if stops:  # it may stop anywhere on the way
-        compiler.pose = None
-    return _segment(compiler, kind, target, limits, profile, stops, timeout, label, False, labels, s.span)
+        ctx.pose = None
+    return _segment(ctx, kind, target, limits, profile, stops, timeout, label, False, labels, s.span)
 
 
-def motion_target(compiler, s: ast.Motion, scope) -> tuple[str, plan.Target]:
+def motion_target(ctx: CompileContext, s: ast.Motion, scope: Scope) -> tuple[str, plan.Target]:
     """The segment kind and the target of a motion statement (not yet checked against the arm)."""
-    checker = compiler.checker
+    checker = ctx.checker
     value = checker.eval(s.target, scope)
-    kind = {"move_to": "line", "move_by": "line", "approach": "line", "depart": "line", "go_to": "goal", "joints": "joints"}[s.kind]
-    if s.kind in ("move_to", "go_to"):
-        target = _frame_target(compiler, value, s.target.span)
-    elif s.kind == "approach":
+    kind = SEGMENT_KIND[s.kind]
+    if s.kind in (ast.MotionKind.MOVE_TO, ast.MotionKind.GO_TO):
+        target = _frame_target(ctx, value, s.target.span)
+    elif s.kind is ast.MotionKind.APPROACH:
         distance = checker.expect_positive(checker.eval(s.distance, scope), U.LENGTH, "`approach ... by`", s.distance.span)
         offset = Pose((0.0, 0.0, -distance))  # back along the target's approach axis (its z)
-        target = _frame_target(compiler, value, s.target.span)
+        target = _frame_target(ctx, value, s.target.span)
         target = plan.PoseTarget(target.pose @ offset) if isinstance(target, plan.PoseTarget) else plan.CapturedTarget(target.left, target.name, target.right @ offset)
-    elif s.kind == "depart":
+    elif s.kind is ast.MotionKind.DEPART:
         distance = checker.expect_positive(value, U.LENGTH, "`depart`", s.target.span)
         target = plan.RelativeTarget(Pose((0.0, 0.0, -distance)), "tool")
-    elif s.kind == "move_by":
+    elif s.kind is ast.MotionKind.MOVE_BY:
         delta = checker.expect_frame(value, "`move by`", s.target.span)
-        frame = "world" if s.frame is None or s.frame.kind == "world" else "tool" if s.frame.kind == "tool" else None
-        if frame is None:
-            frame = checker.expect_frame(checker._eval_Name(ast.Name(s.frame.name, s.frame.span), scope), "`move by ... in`", s.frame.span)
+        if s.frame is None or s.frame.kind is ast.FrameRefKind.WORLD:
+            frame = "world"
+        elif s.frame.kind is ast.FrameRefKind.TOOL:
+            frame = "tool"
+        else:
+            frame = checker.expect_frame(checker.name_value(s.frame.name, s.frame.span, scope), "`move by ... in`", s.frame.span)
         target = plan.RelativeTarget(delta, frame)
     else:  # joints
         if not isinstance(value, Joints):
-            raise compiler.error(f"`move joints to` needs a joint configuration, got {_type(value)}", s.target.span, "qn, qr, ... or joints(...)")
-        check_joint_limits(value.q_rad, checker, s.target.span, compiler.params)
+            raise ctx.error(f"`move joints to` needs a joint configuration, got {_type(value)}", s.target.span, "qn, qr, ... or joints(...)")
+        check_joint_limits(value.q_rad, checker, s.target.span, ctx.params)
         target = plan.JointTarget(value.q_rad)
     return kind, target
 
 
-def intended_pose(compiler, s, scope, start: Pose | None) -> Pose | None:
-    """Where a motion that has an error was meant to end, if the compiler can tell; None if not.
+def intended_pose(ctx: CompileContext, s: ast.Motion | ast.Wait, scope: Scope, start: Pose | None) -> Pose | None:
+    """Where a motion that has an error was meant to end, if the ctx can tell; None if not.
 
     The statements after it are checked from there (`cosmos check` goes on after an error). Not
     known: a guarded motion (it may stop anywhere), one in a `comply` block, a target captured
@@ -142,15 +172,15 @@ def intended_pose(compiler, s, scope, start: Pose | None) -> Pose | None:
     """
     if isinstance(s, ast.Wait):
         return start  # a dwell stays where it is
-    if s.until or compiler.compliance is not None:
+    if s.until or ctx.compliance is not None:
         return None
     try:
-        _, target = motion_target(compiler, s, scope)
+        _, target = motion_target(ctx, s, scope)
     except CompileError:
-        if s.kind != "joints":
+        if s.kind is not ast.MotionKind.JOINTS:
             return None
         try:  # joints outside their limits: still where the tool would be
-            value = compiler.checker.eval(s.target, scope)
+            value = ctx.checker.eval(s.target, scope)
         except CompileError:
             return None
         target = plan.JointTarget(value.q_rad) if isinstance(value, Joints) else None
@@ -159,33 +189,33 @@ def intended_pose(compiler, s, scope, start: Pose | None) -> Pose | None:
     if isinstance(target, plan.RelativeTarget):
         return target.apply(start) if start is not None else None
     if isinstance(target, plan.JointTarget):
-        return Pose.from_matrix(compiler.ensure_world().arm.tool_pose(np.array(target.q_rad)))
+        return Pose.from_matrix(ctx.ensure_world().arm.tool_pose(np.array(target.q_rad)))
     return None
 
 
-def _segment(compiler, kind, target, limits, profile, stops, timeout, label, timeout_is_end, labels, span) -> plan.Segment:
+def _segment(ctx, kind, target, limits, profile, stops, timeout, label, timeout_is_end, labels, span) -> plan.Segment:
     return plan.Segment(
         kind=kind,
         target=target,
         limits=limits,
         profile=profile,
-        compliance=compiler.compliance,
+        compliance=ctx.compliance,
         stops=stops,
         timeout_s=timeout,
         timeout_label=label,
         timeout_is_end=timeout_is_end,
-        guards=tuple(compiler.guards),
+        guards=tuple(ctx.guards),
         labels=labels,
         span=span,
     )
 
 
-def _check_physical(compiler, kind, target, span) -> None:
+def _check_physical(ctx, kind, target, span) -> None:
     """Reach, joint limits and obstacle influence of the targets known at compile time."""
-    world = compiler.ensure_world()
-    start = compiler.pose
+    world = ctx.ensure_world()
+    start = ctx.pose
     if isinstance(target, plan.JointTarget):
-        compiler.pose = Pose.from_matrix(world.arm.tool_pose(np.array(target.q_rad)))
+        ctx.pose = Pose.from_matrix(world.arm.tool_pose(np.array(target.q_rad)))
         world.seed = np.array(target.q_rad)
         return
     if isinstance(target, plan.RelativeTarget):
@@ -195,24 +225,24 @@ def _check_physical(compiler, kind, target, span) -> None:
     elif isinstance(target, plan.PoseTarget):
         goal = target.pose
     else:
-        compiler.pose = None
+        ctx.pose = None
         return
     if world.reach(goal) is None:
         detail, hint = world.why_unreachable(goal)
-        raise compiler.error(f"the PUMA cannot reach the target {describe_point(goal.position)}: {detail}", span, hint)
+        raise ctx.error(f"the PUMA cannot reach the target {describe_point(goal.position)}: {detail}", span, hint)
     hit = world.influence(goal.position)
-    if hit is not None and compiler.compliance is None:
+    if hit is not None and ctx.compliance is None:
         obstacle, distance = hit
-        raise compiler.error(
+        raise ctx.error(
             f"the target is {distance * 1e3:.0f} mm from obstacle '{obstacle.name}', inside its influence distance ({obstacle.rho0_m * 1e3:.0f} mm)",
             span,
             "the obstacle's repulsion would stop the arm short: move the target away or reduce the influence",
         )
-    if kind == "line" and start is not None and compiler.compliance is None:
+    if kind == "line" and start is not None and ctx.compliance is None:
         near = world.path_influence(start, goal)
         if near is not None:
-            raise compiler.error(_path_message(near, start), span, "use `go to` to let the obstacles steer the arm around, or move the path")
-    compiler.pose = goal if not compiler.compliance else None
+            raise ctx.error(_path_message(near, start), span, "use `go to` to let the obstacles steer the arm around, or move the path")
+    ctx.pose = goal if not ctx.compliance else None
 
 
 def _path_message(near, start: Pose) -> str:
@@ -229,6 +259,4 @@ def _path_message(near, start: Pose) -> str:
 
 
 def _type(value) -> str:
-    from cosmos_lang.lang.values import type_name
-
     return type_name(value)

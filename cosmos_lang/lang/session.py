@@ -17,7 +17,7 @@ import numpy as np
 
 from cosmos_lang.lang import ast
 from cosmos_lang.lang import units as U
-from cosmos_lang.lang.check import Binding
+from cosmos_lang.lang.scope import Binding, BindingKind
 from cosmos_lang.lang.compile import Compiler
 from cosmos_lang.lang.listing import pose_text
 from cosmos_lang.lang.parsing import parse
@@ -161,14 +161,14 @@ class SessionProgram:
         prefix = self.prefix(np.clip(np.asarray(q_rad, dtype=float), lower, upper), settings, redefined)
         input_line = prefix.count("\n") + 1
         compiled_text = prefix + body + "\n"
-        earlier_flags = tuple(n for n, b in self.bindings.items() if b.kind == "flag")  # `until ... as NAME` of earlier inputs
+        earlier_flags = tuple(n for n, b in self.bindings.items() if b.kind is BindingKind.FLAG)  # `until ... as NAME` of earlier inputs
         compiler = Compiler(SESSION, compiled_text, self.root, self.params, flags=earlier_flags)
         try:
             plan = compiler.compile()
         except CompileError as error:
             errors = error.errors if isinstance(error, CompileErrors) else [error]
             raise CompileErrors([_relocated(e, input_line, text) for e in errors]) from None
-        bindings = {n: b for n, b in compiler.globals.names.items() if b.kind != "builtin"}
+        bindings = {n: b for n, b in compiler.globals.names.items() if b.kind is not BindingKind.BUILTIN}
         return Compiled(plan, text, settings, tuple(kept), has_statements, bindings, input_line, redefined)
 
     def keep(self, compiled: Compiled) -> None:

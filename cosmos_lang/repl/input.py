@@ -122,7 +122,7 @@ class PromptReader:
 
 def words(session) -> list[str]:
     """What Tab completes: the language's words, the predefined names, the monitor commands, declared names."""
-    from cosmos_lang.lang.check import BUILTINS
+    from cosmos_lang.lang.builtins import BUILTINS
     from cosmos_lang.lang.parsing import keywords
     from cosmos_lang.repl.commands import COMMANDS
     from cosmos_lang.robot.params import load_arm_params

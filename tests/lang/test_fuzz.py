@@ -40,7 +40,7 @@ from hypothesis import strategies as st
 from cosmos_lang import CosmosError, compile_source
 from cosmos_lang.lang.check import Checker
 from cosmos_lang.lang.compile import Compiler
-from cosmos_lang.lang.flow import MAX_PASSES, MAX_UNROLLED
+from cosmos_lang.lang.context import MAX_PASSES, MAX_UNROLLED
 from cosmos_lang.lang.physical import World
 from cosmos_lang.lang.source import CompileError, CompileErrors
 

@@ -73,13 +73,13 @@ class ToAst(Transformer):
 
     # ------------------------------------------------------------ names
     def const_decl(self, meta, items):
-        return ast.Declare("const", str(items[0]), items[1], self._span(meta))
+        return ast.Declare(ast.DeclareKind.CONST, str(items[0]), items[1], self._span(meta))
 
     def let_decl(self, meta, items):
-        return ast.Declare("let", str(items[0]), items[1], self._span(meta))
+        return ast.Declare(ast.DeclareKind.LET, str(items[0]), items[1], self._span(meta))
 
     def frame_decl(self, meta, items):
-        return ast.Declare("frame", str(items[0]), items[1], self._span(meta))
+        return ast.Declare(ast.DeclareKind.FRAME, str(items[0]), items[1], self._span(meta))
 
     def assign(self, meta, items):
         return ast.Assign(str(items[0]), items[1], self._span(meta))
@@ -90,10 +90,10 @@ class ToAst(Transformer):
         return ast.ObjectDecl(kind, str(name), parts, at, tuple(options), self._span(meta))
 
     def obstacle_kind(self, meta, items):
-        return "obstacle"
+        return ast.ObjectKind.OBSTACLE
 
     def fixture_kind(self, meta, items):
-        return "fixture"
+        return ast.ObjectKind.FIXTURE
 
     def single_shape(self, meta, items):
         return (ast.Part(items[0], None, self._span(meta)),)
@@ -105,28 +105,28 @@ class ToAst(Transformer):
         return ast.Part(items[0], items[1] if len(items) > 1 else None, self._span(meta))
 
     def box_shape(self, meta, items):
-        return ast.Shape("box", tuple(items), self._span(meta))
+        return ast.Shape(ast.ShapeKind.BOX, tuple(items), self._span(meta))
 
     def cylinder_shape(self, meta, items):
-        return ast.Shape("cylinder", tuple(items), self._span(meta))
+        return ast.Shape(ast.ShapeKind.CYLINDER, tuple(items), self._span(meta))
 
     def cone_shape(self, meta, items):
-        return ast.Shape("cone", tuple(items), self._span(meta))
+        return ast.Shape(ast.ShapeKind.CONE, tuple(items), self._span(meta))
 
     def sphere_shape(self, meta, items):
-        return ast.Shape("sphere", tuple(items), self._span(meta))
+        return ast.Shape(ast.ShapeKind.SPHERE, tuple(items), self._span(meta))
 
     def influence_option(self, meta, items):
-        return ast.ObjectOption("influence", tuple(items), self._span(meta))
+        return ast.ObjectOption(ast.ObjectOptionKind.INFLUENCE, tuple(items), self._span(meta))
 
     def repel_option(self, meta, items):
-        return ast.ObjectOption("repel", tuple(items), self._span(meta))
+        return ast.ObjectOption(ast.ObjectOptionKind.REPEL, tuple(items), self._span(meta))
 
     def velocity_option(self, meta, items):
-        return ast.ObjectOption("velocity", tuple(items), self._span(meta))
+        return ast.ObjectOption(ast.ObjectOptionKind.VELOCITY, tuple(items), self._span(meta))
 
     def path_option(self, meta, items):
-        return ast.ObjectOption("path", tuple(value for waypoint in items for value in waypoint), self._span(meta))
+        return ast.ObjectOption(ast.ObjectOptionKind.PATH, tuple(value for waypoint in items for value in waypoint), self._span(meta))
 
     def waypoint(self, meta, items):
         return tuple(items)
@@ -153,23 +153,23 @@ class ToAst(Transformer):
         return ast.Motion(kind, items[0], distance, frame, options, until, self._span(meta))
 
     def move_to(self, meta, items):
-        return self._motion("move_to", meta, items)
+        return self._motion(ast.MotionKind.MOVE_TO, meta, items)
 
     def move_by(self, meta, items):
         frame = next((i for i in items[1:] if isinstance(i, ast.FrameRef)), None)
-        return self._motion("move_by", meta, items, frame=frame)
+        return self._motion(ast.MotionKind.MOVE_BY, meta, items, frame=frame)
 
     def joints_move(self, meta, items):
-        return self._motion("joints", meta, items)
+        return self._motion(ast.MotionKind.JOINTS, meta, items)
 
     def go_stmt(self, meta, items):
-        return self._motion("go_to", meta, items)
+        return self._motion(ast.MotionKind.GO_TO, meta, items)
 
     def approach_stmt(self, meta, items):
-        return self._motion("approach", meta, [items[0]] + items[2:], distance=items[1])
+        return self._motion(ast.MotionKind.APPROACH, meta, [items[0]] + items[2:], distance=items[1])
 
     def depart_stmt(self, meta, items):
-        return self._motion("depart", meta, items)
+        return self._motion(ast.MotionKind.DEPART, meta, items)
 
     def wait_for(self, meta, items):
         return ast.Wait(items[0], (), self._span(meta))
@@ -204,13 +204,13 @@ class ToAst(Transformer):
         return ast.UntilItem(None, items[0], label, self._span(meta))
 
     def tool_frame(self, meta, items):
-        return ast.FrameRef("tool", None, self._span(meta))
+        return ast.FrameRef(ast.FrameRefKind.TOOL, None, self._span(meta))
 
     def world_frame(self, meta, items):
-        return ast.FrameRef("world", None, self._span(meta))
+        return ast.FrameRef(ast.FrameRefKind.WORLD, None, self._span(meta))
 
     def named_frame(self, meta, items):
-        return ast.FrameRef("named", str(items[0]), self._span(meta))
+        return ast.FrameRef(ast.FrameRefKind.NAMED, str(items[0]), self._span(meta))
 
     # ------------------------------------------------------------ compliance
     def comply_block(self, meta, items):
@@ -229,11 +229,11 @@ class ToAst(Transformer):
 
         return method
 
-    force_axis = _axis("force")
-    moment_axis = _axis("moment")
-    stiffness_axis = _axis("stiffness")
-    hold_axis = _axis("hold")
-    deviation_axis = _axis("deviation")
+    force_axis = _axis(ast.AxisSpecKind.FORCE)
+    moment_axis = _axis(ast.AxisSpecKind.MOMENT)
+    stiffness_axis = _axis(ast.AxisSpecKind.STIFFNESS)
+    hold_axis = _axis(ast.AxisSpecKind.HOLD)
+    deviation_axis = _axis(ast.AxisSpecKind.DEVIATION)
 
     def axis_x(self, meta, items):
         return "x"
@@ -342,10 +342,10 @@ class ToAst(Transformer):
         frame = next((i for i in items if isinstance(i, ast.FrameRef)), None)
         if kind == "position":
             return ast.PositionReading(axis, frame, self._span(meta))
-        return ast.WrenchReading(kind, axis, frame, self._span(meta))
+        return ast.WrenchReading(ast.WrenchKind(kind), axis, frame, self._span(meta))
 
-    force_reading = _reading("force")
-    moment_reading = _reading("moment")
+    force_reading = _reading(ast.WrenchKind.FORCE)
+    moment_reading = _reading(ast.WrenchKind.MOMENT)
 
     def position_reading(self, meta, items):
         axis = next(i for i in items if isinstance(i, str))

@@ -1,0 +1,158 @@
+"""Statements that declare, assign, set up or report: settings, names, objects, guards, expectations, print.
+
+Each function compiles one statement in a `CompileContext`; control flow and procedures are in
+flow.py, motions in motion.py.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from cosmos_lang.lang import ast, plan
+from cosmos_lang.lang import declarations as D
+from cosmos_lang.lang import units as U
+from cosmos_lang.lang.context import CompileContext
+from cosmos_lang.lang.scope import Binding, BindingKind, Scope
+from cosmos_lang.lang.source import CompileError
+from cosmos_lang.lang.values import CapturedFrame, Failed, Frame, Joints, Measured, Procedure, Quantity, Reading, Vector, type_name
+
+SETTINGS = (ast.ToolDecl, ast.StartDecl, ast.RatesDecl, ast.GainsDecl)
+SETTING_WORDS = {ast.ToolDecl: "tool", ast.StartDecl: "start", ast.RatesDecl: "rates", ast.GainsDecl: "gains"}
+
+
+def setting(ctx: CompileContext, s: ast.ToolDecl | ast.StartDecl | ast.RatesDecl | ast.GainsDecl, scope: Scope, top: bool) -> None:
+    kind = type(s)
+    words = SETTING_WORDS[kind]
+    if not top:
+        raise ctx.error(f"`{words}` belongs at the top of the program, not in a block", s.span)
+    if ctx.moved:
+        raise ctx.error(f"`{words}` must come before the first motion", s.span)
+    if kind in ctx.settings_seen:
+        raise ctx.error(f"`{words}` is given twice", s.span, f"the first is at line {ctx.settings_seen[kind].line}")
+    ctx.settings_seen[kind] = s.span
+    match s:
+        case ast.ToolDecl():
+            ctx.tool = D.tool_spec(s, ctx.checker, scope, ctx.params)
+        case ast.StartDecl():
+            ctx.start_q = D.start_configuration(s, ctx.checker, scope, ctx.params)
+        case ast.RatesDecl():
+            ctx.rates = D.rates(s, ctx.checker, scope, ctx.params)
+        case ast.GainsDecl():
+            ctx.gains = D.gains(s, ctx.checker, scope)
+
+
+def declaration(ctx: CompileContext, s: ast.Declare, scope: Scope) -> None:
+    try:
+        value = declared_value(ctx, s, scope)
+    except CompileError:
+        if s.name not in scope.names:  # so that its uses do not repeat the error as 'unknown name'
+            scope.names[s.name] = Binding(BindingKind(s.kind), Failed(), s.span, ctx.depth)
+        raise
+    ctx.declare(s.name, BindingKind(s.kind), value, s.span, scope)
+
+
+def declared_value(ctx: CompileContext, s: ast.Declare, scope: Scope):
+    value = ctx.checker.eval(s.value, scope)
+    if s.kind is ast.DeclareKind.FRAME and not isinstance(value, (Frame, CapturedFrame)):
+        raise ctx.error(f"'{s.name}' is declared a frame but its value is {type_name(value)}", s.value.span)
+    if isinstance(value, (Reading, Measured)):
+        raise ctx.error("a measured value cannot be stored: use it in a condition", s.value.span)
+    return value
+
+
+def assignment(ctx: CompileContext, s: ast.Assign, scope: Scope) -> None:
+    if scope.lookup(s.name) is None and s.name not in scope.all_names():
+        close = [n for n in scope.all_names() if n.lower() == s.name.lower()]
+        hint = f"did you mean '{close[0]}'?" if close else f"declare it first: `let {s.name} = ...`"
+        raise ctx.error(f"'{s.name}' is assigned but never declared", s.span, hint)
+    binding = ctx.checker.lookup(s.name, s.span, scope)
+    if binding.kind is not BindingKind.LET:
+        raise ctx.error(f"'{s.name}' cannot be changed: it is a {binding.kind}", s.span, "declare it with `let` to change it")
+    if ctx.depth > binding.depth:
+        raise ctx.error(
+            f"'{s.name}' is changed inside a branch that depends on the robot's state",
+            s.span,
+            "values are computed when the program is compiled; only motions, captures and expectations run later",
+        )
+    value = declared_value(ctx, ast.Declare(ast.DeclareKind.LET, s.name, s.value, s.span), scope)
+    if type_name(value) != type_name(binding.value):
+        raise ctx.error(f"'{s.name}' holds {type_name(binding.value)}, not {type_name(value)}", s.value.span)
+    binding.value = value
+
+
+def object_declaration(ctx: CompileContext, s: ast.ObjectDecl, scope: Scope) -> None:
+    if ctx.depth:
+        raise ctx.error("objects are declared outside branches that depend on the robot", s.span)
+    value = D.object_decl(s, ctx.checker, scope)
+    ctx.declare(s.name, BindingKind.OBJECT, value, s.span, scope)
+    if isinstance(value, plan.Fixture):
+        ctx.fixtures.append(value)
+    else:
+        ctx.obstacles.append(value)
+        if ctx.world is not None:
+            ctx.world.add_obstacle(value)
+
+
+def capture(ctx: CompileContext, s: ast.HereStmt, scope: Scope) -> None:
+    ctx.declare(s.name, BindingKind.CAPTURED, None, s.span, scope)
+    ctx.emit(plan.Capture(s.name, s.span))
+    ctx.moved = True
+
+
+def comply(ctx: CompileContext, s: ast.Comply, scope: Scope) -> None:
+    if ctx.compliance is not None:
+        raise ctx.error("compliance blocks do not nest", s.span, "end the first one before starting another")
+    ctx.compliance = D.compliance(s, ctx.checker, scope, ctx.gains)
+    try:
+        ctx.block(s.body, scope.child())
+    finally:
+        ctx.compliance = None
+
+
+def guard(ctx: CompileContext, s: ast.Guard, scope: Scope) -> None:
+    ctx.guards.append(plan.Guard(ctx.measured(s.condition, scope, "a guard"), s.span))
+
+
+def expectation(ctx: CompileContext, s: ast.Expect, scope: Scope) -> None:
+    value = ctx.checker.eval(s.condition, scope)
+    if isinstance(value, bool):
+        if not value:
+            raise ctx.error("this expectation is false already at compile time", s.condition.span)
+        return
+    if not isinstance(value, Measured):
+        raise ctx.error(f"`expect` needs a condition, got {type_name(value)}", s.condition.span)
+    text = ctx.sources.statement(s.span) or "expect"
+    ctx.emit(plan.Expect(value.condition, text, s.span))
+
+
+def print_statement(ctx: CompileContext, s: ast.Print, scope: Scope) -> None:
+    items = []
+    for expr in s.items:
+        value = ctx.checker.eval(expr, scope)
+        if isinstance(value, Reading):
+            items.append(value.value)
+        elif isinstance(value, Measured):  # true or false at run time
+            items.append(plan.PrintCondition(value.condition))
+        elif isinstance(value, CapturedFrame):
+            items.append(plan.CapturedTarget(value.left, value.name, value.right))
+        elif isinstance(value, str):
+            items.append(value)
+        elif isinstance(value, Procedure):
+            raise ctx.error(f"'{value.name}' is a procedure: call it, do not print it", expr.span)
+        else:
+            items.append(text_of(value))
+    ctx.emit(plan.Print(tuple(items), s.span))
+
+
+def text_of(value) -> str:
+    """A value known at compile time, as `print` shows it."""
+    if isinstance(value, Quantity):
+        return U.format_quantity(value.value, value.dim)
+    if isinstance(value, Frame):
+        p = value.pose.position * 1e3
+        return f"frame at ({p[0]:.1f}, {p[1]:.1f}, {p[2]:.1f}) mm"
+    if isinstance(value, Joints):
+        return "joints(" + ", ".join(f"{np.degrees(q):.1f} deg" for q in value.q_rad) + ")"
+    if isinstance(value, Vector):
+        return "(" + ", ".join(text_of(item) for item in value.items) + ")"
+    return str(value).lower() if isinstance(value, bool) else str(value)
