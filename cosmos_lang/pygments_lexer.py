@@ -52,14 +52,14 @@ KEYWORDS = (
     # compliance
     "comply", "on", "with", "force", "moment", "limit", "hold", "deviation",
     # supervision, checks and control flow
-    "guard", "expect", "if", "else", "while", "repeat", "print", "stop",
+    "guard", "expect", "if", "else", "while", "repeat", "break", "continue", "print", "stop",
     # expressions
-    "or", "and", "not", "distance", "contact", "clearance", "position",
+    "or", "and", "not", "distance", "angle", "contact", "clearance", "position",
 )
 SHAPES = ("box", "cylinder", "cone", "sphere")
 BUILTINS = (
     "trans", "rotx", "roty", "rotz", "rpy", "rot", "quat", "joints", "inverse",
-    "min", "max", "abs", "sqrt",
+    "min", "max", "abs", "sqrt", "sin", "cos", "tan", "atan2",
 )
 # "tool" is also a predefined frame, but it is lexed as the keyword it is in the grammar.
 PREDEFINED = ("world", "pi", "qz", "qr", "qs", "qn", "qdown")

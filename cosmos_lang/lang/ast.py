@@ -162,6 +162,15 @@ class WrenchReading:
 
 
 @dataclass(frozen=True)
+class AngleReading:
+    """angle to FRAME (the whole rotation) or angle x|y|z to FRAME (between the tool's and the frame's axis)."""
+
+    axis: str | None  # x, y, z; None: the rotation angle
+    target: "Expr"
+    span: Span
+
+
+@dataclass(frozen=True)
 class PositionReading:
     axis: str  # x, y or z
     frame: FrameRef | None  # None: the world
@@ -186,7 +195,7 @@ class ClearanceReading:
 
 Expr = Union[
     Quantity, String, Bool, Name, Call, Binary, Compare, Logic, Not, Negate, Vector, Here, WrenchReading, DistanceReading, ContactReading,
-    ClearanceReading, PositionReading,
+    ClearanceReading, PositionReading, AngleReading,
 ]
 
 
@@ -399,9 +408,23 @@ class Stop:
     span: Span
 
 
+@dataclass(frozen=True)
+class Break:
+    """Leave the innermost loop."""
+
+    span: Span
+
+
+@dataclass(frozen=True)
+class Continue:
+    """Go on with the innermost loop's next pass."""
+
+    span: Span
+
+
 Statement = Union[
     ToolDecl, StartDecl, RatesDecl, GainsDecl, Declare, Assign, ObjectDecl, ProcDecl, CallStmt, Include,
-    Motion, Wait, HereStmt, Comply, Guard, Expect, If, While, Repeat, Print, Stop,
+    Motion, Wait, HereStmt, Comply, Guard, Expect, If, While, Repeat, Print, Stop, Break, Continue,
 ]  # fmt: skip
 
 

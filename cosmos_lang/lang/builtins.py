@@ -47,25 +47,65 @@ def _quat(w, x, y, z) -> Frame:
     return Frame(Pose((0.0, 0.0, 0.0), (w, x, y, z)))
 
 
-def _same_dim(name):
-    def make(a, b):
-        if not (isinstance(a, Quantity) and isinstance(b, Quantity) and a.dim == b.dim):
-            raise ValueError("needs two numbers of the same kind")
-        return Quantity(min(a.value, b.value) if name == "min" else max(a.value, b.value), a.dim)
+def _same_dims(name: str, dims) -> U.Dim:
+    if len(set(dims)) > 1:
+        raise ValueError(f"needs {len(dims)} values of the same kind, got {' and '.join(U.name_of(d) for d in dims)}")
+    return dims[0]
+
+
+def _root_dim(name: str, dims) -> U.Dim:
+    root = dims[0].root()
+    if root is None:
+        raise ValueError(f"needs a value whose unit is a square, got {U.name_of(dims[0])}")
+    return root
+
+
+def _angle_dim(name: str, dims) -> U.Dim:
+    if dims[0] != U.ANGLE:
+        hint = " (write the unit: 30 deg)" if dims[0] == U.NONE else ""
+        raise ValueError(f"needs an angle, got {U.name_of(dims[0])}{hint}")
+    return U.NONE
+
+
+def _atan2_dim(name: str, dims) -> U.Dim:
+    _same_dims(name, dims)
+    return U.ANGLE
+
+
+def _checked_sqrt(x: float) -> float:
+    if x < 0:
+        raise ValueError("needs a value that is not negative")
+    return math.sqrt(x)
+
+
+# Functions on numbers, with their unit rules: name -> (arity, dims -> result dim, SI function).
+# They take fixed quantities and measured or run-time values alike (the runtime evaluates them
+# with the same functions: runtime/conditions.py).
+NUMERIC = {
+    "abs": (1, _same_dims, abs),
+    "min": (2, _same_dims, min),
+    "max": (2, _same_dims, max),
+    "sqrt": (1, _root_dim, _checked_sqrt),
+    "sin": (1, _angle_dim, math.sin),
+    "cos": (1, _angle_dim, math.cos),
+    "tan": (1, _angle_dim, math.tan),
+    "atan2": (2, _atan2_dim, math.atan2),  # atan2(y, x): the angle of the point (x, y)
+}
+
+
+def result_dim(name: str, dims) -> U.Dim:
+    """The unit of `name` applied to values of `dims`; ValueError with the reason if they do not fit."""
+    return NUMERIC[name][1](name, tuple(dims))
+
+
+def _numeric(name: str):
+    def make(*args):
+        if not all(isinstance(a, Quantity) for a in args):
+            raise ValueError("needs numbers" if len(args) > 1 else "needs a number")
+        dim = result_dim(name, [a.dim for a in args])
+        return Quantity(float(NUMERIC[name][2](*(a.value for a in args))), dim)
 
     return make
-
-
-def _abs(a):
-    if not isinstance(a, Quantity):
-        raise ValueError("needs a number")
-    return Quantity(abs(a.value), a.dim)
-
-
-def _sqrt(a):
-    if not isinstance(a, Quantity) or a.value < 0 or a.dim.root() is None:
-        raise ValueError("needs a non-negative number whose unit is a square")
-    return Quantity(math.sqrt(a.value), a.dim.root())
 
 
 def _inverse(frame: Pose) -> Frame:
@@ -83,8 +123,5 @@ BUILTINS = {
     "quat": (4, (U.NONE, U.NONE, U.NONE, U.NONE), _quat),
     "joints": (6, (U.ANGLE,) * 6, lambda *q: Joints(tuple(q))),
     "inverse": (1, ("frame",), _inverse),
-    "min": (2, ("any", "any"), _same_dim("min")),
-    "max": (2, ("any", "any"), _same_dim("max")),
-    "abs": (1, ("any",), _abs),
-    "sqrt": (1, ("any",), _sqrt),
+    **{name: (arity, ("any",) * arity, _numeric(name)) for name, (arity, _, _) in NUMERIC.items()},
 }

@@ -16,10 +16,10 @@ import numpy as np
 from cosmos_lang.geometry.pose import Pose
 from cosmos_lang.lang import ast, plan
 from cosmos_lang.lang import units as U
-from cosmos_lang.lang.builtins import BUILTINS
+from cosmos_lang.lang.builtins import BUILTINS, NUMERIC, result_dim
 from cosmos_lang.lang.scope import Binding, BindingKind, Scope
 from cosmos_lang.lang.source import CompileError, Reported, Sources, Span
-from cosmos_lang.lang.values import CapturedFrame, Failed, Frame, Joints, Measured, Quantity, Reading, Vector, type_name
+from cosmos_lang.lang.values import CapturedFrame, Failed, Frame, Joints, Measured, Quantity, Reading, RuntimeVariable, Vector, type_name
 
 AXIS_INDEX = {"x": 0, "y": 1, "z": 2, "rx": 0, "ry": 1, "rz": 2}
 
@@ -41,6 +41,7 @@ class Checker:
         if isinstance(value, Quantity) and value.dim == dim:
             return value.value
         wanted = U.describe(dim)
+        self.refuse_runtime(value, what, span)
         if isinstance(value, Quantity) and value.dim == U.NONE:
             raise self.error(f"{what} needs {wanted}, got a bare number", span, f"write the unit: {U.NAMES[dim][1]}" if dim in U.NAMES else None)
         raise self.error(f"{what} needs {wanted}, got {type_name(value)}", span)
@@ -59,7 +60,18 @@ class Checker:
             raise self.error(f"{what} must be at least {U.format_quantity(at_least, dim, unit)}", span, f"got {U.format_quantity(number, dim, unit)}")
         return number
 
+    def refuse_runtime(self, value, what: str, span: Span) -> None:
+        """A clear error if `value` involves a run-time variable where a compile-time value is needed."""
+        names = runtime_names(value.value) if isinstance(value, Reading) else []
+        if names:
+            raise self.error(
+                f"{what} needs a value known when the program is compiled; '{names[0]}' is known only at run time here",
+                span,
+                "it changes in a branch on the robot's state, or a loop may stop early (docs/language.md, run-time variables)",
+            )
+
     def expect_frame(self, value, what: str, span: Span) -> Pose:
+        self.refuse_runtime(value, what, span)
         if isinstance(value, Frame):
             return value.pose
         hint = "frames come from trans(...), rotx(...), rpy(...), a named frame, or their products"
@@ -113,6 +125,8 @@ class Checker:
                 value = self._position_reading(expr, scope)
             case ast.DistanceReading():
                 value = self._distance_reading(expr, scope)
+            case ast.AngleReading():
+                value = self._angle_reading(expr, scope)
             case ast.ContactReading():
                 value = self._contact_reading(expr, scope)
             case ast.ClearanceReading():
@@ -153,6 +167,8 @@ class Checker:
             return Frame(binding.value.pose)  # a moving obstacle's pose at time 0
         if binding.kind is BindingKind.CAPTURED:
             return CapturedFrame(Pose(), name, Pose())
+        if isinstance(binding.value, RuntimeVariable):
+            return Reading(plan.VariableValue(name, U.display_unit(binding.value.dim)), binding.value.dim)
         return binding.value
 
     def _vector(self, e: ast.Vector, scope: Scope):
@@ -173,6 +189,8 @@ class Checker:
         value = self.eval(e.operand, scope)
         if isinstance(value, Quantity):
             return Quantity(-value.value, value.dim)
+        if isinstance(value, Reading):
+            return Reading(plan.Apply("*", (-1.0, value.value), U.display_unit(value.dim)), value.dim)
         raise self.error(f"cannot negate {type_name(value)}", e.span)
 
     def _not(self, e: ast.Not, scope: Scope):
@@ -197,9 +215,13 @@ class Checker:
         if isinstance(left, Reading) or isinstance(right, Reading):
             measured, other = (left, right) if isinstance(left, Reading) else (right, left)
             if isinstance(other, Reading):
-                raise self.error("compare a measured value with a fixed one", e.span)
-            number = self.expect_dim(other, measured.dim, "this comparison", e.right.span if other is right else e.left.span)
-            if e.op in ("==", "!="):
+                if other.dim != measured.dim:
+                    raise self.error(f"cannot compare {U.name_of(left.dim)} with {U.name_of(right.dim)}", e.span)
+                number = other.value
+            else:
+                number = self.expect_dim(other, measured.dim, "this comparison", e.right.span if other is right else e.left.span)
+            exact = is_runtime_number(measured.value) and (not isinstance(other, Reading) or is_runtime_number(other.value))
+            if e.op in ("==", "!=") and not exact:
                 raise self.error("a measured value is never exactly equal to a number: use < or >", e.span)
             sides = (measured.value, number) if other is right else (number, measured.value)
             return Measured(plan.Compare(e.op, *sides))
@@ -216,6 +238,8 @@ class Checker:
         left, right = self.eval(e.left, scope), self.eval(e.right, scope)
         if e.op == "*" and isinstance(left, (Frame, CapturedFrame)) and isinstance(right, (Frame, CapturedFrame)):
             return self._compose(left, right, e.span)
+        if isinstance(left, Reading) or isinstance(right, Reading):
+            return self._measured_arithmetic(e, left, right)
         if isinstance(left, Quantity) and isinstance(right, Quantity):
             if e.op in "+-":
                 if left.dim != right.dim:
@@ -240,6 +264,32 @@ class Checker:
         if isinstance(left, Reading) and isinstance(e.left, ast.DistanceReading):
             hint = "`distance to` takes one name or a parenthesised frame: distance to (a * trans(...))"
         raise self.error(f"cannot apply '{e.op}' to {type_name(left)} and {type_name(right)}", e.span, hint)
+
+    def _measured_arithmetic(self, e: ast.Binary, left, right) -> Reading:
+        """Arithmetic with a measured or run-time value: the same unit rules, evaluated when read."""
+        sides = []
+        for value, node in ((left, e.left), (right, e.right)):
+            if isinstance(value, Reading):
+                sides.append((value.value, value.dim))
+            elif isinstance(value, Quantity):
+                sides.append((value.value, value.dim))
+            else:
+                hint = None
+                if isinstance(left, Reading) and isinstance(e.left, ast.DistanceReading):
+                    hint = "`distance to` takes one name or a parenthesised frame: distance to (a * trans(...))"
+                raise self.error(f"cannot apply '{e.op}' to {type_name(left)} and {type_name(right)}", e.span, hint)
+        (a, a_dim), (b, b_dim) = sides
+        if e.op in "+-":
+            if a_dim != b_dim:
+                raise self.error(f"cannot {'add' if e.op == '+' else 'subtract'} {U.name_of(a_dim)} and {U.name_of(b_dim)}", e.span)
+            dim = a_dim
+        elif e.op == "*":
+            dim = a_dim * b_dim
+        else:
+            if isinstance(right, Quantity) and right.value == 0:
+                raise self.error("division by zero", e.right.span)
+            dim = a_dim / b_dim
+        return Reading(plan.Apply(e.op, (a, b), U.display_unit(dim)), dim)
 
     def _compose(self, left, right, span: Span):
         if isinstance(left, Frame) and isinstance(right, Frame):
@@ -296,6 +346,19 @@ class Checker:
             target = plan.PoseTarget(self.tool_pose_at(target.q_rad))  # where the tool point is at those joints
         return Reading(plan.DistanceValue(target), U.LENGTH)
 
+    def _angle_reading(self, e: ast.AngleReading, scope: Scope):
+        used = len(self.moving_used)
+        value = self.eval(e.target, scope)
+        if self.moving_used[used:]:
+            raise self.error(f"obstacle '{self.moving_used[used]}' moves: `angle to` takes a fixed frame", e.target.span)
+        target = self.target(value, e.target.span)
+        if isinstance(target, plan.JointTarget):
+            if self.tool_pose_at is None:
+                raise self.error("`angle to` needs a frame here, not joints", e.target.span)
+            target = plan.PoseTarget(self.tool_pose_at(target.q_rad))  # the tool's orientation at those joints
+        axis = None if e.axis is None else AXIS_INDEX[e.axis]
+        return Reading(plan.AngleValue(target, axis), U.ANGLE)
+
     def _contact_reading(self, e: ast.ContactReading, scope: Scope):
         return Measured(plan.Contact())
 
@@ -324,6 +387,14 @@ class Checker:
         arity, kinds, make = function
         if len(e.args) != arity:
             raise self.error(f"{e.name}() takes {arity} argument{'s' if arity != 1 else ''}, got {len(e.args)}", e.span)
+        if e.name in NUMERIC:
+            values = [self.eval(arg, scope) for arg in e.args]
+            if any(isinstance(v, Reading) for v in values):
+                return self._measured_function(e, values)
+            try:
+                return make(*values)
+            except ValueError as exc:
+                raise self.error(f"{e.name}(): {exc}", e.span) from None
         args = []
         for arg, kind in zip(e.args, kinds):
             value = self.eval(arg, scope)
@@ -341,3 +412,32 @@ class Checker:
             return make(*args)
         except ValueError as exc:
             raise self.error(f"{e.name}(): {exc}", e.span) from None
+
+    def _measured_function(self, e: ast.Call, values: list) -> Reading:
+        """abs(force x), max(distance to a, distance to b), ...: evaluated when read, with the unit rules."""
+        for value, arg in zip(values, e.args):
+            if not isinstance(value, (Reading, Quantity)):
+                raise self.error(f"{e.name}() takes numbers and measured values, got {type_name(value)}", arg.span)
+        try:
+            dim = result_dim(e.name, [v.dim for v in values])
+        except ValueError as exc:
+            raise self.error(f"{e.name}(): {exc}", e.span) from None
+        return Reading(plan.Apply(e.name, tuple(v.value for v in values), U.display_unit(dim)), dim)
+
+
+def is_runtime_number(value) -> bool:
+    """A value computed from run-time variables and constants only (no sensor reading in it)."""
+    if isinstance(value, plan.VariableValue):
+        return True
+    if isinstance(value, plan.Apply):
+        return all(isinstance(a, float) or is_runtime_number(a) for a in value.args)
+    return False
+
+
+def runtime_names(value) -> list[str]:
+    """The run-time variables a plan value reads, in order."""
+    if isinstance(value, plan.VariableValue):
+        return [value.name]
+    if isinstance(value, plan.Apply):
+        return list(dict.fromkeys(name for a in value.args for name in runtime_names(a)))
+    return []

@@ -16,7 +16,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 from pathlib import Path
 
-from cosmos_lang.lang import ast, flow, plan, statements
+from cosmos_lang.lang import ast, flow, loops, plan, statements
 from cosmos_lang.lang.context import MAX_UNROLLED, CompileContext, TooBig
 from cosmos_lang.lang.motion import intended_pose, motion_statement
 from cosmos_lang.lang.parsing import parse
@@ -84,6 +84,13 @@ class Compiler:
         """Compile statements one by one, collecting each one's errors and going on after it."""
         ctx = self.ctx
         saved_guards = len(ctx.guards)
+        try:
+            self._each(statements, scope, top)
+        finally:
+            del ctx.guards[saved_guards:]  # a guard holds to the end of its block (also when a `break` leaves it)
+
+    def _each(self, statements: Sequence[ast.Statement], scope: Scope, top: bool) -> None:
+        ctx = self.ctx
         for statement in statements:
             try:
                 self.statement(statement, scope, top)
@@ -102,7 +109,6 @@ class Compiler:
                 self.after_error(statement, scope)
             if len(ctx.instructions) > MAX_UNROLLED:
                 raise ctx.too_big(f"the program expands to more than {MAX_UNROLLED} instructions", statement.span)
-        del ctx.guards[saved_guards:]  # a guard holds to the end of its block
 
     def after_error(self, statement: ast.Statement, scope: Scope) -> None:
         """Where the statements after one with an error are checked from (docs/language.md, section 12).
@@ -150,9 +156,13 @@ class Compiler:
             case ast.If():
                 flow.if_statement(ctx, s, scope)
             case ast.While():
-                flow.while_statement(ctx, s, scope)
+                loops.while_statement(ctx, s, scope)
             case ast.Repeat():
-                flow.repeat_statement(ctx, s, scope)
+                loops.repeat_statement(ctx, s, scope)
+            case ast.Break():
+                loops.break_statement(ctx, s, scope)
+            case ast.Continue():
+                loops.continue_statement(ctx, s, scope)
             case ast.Print():
                 statements.print_statement(ctx, s, scope)
             case ast.Stop():

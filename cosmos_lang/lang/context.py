@@ -45,6 +45,20 @@ class TooBig(CompileError):
     """The program's expansion exceeds a budget: compilation stops here (not one error per pass)."""
 
 
+@dataclass
+class Loop:
+    """A loop being compiled, for the `break`s and `continue`s in its body (loops.py)."""
+
+    span: Span
+    unrolled: bool  # its passes are compiled one by one (a condition known at compile time, or repeat)
+    depth: int  # ctx.depth in its body: a break at this depth is decided when compiling, deeper at run time
+    variables: tuple[str, ...]  # the outer `let` variables its body assigns
+    start: int = -1  # a run-time loop: the index of its Branch (where `continue` goes)
+    breaks: list[int] = field(default_factory=list)  # run-time breaks: Jumps to patch to the loop's end
+    continues: list[int] = field(default_factory=list)  # run-time continues of this pass: Jumps to patch to its end
+    continued_at: Span | None = None  # a run-time continue in this pass: no outer variable may change after it
+
+
 @dataclass(eq=False, slots=True)  # slots: a statement module cannot add state the context does not declare
 class CompileContext:
     filename: str
@@ -82,6 +96,7 @@ class CompileContext:
     included: dict[Path, Span] = field(default_factory=dict)  # every file included, and where
     display_paths: dict[str, Path] = field(default_factory=dict)  # an included file's name in messages -> its path
     loop_passes: int = 0
+    loops: list[Loop] = field(default_factory=list)  # the loops around the statement, innermost last
     world: World | None = None  # the arm and the static obstacles, built at the first motion
     pose: Pose | None = None  # where the tool will be, when the compiler can know it
 

@@ -1,4 +1,4 @@
-"""Program structure: procedures, includes, and control flow (if, while, repeat).
+"""Program structure: procedures, includes, and `if` (loops are in loops.py).
 
 Each function compiles one statement in a `CompileContext`. Conditions known at compile time
 are decided then (loops unrolled, one branch of an `if` compiled); conditions on the robot
@@ -15,7 +15,8 @@ from cosmos_lang.lang import units as U
 from cosmos_lang.lang.ast import AXES
 from cosmos_lang.lang.builtins import BUILTINS
 from cosmos_lang.lang.check import Checker
-from cosmos_lang.lang.context import MAX_UNROLLED, CompileContext
+from cosmos_lang.lang.context import CompileContext
+from cosmos_lang.lang.loops import assigned_names, make_runtime
 from cosmos_lang.lang.files import Unreadable, decode, read_bytes
 from cosmos_lang.lang.parsing import keywords, parse
 from cosmos_lang.lang.scope import Binding, BindingKind, Scope
@@ -24,7 +25,6 @@ from cosmos_lang.lang.values import (
     CapturedFrame,
     Frame,
     Joints,
-    Measured,
     Procedure,
     Quantity,
     type_name,
@@ -62,10 +62,12 @@ def call(ctx: CompileContext, s: ast.CallStmt, scope: Scope) -> None:
         _check_param(param, value, arg.span, ctx.checker)
         local.names[param.name] = Binding(BindingKind.PARAM, value, param.span, ctx.depth)
     ctx.calls.append((s.name, s.span))
+    loops, ctx.loops = ctx.loops, []  # a procedure's `break` cannot leave the caller's loop
     try:
         ctx.block(proc.body, local)
     finally:
         ctx.calls.pop()
+        ctx.loops = loops
 
 
 def include(ctx: CompileContext, s: ast.Include, scope: Scope, top: bool) -> None:
@@ -106,6 +108,7 @@ def if_statement(ctx: CompileContext, s: ast.If, scope: Scope) -> None:
     if isinstance(condition, bool):
         ctx.block(s.then if condition else s.otherwise, scope.child())
         return
+    make_runtime(ctx, assigned_names(s.then + s.otherwise, scope), scope, s.span)
     branch = ctx.emit(plan.Branch(condition.condition, -1, s.span))
     ctx.depth += 1
     try:
@@ -118,52 +121,6 @@ def if_statement(ctx: CompileContext, s: ast.If, scope: Scope) -> None:
     finally:
         ctx.depth -= 1
     ctx.pose = None  # which branch ran is known only at run time
-
-
-def while_statement(ctx: CompileContext, s: ast.While, scope: Scope) -> None:
-    condition = ctx.condition(s.condition, scope, "`while`")
-    if isinstance(condition, bool):
-        count = 0
-        while condition:
-            count += 1
-            if count > MAX_UNROLLED:
-                raise ctx.error(f"this loop runs more than {MAX_UNROLLED} times", s.span, "its condition is known at compile time, so the loop is unrolled: did you mean a measured condition?")
-            ctx.count_pass(s.span)
-            errors = len(ctx.errors)
-            ctx.block(s.body, scope.child())
-            if len(ctx.errors) > errors:
-                ctx.pose = None  # the passes not compiled would have moved on from here
-                return  # every further pass would repeat the error, and the condition may hang on it
-            condition = ctx.condition(s.condition, scope, "`while`")
-            if isinstance(condition, Measured):
-                raise ctx.error("the loop's condition changed from fixed to measured", s.condition.span)
-        return
-    start = len(ctx.instructions)
-    branch = ctx.emit(plan.Branch(condition.condition, -1, s.span))
-    ctx.pose = None  # the body runs again from wherever the last pass ended
-    ctx.depth += 1
-    try:
-        ctx.block(s.body, scope.child())
-    finally:
-        ctx.depth -= 1
-    ctx.emit(plan.Jump(start, s.span))
-    ctx.instructions[branch] = plan.Branch(condition.condition, len(ctx.instructions), s.span)
-    ctx.pose = None
-
-
-def repeat_statement(ctx: CompileContext, s: ast.Repeat, scope: Scope) -> None:
-    count = ctx.checker.eval(s.count, scope)
-    if not (isinstance(count, Quantity) and count.dim == U.NONE and float(count.value).is_integer() and count.value >= 0):
-        raise ctx.error("`repeat` needs a whole number of times, e.g. repeat 3 { ... }", s.count.span)
-    for _ in range(int(count.value)):
-        ctx.count_pass(s.span)
-        errors = len(ctx.errors)
-        ctx.block(s.body, scope.child())
-        if len(ctx.errors) > errors:
-            ctx.pose = None  # the passes not compiled would have moved on from here
-            return  # every further pass would repeat the error
-        if len(ctx.instructions) > MAX_UNROLLED:
-            raise ctx.too_big(f"the program expands to more than {MAX_UNROLLED} instructions", s.span)
 
 
 PARAM_TYPES = {

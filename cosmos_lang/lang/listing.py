@@ -7,6 +7,7 @@ import numpy as np
 from cosmos_lang.geometry.pose import Pose
 from cosmos_lang.geometry.transforms import rpy_from_matrix
 from cosmos_lang.lang import plan
+from cosmos_lang.lang import units as U
 from cosmos_lang.setpoints.motion import MotionLimits
 from cosmos_lang.wording import counted
 
@@ -66,6 +67,10 @@ def condition_text(c) -> str:
 def _unit(v) -> str:
     if isinstance(v, plan.WrenchValue):
         return "N" if v.kind == "force" else "N m"
+    if isinstance(v, plan.AngleValue):
+        return "deg"
+    if isinstance(v, (plan.Apply, plan.VariableValue)):
+        return v.unit
     return "mm"
 
 
@@ -79,8 +84,18 @@ def _operand(v, unit: str = "") -> str:
         return "clearance"
     if isinstance(v, plan.PositionValue):
         return f"position {AXES[v.axis]} in {_frame(v.frame)}"
-    if unit == "mm":
-        return f"{1e3 * v:g} mm"
+    if isinstance(v, plan.AngleValue):
+        return f"angle{'' if v.axis is None else ' ' + AXES[v.axis]} to {target_text(v.target)}"
+    if isinstance(v, plan.VariableValue):
+        return v.name
+    if isinstance(v, plan.Apply):
+        same_unit = v.function in ("+", "-", "abs", "min", "max")  # constants inside share the result's unit
+        args = [_operand(a, v.unit if same_unit else "") for a in v.args]
+        if v.function in "+-*/":
+            return f"({args[0]} {v.function} {args[1]})"
+        return f"{v.function}({', '.join(args)})"
+    if unit in ("mm", "deg"):
+        return f"{U.in_unit(v, unit):g} {unit}"
     return f"{v:g} {unit}".rstrip()
 
 
@@ -91,6 +106,8 @@ def _printed(item) -> str:
         return f"[{condition_text(item.condition)}]"
     if isinstance(item, plan.CapturedTarget):
         return f"[{item.name}]"
+    if isinstance(item, plan.PrintValue):
+        return f"[{_operand(item.value, item.unit)}]"
     return _operand(item)
 
 
@@ -143,6 +160,9 @@ def instruction_text(i) -> str:
         return i.text if i.text.startswith("expect") else f"expect {i.text}"
     if isinstance(i, plan.Print):
         return "print  " + " ".join(_printed(x) for x in i.items)
+    if isinstance(i, plan.SetVariable):
+        unit = i.value.unit if isinstance(i.value, (plan.Apply, plan.VariableValue)) else ""
+        return f"set    {i.name} = {_operand(i.value, unit)}"
     if isinstance(i, plan.Halt):
         return "stop"
     return type(i).__name__

@@ -121,10 +121,46 @@ class ClearanceValue:
 
 
 @dataclass(frozen=True)
+class AngleValue:
+    """How far the tool is turned from a frame [rad], in [0, pi].
+
+    `axis` None: the angle of the rotation from the frame's orientation to the tool's. `axis`
+    0, 1, 2: the angle between the tool's x, y or z axis and the frame's (a tilt).
+    """
+
+    target: "Target"  # whose orientation counts (a pose or a captured frame)
+    axis: int | None
+
+
+@dataclass(frozen=True)
+class VariableValue:
+    """A program variable whose value is known only at run time (docs/language.md, run-time variables)."""
+
+    name: str
+    unit: str = ""  # the unit it is shown in (lang.units.display_unit); '' for a plain number
+
+
+@dataclass(frozen=True)
+class Apply:
+    """A function of values at least one of which is measured, evaluated when it is read (SI).
+
+    `function`: abs, min, max, sqrt, sin, cos, tan, atan2, or an arithmetic operator + - * /;
+    the compiler has checked the units.
+    """
+
+    function: str
+    args: tuple["Value", ...]
+    unit: str = ""  # the result's unit as shown (lang.units.display_unit); '' for a plain number
+
+
+Value = Union[WrenchValue, PositionValue, DistanceValue, ClearanceValue, AngleValue, VariableValue, Apply, float]
+
+
+@dataclass(frozen=True)
 class Compare:
     op: str  # < <= > >= == !=
-    left: Union[WrenchValue, PositionValue, DistanceValue, ClearanceValue, float]
-    right: Union[WrenchValue, PositionValue, DistanceValue, ClearanceValue, float]
+    left: Value
+    right: Value
 
 
 @dataclass(frozen=True)
@@ -228,10 +264,27 @@ class PrintCondition:
 
 
 @dataclass(frozen=True)
+class PrintValue:
+    """A measured or run-time value for `print`, shown in `unit` (lang.units.display_unit)."""
+
+    value: Value
+    unit: str  # '' for a plain number
+
+
+@dataclass(frozen=True)
+class SetVariable:
+    """Give a run-time variable its value (a number, or a function of measured and run-time values)."""
+
+    name: str
+    value: Value
+    span: Span
+
+
+@dataclass(frozen=True)
 class Print:
     """Text, readings, conditions and captured poses, printed when the instruction runs."""
 
-    items: tuple[Union[str, WrenchValue, PositionValue, DistanceValue, ClearanceValue, PrintCondition, CapturedTarget], ...]
+    items: tuple[Union[str, WrenchValue, PositionValue, DistanceValue, ClearanceValue, PrintValue, PrintCondition, CapturedTarget], ...]
     span: Span
 
 
@@ -240,7 +293,7 @@ class Halt:
     span: Span
 
 
-Instruction = Union[Segment, Capture, Branch, Jump, Expect, Print, Halt]
+Instruction = Union[Segment, Capture, Branch, Jump, Expect, Print, SetVariable, Halt]
 
 
 # ---------------------------------------------------------------- the plan

@@ -23,7 +23,7 @@ from cosmos_lang.lang.listing import pose_text
 from cosmos_lang.lang.parsing import parse
 from cosmos_lang.lang.plan import Plan
 from cosmos_lang.lang.source import CompileError, CompileErrors, Sources, Span
-from cosmos_lang.lang.values import Frame, Joints, Quantity
+from cosmos_lang.lang.values import Frame, Joints, Quantity, RuntimeVariable
 from cosmos_lang.robot.params import ArmParams, load_arm_params
 
 INPUT = "<input>"  # the file name errors in a typed input carry
@@ -169,6 +169,16 @@ class SessionProgram:
             errors = error.errors if isinstance(error, CompileErrors) else [error]
             raise CompileErrors([_relocated(e, input_line, text) for e in errors]) from None
         bindings = {n: b for n, b in compiler.globals.names.items() if b.kind is not BindingKind.BUILTIN}
+        # A run-time variable's value lives in one run: the session keeps values known when compiling.
+        runtime = {n: b.value for n, b in bindings.items() if isinstance(b.value, RuntimeVariable)}
+        for name, variable in runtime.items():
+            if name in self.bindings:
+                error = CompileError(
+                    f"'{name}' would change at run time here, and the REPL keeps only values known when an input is compiled",
+                    variable.since, "type the loop and what uses its result as one input, or write a program", None)
+                raise CompileErrors([_relocated(error, input_line, text)]) from None
+        kept = [d for d in kept if d.name not in runtime]  # known in this input only
+        bindings = {n: b for n, b in bindings.items() if n not in runtime}
         return Compiled(plan, text, settings, tuple(kept), has_statements, bindings, input_line, redefined)
 
     def keep(self, compiled: Compiled) -> None:

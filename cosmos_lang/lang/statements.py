@@ -11,10 +11,11 @@ import numpy as np
 from cosmos_lang.lang import ast, plan
 from cosmos_lang.lang import declarations as D
 from cosmos_lang.lang import units as U
+from cosmos_lang.lang.check import is_runtime_number
 from cosmos_lang.lang.context import CompileContext
 from cosmos_lang.lang.scope import Binding, BindingKind, Scope
 from cosmos_lang.lang.source import CompileError
-from cosmos_lang.lang.values import CapturedFrame, Failed, Frame, Joints, Measured, Procedure, Quantity, Reading, Vector, type_name
+from cosmos_lang.lang.values import CapturedFrame, Failed, Frame, Joints, Measured, Procedure, Quantity, Reading, RuntimeVariable, Vector, type_name
 
 SETTINGS = (ast.ToolDecl, ast.StartDecl, ast.RatesDecl, ast.GainsDecl)
 SETTING_WORDS = {ast.ToolDecl: "tool", ast.StartDecl: "start", ast.RatesDecl: "rates", ast.GainsDecl: "gains"}
@@ -42,6 +43,12 @@ def setting(ctx: CompileContext, s: ast.ToolDecl | ast.StartDecl | ast.RatesDecl
 
 
 def declaration(ctx: CompileContext, s: ast.Declare, scope: Scope) -> None:
+    if s.kind is ast.DeclareKind.LET:
+        value = ctx.checker.eval(s.value, scope)
+        if isinstance(value, Reading) and is_runtime_number(value.value):  # `let j = k * 2`, k a run-time value
+            ctx.declare(s.name, BindingKind.LET, RuntimeVariable(value.dim, s.span), s.span, scope)
+            ctx.emit(plan.SetVariable(s.name, value.value, s.span))
+            return
     try:
         value = declared_value(ctx, s, scope)
     except CompileError:
@@ -68,16 +75,42 @@ def assignment(ctx: CompileContext, s: ast.Assign, scope: Scope) -> None:
     binding = ctx.checker.lookup(s.name, s.span, scope)
     if binding.kind is not BindingKind.LET:
         raise ctx.error(f"'{s.name}' cannot be changed: it is a {binding.kind}", s.span, "declare it with `let` to change it")
+    for loop in ctx.loops:
+        if loop.continued_at is not None and s.name in loop.variables:
+            raise ctx.error(
+                f"'{s.name}' is changed after a `continue` that depends on the robot (line {loop.continued_at.line})",
+                s.span,
+                "the loop is unrolled, so its passes are planned as if each ran to its end: change it before the `continue`",
+            )
+    if isinstance(binding.value, RuntimeVariable):
+        runtime_assignment(ctx, s, binding, scope)
+        return
     if ctx.depth > binding.depth:
         raise ctx.error(
             f"'{s.name}' is changed inside a branch that depends on the robot's state",
             s.span,
-            "values are computed when the program is compiled; only motions, captures and expectations run later",
+            "only a number can change at run time (it becomes a run-time variable); frames, joints and other values are computed when the program is compiled",
         )
     value = declared_value(ctx, ast.Declare(ast.DeclareKind.LET, s.name, s.value, s.span), scope)
     if type_name(value) != type_name(binding.value):
         raise ctx.error(f"'{s.name}' holds {type_name(binding.value)}, not {type_name(value)}", s.value.span)
     binding.value = value
+
+
+def runtime_assignment(ctx: CompileContext, s: ast.Assign, binding: Binding, scope: Scope) -> None:
+    """`k = k + 1` for a run-time variable: computed when the instruction runs."""
+    value = ctx.checker.eval(s.value, scope)
+    if isinstance(value, Quantity):
+        number = value.value
+    elif isinstance(value, Reading) and is_runtime_number(value.value):
+        number = value.value
+    elif isinstance(value, Reading):
+        raise ctx.error("a measured value cannot be stored: use it in a condition", s.value.span)
+    else:
+        raise ctx.error(f"'{s.name}' holds {U.name_of(binding.value.dim)}, not {type_name(value)}", s.value.span)
+    if value.dim != binding.value.dim:
+        raise ctx.error(f"'{s.name}' holds {U.name_of(binding.value.dim)}, not {U.name_of(value.dim)}", s.value.span)
+    ctx.emit(plan.SetVariable(s.name, number, s.span))
 
 
 def object_declaration(ctx: CompileContext, s: ast.ObjectDecl, scope: Scope) -> None:
@@ -130,7 +163,10 @@ def print_statement(ctx: CompileContext, s: ast.Print, scope: Scope) -> None:
     for expr in s.items:
         value = ctx.checker.eval(expr, scope)
         if isinstance(value, Reading):
-            items.append(value.value)
+            if isinstance(value.value, (plan.WrenchValue, plan.PositionValue, plan.DistanceValue, plan.ClearanceValue)):
+                items.append(value.value)  # shown as they always were: N, N m, mm
+            else:
+                items.append(plan.PrintValue(value.value, U.display_unit(value.dim)))
         elif isinstance(value, Measured):  # true or false at run time
             items.append(plan.PrintCondition(value.condition))
         elif isinstance(value, CapturedFrame):

@@ -111,6 +111,18 @@ DISPLAY: dict[Dim, str] = {
 }
 
 
+def display_unit(dim: Dim) -> str:
+    """The unit a value of `dim` is shown in: 'mm', 'deg', 'N', ...; '' for a plain number, 'SI' if none is named."""
+    if dim == NONE:
+        return ""
+    return DISPLAY.get(dim, "SI")
+
+
+def in_unit(value_si: float, unit: str) -> float:
+    """`value_si` expressed in `unit` (a display unit: '' and 'SI' leave it as it is)."""
+    return value_si / UNITS[unit][0] if unit in UNITS else value_si
+
+
 def format_quantity(value_si: float, dim: Dim, unit: str | None = None) -> str:
     """`value_si` in `unit`, or in the unit programs usually write it in: '20 mm', '90 deg', '3'."""
     if dim == NONE:

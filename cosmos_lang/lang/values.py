@@ -49,10 +49,19 @@ class Vector:
 
 @dataclass(frozen=True)
 class Reading:
-    """A measured number (sensed force or moment, distance) of dimension `dim`."""
+    """A number known only at run time (a sensed force, a distance, a run-time variable, a function of them), of dimension `dim`."""
 
-    value: Union[plan.WrenchValue, plan.DistanceValue]
+    value: plan.Value  # a reading, a run-time variable, or a function of them
     dim: Dim
+
+
+@dataclass(frozen=True)
+class RuntimeVariable:
+    """A `let` variable whose value is known only at run time (a loop may leave early, or a branch on
+    the robot's state changed it): the value of its binding; its uses read `plan.VariableValue`."""
+
+    dim: Dim
+    since: object  # the Span of the statement that made it run-time (for messages)
 
 
 @dataclass(frozen=True)
@@ -89,6 +98,7 @@ def type_name(value) -> str:
         Joints: "a joint configuration",
         Vector: "a vector",
         Reading: "a measured value",
+        RuntimeVariable: "a run-time value",
         Measured: "a measured condition",
         bool: "a truth value",
         str: "a string",

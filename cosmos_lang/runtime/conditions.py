@@ -20,6 +20,8 @@ import numpy as np
 
 from cosmos_lang.geometry.pose import Pose
 from cosmos_lang.lang import plan
+from cosmos_lang.lang import units as U
+from cosmos_lang.lang.builtins import NUMERIC
 from cosmos_lang.lang.plan import CONTACT_THRESHOLD_N
 from cosmos_lang.runtime.targets import resolve_pose
 from cosmos_lang.setpoints.obstacles import Obstacle
@@ -37,6 +39,7 @@ class Sensed:
     flags: dict[str, bool] = field(default_factory=dict)  # which labelled condition stopped its motion
     time_s: float = 0.0  # [s] the task time of this measurement (where the moving obstacles are)
     obstacles: dict[str, Obstacle] = field(default_factory=dict)  # the plan's obstacles, by name
+    variables: dict[str, float] = field(default_factory=dict)  # run-time variables (SI), set by `SetVariable`
 
 
 Predicate = Callable[[Sensed], bool]
@@ -103,8 +106,35 @@ def reader(value) -> Reader:
         return lambda s: float(np.linalg.norm(resolve_pose(target, s.captured).position - s.position_m))
     if isinstance(value, plan.ClearanceValue):
         return lambda s: s.clearance_m
+    if isinstance(value, plan.AngleValue):
+        return _angle_reader(value)
+    if isinstance(value, plan.VariableValue):
+        name = value.name
+        return lambda s: s.variables[name]
+    if isinstance(value, plan.Apply):
+        args = tuple(reader(a) for a in value.args)
+        function = _ARITHMETIC.get(value.function) or NUMERIC[value.function][2]
+        return lambda s: float(function(*(a(s) for a in args)))
     number = float(value)
     return lambda s: number
+
+
+_ARITHMETIC = {"+": lambda a, b: a + b, "-": lambda a, b: a - b, "*": lambda a, b: a * b, "/": lambda a, b: a / b}
+
+
+def _angle_reader(value: plan.AngleValue) -> Reader:
+    """The tool's angle from a frame: the rotation's angle, or between one axis of each [rad]."""
+    target, axis = value.target, value.axis
+
+    def angle(s: Sensed) -> float:
+        R_world_frame = resolve_pose(target, s.captured).rotation
+        if axis is None:  # the angle of R_frame_tool = R_frame^T R_tool, from its trace
+            cosine = 0.5 * (float(np.trace(R_world_frame.T @ s.rotation)) - 1.0)
+        else:
+            cosine = float(R_world_frame[:, axis] @ s.rotation[:, axis])
+        return math.acos(min(1.0, max(-1.0, cosine)))
+
+    return angle
 
 
 _OPS = {
@@ -112,6 +142,8 @@ _OPS = {
     "<=": np.less_equal,
     ">": np.greater,
     ">=": np.greater_equal,
+    "==": np.equal,  # run-time variables only (the checker refuses them on sensor readings)
+    "!=": np.not_equal,
 }
 
 
@@ -155,6 +187,11 @@ def observed(condition, sensed: Sensed) -> str:
                     parts.append(f"position {'xyz'[side.axis]}{_in(side.frame)} = {reader(side)(sensed) * 1e3:.1f} mm")
                 elif isinstance(side, plan.ClearanceValue):
                     parts.append(f"clearance = {sensed.clearance_m * 1e3:.1f} mm")
+                elif isinstance(side, plan.AngleValue):
+                    name = "angle" if side.axis is None else f"angle {'xyz'[side.axis]}"
+                    parts.append(f"{name} = {math.degrees(reader(side)(sensed)):.1f} deg")
+                elif isinstance(side, (plan.VariableValue, plan.Apply)):
+                    parts.append(f"{value_text(side)} = {shown(reader(side)(sensed), side.unit)}")
         elif isinstance(c, plan.Contact):
             parts.append(f"|force| = {np.linalg.norm(sensed.wrench_world[:3]):.2f} N")
         elif isinstance(c, plan.Logic):
@@ -172,3 +209,35 @@ def _in(frame: plan.FrameSpec) -> str:
     if frame.kind == "tool":
         return " in tool"
     return f" in {frame.name}" if frame.kind != "world" and frame.name else ""
+
+
+def shown(value_si: float, unit: str) -> str:
+    """A run-time value in its display unit: '3', '12.5 mm', '4.20 N'."""
+    number = U.in_unit(value_si, unit)
+    if unit in ("", "SI"):
+        return f"{number:g}" + (" (SI)" if unit else "")
+    decimals = 2 if unit in ("N", "N m") else 1
+    return f"{number:.{decimals}f} {unit}"
+
+
+def value_text(value) -> str:
+    """A run-time value's expression in words, for messages: 'abs(force x)', 'k', '(distance - 2)'."""
+    if isinstance(value, plan.VariableValue):
+        return value.name
+    if isinstance(value, plan.Apply):
+        args = [value_text(a) for a in value.args]
+        if value.function in _ARITHMETIC:
+            return f"({args[0]} {value.function} {args[1]})"
+        return f"{value.function}({', '.join(args)})"
+    if isinstance(value, plan.WrenchValue):
+        axis = "" if value.axis is None else " " + ("r" if value.kind == "moment" else "") + "xyz"[value.axis]
+        return f"{value.kind}{axis}{_in(value.frame)}"
+    if isinstance(value, plan.PositionValue):
+        return f"position {'xyz'[value.axis]}{_in(value.frame)}"
+    if isinstance(value, plan.DistanceValue):
+        return "distance"
+    if isinstance(value, plan.ClearanceValue):
+        return "clearance"
+    if isinstance(value, plan.AngleValue):
+        return "angle" if value.axis is None else f"angle {'xyz'[value.axis]}"
+    return f"{float(value):g}"

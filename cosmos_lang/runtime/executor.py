@@ -25,7 +25,7 @@ from cosmos_lang.recording.recording import Recording
 from cosmos_lang.robot.params import ArmParams
 from cosmos_lang.runtime import outcome as O
 from cosmos_lang.runtime.build import Setup, build
-from cosmos_lang.runtime.conditions import Sensed, observed, predicate, reader
+from cosmos_lang.runtime.conditions import Sensed, observed, predicate, reader, shown
 from cosmos_lang.runtime.recorder import Recorder
 from cosmos_lang.runtime.segment_runner import SegmentRunner
 from cosmos_lang.runtime.servo_loop import ServoLoop
@@ -154,6 +154,9 @@ class Executor:
                 self._expect(pc, instruction)
             elif isinstance(instruction, P.Print):
                 self._print(pc, instruction)
+            elif isinstance(instruction, P.SetVariable):
+                sensed = self.runner.sensed
+                sensed.variables[instruction.name] = reader(instruction.value)(sensed)
             elif isinstance(instruction, P.Halt):
                 self._fail("failed", f"line {instruction.span.line}: the program stopped (`stop`)", pc, kind="stop")
                 return
@@ -176,6 +179,8 @@ class Executor:
                 parts.append(item)
             elif isinstance(item, P.PrintCondition):
                 parts.append(str(predicate(item.condition)(self.runner.sensed)).lower())
+            elif isinstance(item, P.PrintValue):
+                parts.append(shown(reader(item.value)(self.runner.sensed), item.unit))
             elif isinstance(item, P.CapturedTarget):
                 pose = resolve_pose(item, self.runner.sensed.captured)
                 parts.append("frame at (" + ", ".join(f"{1e3 * v:.1f}" for v in pose.position) + ") mm")

@@ -153,3 +153,51 @@ def test_distance_to_joints_is_the_distance_to_the_tool_point_there(compile_ok):
     T = arm.tool_pose(params.configuration("qdown"))  # the arm model's forward kinematics, independently
     assert isinstance(target, plan.PoseTarget)
     np.testing.assert_allclose(target.pose.position_m, T[:3, 3], atol=1e-12)
+
+
+# ---------------------------------------------------------------- functions on numbers and readings
+from hypothesis import given, settings  # noqa: E402
+from hypothesis import strategies as st  # noqa: E402
+
+from cosmos_lang.lang import plan as P  # noqa: E402
+from cosmos_lang.lang.api import compile_source  # noqa: E402
+
+
+def _printed(expr: str) -> str:
+    return compile_source(f"print {expr}\n", "t.cos").instructions[0].items[0]
+
+
+@settings(max_examples=50, deadline=None)
+@given(degrees=st.floats(-720.0, 720.0))
+def test_trigonometry_takes_angles_in_any_unit(degrees):
+    assert float(_printed(f"sin({degrees!r} deg)")) == pytest.approx(math.sin(math.radians(degrees)), rel=1e-5, abs=1e-5)
+    assert float(_printed(f"cos({math.radians(degrees)!r} rad)")) == pytest.approx(math.cos(math.radians(degrees)), rel=1e-5, abs=1e-5)
+
+
+def test_atan2_is_an_angle_and_functions_check_units(error_of):
+    assert _printed("atan2(1 mm, -1 mm)") == "135 deg"
+    assert _printed("sqrt(4 mm * 9 mm)") == "6 mm"
+    assert "needs an angle, got a plain number (write the unit: 30 deg)" in error_of("print sin(3)").message
+    assert "same kind" in error_of("print atan2(1 mm, 1 N)").message
+    assert "same kind" in error_of("print max(1 mm, 1 N)").message
+
+
+def test_functions_and_arithmetic_of_readings_are_evaluated_at_run_time(compile_ok, error_of):
+    [e] = compile_ok("expect abs(force x) < 2 N").instructions
+    force_x = P.WrenchValue("force", 0, P.FrameSpec("world"))
+    assert e.condition == P.Compare("<", P.Apply("abs", (force_x,), "N"), 2.0)
+    [e] = compile_ok("expect force x - force y > 1 N").instructions
+    assert e.condition.left.function == "-" and e.condition.left.unit == "N"
+    assert "cannot compare a force with a length" in error_of("expect abs(force x) > distance to world").message
+    assert "sqrt()" in error_of("expect sqrt(force x) > 1").message
+    assert "never exactly equal" in error_of("expect abs(force x) == 1 N").message
+
+
+def test_angle_readings_name_an_axis_or_the_whole_rotation(compile_ok, error_of):
+    [whole, tilt] = compile_ok("frame t = rotx(180 deg)\nexpect angle to t < 2 deg\nexpect angle z to t < 1 deg").instructions
+    assert isinstance(whole.condition.left, P.AngleValue) and whole.condition.left.axis is None
+    assert tilt.condition.left.axis == 2 and tilt.condition.right == pytest.approx(math.radians(1))
+    assert "needs an angle" in error_of("frame t = rotx(180 deg)\nexpect angle to t < 2 mm").message
+    error = error_of("obstacle o sphere radius 10 mm at trans(0.5 m, 0 m, 0.3 m) moving velocity (0 mm/s, 1 mm/s, 0 mm/s)\n"
+                     "expect angle to o < 2 deg")
+    assert "moves" in error.message

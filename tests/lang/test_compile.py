@@ -57,9 +57,11 @@ def test_a_measured_while_loop_becomes_a_branch_and_a_jump(compile_ok):
     assert isinstance(branch.condition, plan.Negation) and branch.target == 3 and jump.target == 0
 
 
-def test_variables_may_not_change_inside_run_time_branches(error_of):
-    error = error_of("let k = 0\nif contact { k = 1 }")
-    assert "branch that depends on the robot" in error.message
+def test_only_numbers_may_change_inside_run_time_branches(error_of, compile_ok):
+    error = error_of("let f = trans(0 mm, 0 mm, 1 mm)\nif contact { f = trans(0 mm, 0 mm, 2 mm) }")
+    assert "branch that depends on the robot" in error.message and "only a number" in error.hint
+    p = compile_ok("let k = 0\nif contact { k = 1 }")  # a number becomes a run-time variable
+    assert [type(i).__name__ for i in p.instructions] == ["SetVariable", "Branch", "SetVariable"]
 
 
 def test_procedures_are_inlined_with_checked_parameter_types(compile_ok, error_of):

@@ -303,7 +303,7 @@ KEYWORDS = (
     "obstacle fixture box size cylinder radius length cone height sphere influence repel moving velocity path "
     "proc include move to by in joints go approach depart wait here speed accel turn profile until or as "
     "timeout world comply on with force limit moment hold deviation x y z rx ry rz guard expect if else "
-    "while repeat print stop and not true false distance contact position clearance"
+    "while repeat break continue print stop and not true false distance angle contact position clearance"
 ).split()
 UNITS = (
     "mm cm m deg rad kg N ms s Hz /s /s^2 mm/s cm/s m/s deg/s rad/s mm/s^2 cm/s^2 m/s^2 deg/s^2 rad/s^2"
@@ -314,7 +314,7 @@ NAMES = (
     "p k h d n t i x0 above hole base goal late touched hit trapezoidal smooth minimum_jerk "
     "frame number string bool length angle force moment time speed mass tip a b c"
 ).split()
-FUNCTIONS = ("trans", "rotx", "roty", "rotz", "rpy", "rot", "quat", "joints", "inverse", "min", "max", "abs", "sqrt", "nosuch")
+FUNCTIONS = ("trans", "rotx", "roty", "rotz", "rpy", "rot", "quat", "joints", "inverse", "min", "max", "abs", "sqrt", "sin", "cos", "tan", "atan2", "nosuch")
 PUNCTUATION = ["(", ")", "{", "}", ",", ":", "=", "+", "-", "*", "/", "<", ">", "<=", ">=", "==", "!=", "#", '"', "^", ".", "!", ";", "@"]
 PLAIN_NUMBERS = ["0", "1", "2", "3", "5", "10", "20", "45", "90", "100", "180", "300", "500", "600", "0.5", ".5", "1.", "1000"]
 WEIRD_NUMBERS = [
@@ -482,6 +482,7 @@ reading = st.one_of(
     st.builds(lambda kind, ax, fr: " ".join(filter(None, [kind, ax, fr and f"in {fr}"])), st.sampled_from(["force", "moment"]), st.none() | axis, st.none() | frame_ref),
     st.builds(lambda ax, fr: f"position {ax}" + (f" in {fr}" if fr else ""), axis, st.none() | frame_ref),
     st.builds(lambda n: f"distance to {n}", names),
+    st.builds(lambda ax, n: "angle" + (f" {ax}" if ax else "") + f" to {n}", st.none() | st.sampled_from(["x", "y", "z", "rz"]), names),
     st.sampled_from(["contact", "clearance"]),
 )
 atom = st.one_of(
@@ -586,6 +587,7 @@ simple_statement = st.one_of(
     st.builds(lambda e: f"expect {e}", expr),
     st.builds(lambda items: "print " + ", ".join(items), st.lists(expr, min_size=1, max_size=3)),
     st.just("stop"),
+    st.sampled_from(["break", "continue"]),
 )
 
 

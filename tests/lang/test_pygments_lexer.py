@@ -92,9 +92,9 @@ def test_tokens_are_the_grammars_tokens(text: str) -> None:
     interactive.resume_parse()  # raises unless the text is a valid program
     tokens = quantities_joined(text)
     assert_lexes_cleanly(text)
-    # the grammar reads `force z` as one token (an axis on the reading's line); the lexer colours its two words
+    # the grammar reads `force z` and `angle z` as one token (an axis on the reading's line); the lexer colours its two words
     words = [(token.type, word) for token in grammar_tokens
-             for word in (token.value.split() if token.type == "READING_AXIS" else [token.value])]
+             for word in (token.value.split() if token.type in ("READING_AXIS", "ANGLE_AXIS") else [token.value])]
     assert [value for _, value in tokens] == [word for _, word in words]
     assert [kind == "QUANTITY" for kind, _ in tokens] == [kind == "QUANTITY" for kind, _ in words]
 

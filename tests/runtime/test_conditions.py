@@ -81,3 +81,55 @@ def test_observed_shows_a_value_compared_twice_once_and_names_its_frame():
     assert observed(band, sensed(force=(0, 0, -10.04))) == "force z in surface = 10.04 N"  # not "force z = 10.04 N, force z = 10.04 N"
     both = plan.Logic("and", plan.Compare(">", press, 9.0), plan.Compare("<", plan.WrenchValue("force", 2, plan.FrameSpec("world")), 0.0))
     assert observed(both, sensed(force=(0, 0, -10.04))) == "force z in surface = 10.04 N, force z = -10.04 N"
+
+
+# ---------------------------------------------------------------- angles, functions, run-time variables
+from hypothesis import given, settings  # noqa: E402
+from hypothesis import strategies as st  # noqa: E402
+
+from cosmos_lang.geometry.rotations import exp_so3  # noqa: E402
+from cosmos_lang.lang.builtins import NUMERIC  # noqa: E402
+
+unit_axes = st.lists(st.floats(-1.0, 1.0), min_size=3, max_size=3).filter(lambda v: np.linalg.norm(v) > 0.1)
+
+
+@settings(max_examples=200, deadline=None)
+@given(axis=unit_axes, angle=st.floats(0.0, 3.1), frame_axis=unit_axes, frame_angle=st.floats(-3.0, 3.0))
+def test_the_angle_to_a_frame_is_the_angle_of_the_rotation_between_them(axis, angle, frame_axis, frame_angle):
+    """R_tool = R_frame exp(angle u): the reading is `angle`, whatever the frame (1e-7 rad)."""
+    R_frame = exp_so3(np.array(frame_axis) / np.linalg.norm(frame_axis) * frame_angle)
+    R_tool = R_frame @ exp_so3(np.array(axis) / np.linalg.norm(axis) * angle)
+    frame = Pose.from_matrix(np.block([[R_frame, np.zeros((3, 1))], [np.zeros((1, 3)), np.ones((1, 1))]]))
+    value = reader(plan.AngleValue(plan.PoseTarget(frame), None))(sensed(rotation=R_tool))
+    assert value == pytest.approx(angle, abs=1e-7)
+
+
+@settings(max_examples=200, deadline=None)
+@given(tilt=st.floats(0.0, 3.1), spin=st.floats(-3.1, 3.1))
+def test_the_angle_of_an_axis_is_the_tilt_and_ignores_the_spin_about_it(tilt, spin):
+    """A tool turned about its own z by `spin`, then tilted by `tilt` about x: angle z is `tilt` (1e-7 rad)."""
+    R_tool = DOWN @ exp_so3(np.array([tilt, 0.0, 0.0])) @ exp_so3(np.array([0.0, 0.0, spin]))
+    down = Pose.from_matrix(rotx(np.pi))
+    value = reader(plan.AngleValue(plan.PoseTarget(down), 2))(sensed(rotation=R_tool))
+    assert value == pytest.approx(tilt, abs=1e-7)
+
+
+@settings(max_examples=300, deadline=None)
+@given(name=st.sampled_from(sorted(NUMERIC)), a=st.floats(-50.0, 50.0), b=st.floats(-50.0, 50.0))
+def test_a_function_of_readings_is_the_function_of_their_values(name, a, b):
+    arity, _, function = NUMERIC[name]
+    if name == "sqrt":
+        a = abs(a)
+    force_x, force_y = plan.WrenchValue("force", 0, plan.FrameSpec("world")), plan.WrenchValue("force", 1, plan.FrameSpec("world"))
+    args = (force_x, force_y)[:arity]
+    value = reader(plan.Apply(name, args, ""))(sensed(force=(a, b, 0.0)))
+    assert value == function(*(a, b)[:arity])
+
+
+def test_arithmetic_and_run_time_variables_read_their_values():
+    k = plan.VariableValue("k", "")
+    twice_minus = plan.Apply("-", (plan.Apply("*", (k, 2.0), ""), plan.WrenchValue("force", 2, plan.FrameSpec("world"))), "")
+    now = sensed(force=(0.0, 0.0, 1.5), variables={"k": 4.0})
+    assert reader(twice_minus)(now) == 4.0 * 2.0 - 1.5
+    assert predicate(plan.Compare("==", k, 4.0))(now) and not predicate(plan.Compare("!=", k, 4.0))(now)
+    assert observed(plan.Compare("<", twice_minus, 9.0), now) == "((k * 2) - force z) = 6.5"

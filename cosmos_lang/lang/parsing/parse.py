@@ -31,6 +31,7 @@ WORDS = {
     "ADD_OP": "+ or -",
     "MUL_OP": "* or /",
     "READING_AXIS": "a reading along an axis (force z, moment rx, position x)",
+    "ANGLE_AXIS": "an angle reading along an axis (angle z to ...)",
     "$END": "the end of the file",
 }
 
@@ -65,10 +66,12 @@ def _word(terminal: str) -> str:
 # Words that can start a value and a statement: listed in full they drown the hint, so they are named once.
 VALUE_STARTS = {"a name", "a number (with its unit: 20 mm, 90 deg, 10 N)", 'a string ("...")', "'('", "'-'", "'true'",
                 "'false'", "'here'", "'force'", "'moment'", "'distance'", "'contact'", "'not'",
-                "'clearance'", "'position'", "a reading along an axis (force z, moment rx, position x)"}
+                "'clearance'", "'position'", "'angle'", "a reading along an axis (force z, moment rx, position x)",
+                "an angle reading along an axis (angle z to ...)"}
 STATEMENT_STARTS = {"'tool'", "'start'", "'rates'", "'gains'", "'const'", "'let'", "'frame'", "'obstacle'", "'fixture'",
                     "'proc'", "'include'", "'move'", "'go'", "'approach'", "'depart'", "'wait'", "'here'", "'comply'",
-                    "'guard'", "'expect'", "'if'", "'while'", "'repeat'", "'print'", "'stop'", "a name"}
+                    "'guard'", "'expect'", "'if'", "'while'", "'repeat'", "'print'", "'stop'", "'break'", "'continue'",
+                    "a name"}
 
 
 def _expected(names) -> str:

@@ -278,6 +278,12 @@ class ToAst(Transformer):
     def stop_stmt(self, meta, items):
         return ast.Stop(self._span(meta))
 
+    def break_stmt(self, meta, items):
+        return ast.Break(self._span(meta))
+
+    def continue_stmt(self, meta, items):
+        return ast.Continue(self._span(meta))
+
     # ------------------------------------------------------------ expressions
     def or_expr(self, meta, items):
         return ast.Logic("or", items[0], items[1], self._span(meta))
@@ -354,6 +360,12 @@ class ToAst(Transformer):
 
     def distance_reading(self, meta, items):
         return ast.DistanceReading(items[0], self._span(meta))
+
+    def angle_reading(self, meta, items):
+        return ast.AngleReading(None, items[0], self._span(meta))
+
+    def angle_axis_reading(self, meta, items):
+        return ast.AngleReading(str(items[0]).split()[1], items[1], self._span(meta))
 
     def contact_reading(self, meta, items):
         return ast.ContactReading(self._span(meta))
