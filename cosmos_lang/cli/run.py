@@ -89,6 +89,7 @@ def run(args: argparse.Namespace) -> int:
         return EXIT_USAGE
     record = _check_destinations(args, program)  # before the run: a bad path is found now, not after it
     from cosmos_lang.runtime.api import run_plan  # MuJoCo, pinocchio, numba: the slow imports
+    from cosmos_lang.runtime.outcome import RunStatus
 
     out = console()
     if not args.quiet:
@@ -113,7 +114,7 @@ def run(args: argparse.Namespace) -> int:
     written = _write_outputs(args, result, recording, out)
     if not written:
         return EXIT_USAGE
-    return {"success": EXIT_OK, "failed": EXIT_FAILED, "interrupted": EXIT_INTERRUPTED}[result.status]
+    return {RunStatus.SUCCESS: EXIT_OK, RunStatus.FAILED: EXIT_FAILED, RunStatus.INTERRUPTED: EXIT_INTERRUPTED}[result.status]
 
 
 def _check_destinations(args: argparse.Namespace, program: Path) -> Path | None:
@@ -135,14 +136,13 @@ def _check_destinations(args: argparse.Namespace, program: Path) -> Path | None:
 
 
 def _report(args, program: Path, result, record: Path | None, view, out) -> None:
+    from cosmos_lang.cli.debug import debug_requested
     from cosmos_lang.cli.summary import render_summary
+    from cosmos_lang.runtime.outcome import RunStatus, outcome_line
 
     if not args.quiet:
         out.print(render_summary(result))
-    status = {"success": "ok", "failed": "FAILED", "interrupted": "INTERRUPTED"}[result.status]
-    from cosmos_lang.cli.debug import debug_requested
-    from cosmos_lang.runtime.outcome import outcome_line
-
+    status = {RunStatus.SUCCESS: "ok", RunStatus.FAILED: "FAILED", RunStatus.INTERRUPTED: "INTERRUPTED"}[result.status]
     message = outcome_line(result, debug_requested(args), lambda text: print(text, file=sys.stderr))
     out.print(f"{program}: {status}: {message}", soft_wrap=True)
     if result.recording_path:

@@ -8,6 +8,7 @@ from rich.console import Group
 from rich.table import Table
 from rich.text import Text
 
+from cosmos_lang.lang.plan import SegmentKind
 from cosmos_lang.runtime.outcome import RunResult
 
 
@@ -23,7 +24,7 @@ def render_summary(result: RunResult) -> Group:
         segments.add_column(header, justify=justify, overflow="fold")
     for s in result.segments:
         outcome = s.outcome + (f" ({s.label})" if s.label else "") + (f": {s.detail}" if s.detail and s.failed else "")
-        error = "-" if s.kind == "goal" else f"{s.max_error_mm:.2f}"
+        error = "-" if s.kind == SegmentKind.GOAL else f"{s.max_error_mm:.2f}"
         segments.add_row(str(s.line), s.statement, outcome, f"{s.duration_s:.2f}", error, f"{s.max_force_N:.1f}",
                          _mm(s.min_clearance_mm))
     parts = [segments]

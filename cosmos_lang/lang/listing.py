@@ -7,7 +7,9 @@ import numpy as np
 from cosmos_lang.geometry.pose import Pose
 from cosmos_lang.geometry.transforms import rpy_from_matrix
 from cosmos_lang.lang import plan
+from cosmos_lang.lang.plan import FrameKind, SegmentKind, WrenchKind
 from cosmos_lang.setpoints.motion import MotionLimits
+from cosmos_lang.setpoints.profiles import Profile
 from cosmos_lang.wording import counted
 
 AXES = ("x", "y", "z", "rx", "ry", "rz")
@@ -39,11 +41,14 @@ def target_text(target) -> str:
 
 
 def _frame(spec: plan.FrameSpec) -> str:
-    if spec.kind in ("world", "tool"):
-        return spec.kind
-    if spec.kind == "captured":
-        return f"[{spec.name}]"
-    return spec.name or "a fixed frame"
+    match spec.kind:
+        case FrameKind.WORLD | FrameKind.TOOL:
+            return spec.kind.value
+        case FrameKind.CAPTURED:
+            return f"[{spec.name}]"
+        case FrameKind.FIXED:
+            return spec.name or "a fixed frame"
+    raise ValueError(f"not a frame kind: {spec.kind!r}")
 
 
 def condition_text(c) -> str:
@@ -65,13 +70,13 @@ def condition_text(c) -> str:
 
 def _unit(v) -> str:
     if isinstance(v, plan.WrenchValue):
-        return "N" if v.kind == "force" else "N m"
+        return "N" if v.kind is WrenchKind.FORCE else "N m"
     return "mm"
 
 
 def _operand(v, unit: str = "") -> str:
     if isinstance(v, plan.WrenchValue):
-        axis = "" if v.axis is None else f" {AXES[v.axis + (3 if v.kind == 'moment' else 0)]}"
+        axis = "" if v.axis is None else f" {AXES[v.axis + (3 if v.kind is WrenchKind.MOMENT else 0)]}"
         return f"{v.kind}{axis} in {_frame(v.frame)}"
     if isinstance(v, plan.DistanceValue):
         return f"distance to {target_text(v.target)}"
@@ -97,18 +102,18 @@ def _printed(item) -> str:
 def _limits(s: plan.Segment) -> str:
     """The speed limit of a Cartesian motion, and every limit or profile that is not the default."""
     limits, default, text = s.limits, MotionLimits(), ""
-    if s.kind in ("line", "goal"):
+    if s.kind in (SegmentKind.LINE, SegmentKind.GOAL):
         text += f"  v<={1e3 * limits.v_max_m_s:g} mm/s"
         if limits.w_max_rad_s != default.w_max_rad_s:
             text += f"  w<={np.degrees(limits.w_max_rad_s):g} deg/s"
-        if s.kind == "line" and limits.a_max_m_s2 != default.a_max_m_s2:
+        if s.kind is SegmentKind.LINE and limits.a_max_m_s2 != default.a_max_m_s2:
             text += f"  a<={1e3 * limits.a_max_m_s2:g} mm/s^2"
-    elif s.kind == "joints":
+    elif s.kind is SegmentKind.JOINTS:
         if limits.w_max_rad_s != default.w_max_rad_s:
             text += f"  qd<={np.degrees(limits.w_max_rad_s):g} deg/s"
         if limits.alpha_max_rad_s2 != default.alpha_max_rad_s2:
             text += f"  qdd<={np.degrees(limits.alpha_max_rad_s2):g} deg/s^2"
-    if s.profile != "trapezoidal":
+    if s.profile is not Profile.TRAPEZOIDAL:
         text += "  smooth"
     return text
 
@@ -131,20 +136,21 @@ def _segment(s: plan.Segment) -> str:
 
 
 def instruction_text(i) -> str:
-    if isinstance(i, plan.Segment):
-        return _segment(i)
-    if isinstance(i, plan.Capture):
-        return f"here   {i.name}"
-    if isinstance(i, plan.Branch):
-        return f"unless {condition_text(i.condition)} goto {i.target}"
-    if isinstance(i, plan.Jump):
-        return f"goto   {i.target}"
-    if isinstance(i, plan.Expect):
-        return i.text if i.text.startswith("expect") else f"expect {i.text}"
-    if isinstance(i, plan.Print):
-        return "print  " + " ".join(_printed(x) for x in i.items)
-    if isinstance(i, plan.Halt):
-        return "stop"
+    match i:
+        case plan.Segment():
+            return _segment(i)
+        case plan.Capture():
+            return f"here   {i.name}"
+        case plan.Branch():
+            return f"unless {condition_text(i.condition)} goto {i.target}"
+        case plan.Jump():
+            return f"goto   {i.target}"
+        case plan.Expect():
+            return i.text if i.text.startswith("expect") else f"expect {i.text}"
+        case plan.Print():
+            return "print  " + " ".join(_printed(x) for x in i.items)
+        case plan.Halt():
+            return "stop"
     return type(i).__name__
 
 

@@ -6,6 +6,11 @@ time. Motion instructions (`Segment`) carry everything the controller needs
 for one stretch of motion: the target or goal, the limits, the compliance
 (frame, selection, forces), the termination conditions, the timeout, the
 guards in force, and the source span they came from. All values are SI.
+
+The kinds the runtime dispatches on are `StrEnum`s (`SegmentKind`, `FrameKind`,
+`WrenchKind`; the profile is `setpoints.profiles.Profile`): each member equals
+its string, so the plan's JSON (`to_dict`) and every comparison with the
+string stay as they were, and a dataclass given the string holds the member.
 """
 
 from __future__ import annotations
@@ -14,7 +19,7 @@ import dataclasses
 import json
 import math
 from dataclasses import dataclass
-from enum import Enum
+from enum import Enum, StrEnum
 from typing import Union
 
 import numpy as np
@@ -25,9 +30,35 @@ from cosmos_lang.lang.source import Span, code_of, statement_code
 from cosmos_lang.setpoints.compliance import Compliance
 from cosmos_lang.setpoints.motion import MotionLimits
 from cosmos_lang.setpoints.obstacles import Obstacle
+from cosmos_lang.setpoints.profiles import Profile
 from cosmos_lang.setpoints.task import ControllerConfig
 
 CONTACT_THRESHOLD_N = 2.0  # `contact`: the sensed force is above this
+
+
+class SegmentKind(StrEnum):
+    """How a motion segment moves (runtime/segment_motion.py)."""
+
+    LINE = "line"  # a straight line to the target, timed by the profile
+    GOAL = "goal"  # the target is an attractive pole (Khatib 1987, section 10): no trajectory
+    JOINTS = "joints"  # a joint-space move to a configuration
+    DWELL = "dwell"  # stay where the tool is
+
+
+class FrameKind(StrEnum):
+    """The frame a reading or a relative move is expressed in."""
+
+    WORLD = "world"
+    TOOL = "tool"  # the tool frame at this tick
+    FIXED = "fixed"  # a pose known when the program is compiled
+    CAPTURED = "captured"  # a pose recorded by `here NAME` (composed with a fixed right factor)
+
+
+class WrenchKind(StrEnum):
+    """Which half of the sensed wrench a reading takes."""
+
+    FORCE = "force"  # [N]
+    MOMENT = "moment"  # [N m], about the tool point
 
 
 # ---------------------------------------------------------------- targets
@@ -49,16 +80,27 @@ class CapturedTarget:
 
 @dataclass(frozen=True)
 class RelativeTarget:
-    """The pose at the segment's start moved by `delta`, expressed in `frame` ("tool", "world" or a fixed pose)."""
+    """The pose at the segment's start moved by `delta`, expressed in `frame` (`FrameKind.TOOL`, `.WORLD` or a fixed pose)."""
 
     delta: Pose
-    frame: Union[str, Pose]
+    frame: Union[FrameKind, Pose]
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.frame, Pose):
+            frame = FrameKind(self.frame)
+            if frame not in (FrameKind.TOOL, FrameKind.WORLD):
+                raise ValueError(f"a relative move is in the tool, the world or a fixed pose, not {frame.value!r}")
+            object.__setattr__(self, "frame", frame)
 
     def apply(self, start: Pose) -> Pose:
         """The target for a segment that starts at `start`."""
-        if self.frame == "tool":
-            return start @ self.delta
-        R = np.eye(3) if self.frame == "world" else self.frame.rotation
+        match self.frame:
+            case FrameKind.TOOL:
+                return start @ self.delta
+            case FrameKind.WORLD:
+                R = np.eye(3)
+            case Pose() as fixed:
+                R = fixed.rotation
         T = np.eye(4)
         T[:3, :3] = R @ self.delta.rotation @ R.T @ start.rotation
         T[:3, 3] = start.position + R @ self.delta.position
@@ -84,20 +126,26 @@ Target = Union[PoseTarget, CapturedTarget, RelativeTarget, JointTarget, Obstacle
 # ---------------------------------------------------------------- conditions (evaluated every servo tick)
 @dataclass(frozen=True)
 class FrameSpec:
-    """A frame for sensing: "world", "tool", a fixed pose, or a captured one."""
+    """A frame for sensing: the world, the tool, a fixed pose (`pose`), or a captured one (`name` @ `pose`)."""
 
-    kind: str  # world, tool, fixed, captured
+    kind: FrameKind
     pose: Pose | None = None
     name: str | None = None  # the frame's name in the program (captured: the `here` name; fixed: as written)
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "kind", FrameKind(self.kind))
 
 
 @dataclass(frozen=True)
 class WrenchValue:
     """The sensed force or moment (robot on environment): along one axis of `frame`, or the magnitude."""
 
-    kind: str  # force or moment
+    kind: WrenchKind
     axis: int | None  # 0, 1, 2 for x, y, z; None: the magnitude
     frame: FrameSpec
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "kind", WrenchKind(self.kind))
 
 
 @dataclass(frozen=True)
@@ -176,10 +224,10 @@ class Guard:
 class Segment:
     """One stretch of motion: line (straight), goal (attraction), joints, or dwell (stay)."""
 
-    kind: str
+    kind: SegmentKind
     target: Target | None  # None for a dwell
     limits: MotionLimits
-    profile: str  # trapezoidal or minimum_jerk
+    profile: Profile  # the time scaling of a line or a joint move
     compliance: Compliance | None  # None: plain motion
     stops: tuple[StopCondition, ...]
     timeout_s: float
@@ -188,6 +236,10 @@ class Segment:
     guards: tuple[Guard, ...]
     labels: tuple[str, ...]  # the flags this motion sets (each true iff its condition stopped it)
     span: Span
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "kind", SegmentKind(self.kind))
+        object.__setattr__(self, "profile", Profile(self.profile))
 
 
 @dataclass(frozen=True)

@@ -19,7 +19,7 @@ from cosmos_lang.lang.source import CompileError, CompileErrors
 from cosmos_lang.repl.commands import Quit, command_of, run_command
 from cosmos_lang.repl.lines import LineMap
 from cosmos_lang.repl.state import Outcome, ReplSession, where_text
-from cosmos_lang.runtime.outcome import INTERRUPTED, ExpectationResult, describe_internal_error, outcome_line
+from cosmos_lang.runtime.outcome import ExpectationResult, RunStatus, SegmentOutcome, describe_internal_error, outcome_line
 from cosmos_lang.wording import counted
 
 BANNER = "COSMOS REPL: the simulated PUMA 560 is at its start. `help` lists the monitor commands; Ctrl-D ends."
@@ -32,7 +32,7 @@ def result_line(item, lines: LineMap | None = None) -> str:
     if isinstance(item, ExpectationResult):
         return f"  {item.text}: {'ok' if item.passed else 'FAILED'} ({item.observed})"
     label = f" ({item.label})" if item.label else ""
-    if item.outcome == INTERRUPTED:
+    if item.outcome == SegmentOutcome.INTERRUPTED:
         how = f"{item.outcome} ({item.detail})" if item.detail else item.outcome  # "interrupted (Ctrl-C)"
     else:
         detail = item.detail if lines is None else lines.relocate(item.detail)
@@ -58,7 +58,7 @@ def report(outcome: Outcome, write: Callable[[str], None], goes_on: bool = True,
         return None
     failed_segment = result.segments[-1] if result.segments and result.segments[-1].failed else None
     failed_expect = next((e for e in result.expectations if not e.passed), None)
-    code = EXIT_INTERRUPTED if result.status == "interrupted" else EXIT_TASK_FAILED
+    code = EXIT_INTERRUPTED if result.status == RunStatus.INTERRUPTED else EXIT_TASK_FAILED
     if failed_segment is not None:  # its line said how it ended
         where, what = failed_segment.line, "interrupted" if code == EXIT_INTERRUPTED else "the task failed"
         if goes_on:

@@ -11,6 +11,7 @@ import re
 
 import time
 from dataclasses import dataclass, field
+from enum import StrEnum
 from pathlib import Path
 
 import numpy as np
@@ -34,9 +35,17 @@ from cosmos_lang.lang.session import (
 from cosmos_lang.lang.source import Sources
 from cosmos_lang.recording.recording import Recording
 from cosmos_lang.repl.lines import LineMap, Origin, line_map, origins_of
-from cosmos_lang.runtime.outcome import RunResult
+from cosmos_lang.runtime.outcome import RunResult, RunStatus
 from cosmos_lang.runtime.session import ArmSession, Piece, concatenate
 from cosmos_lang.wording import counted
+
+
+class EntryStatus(StrEnum):
+    """What became of an entry of the session."""
+
+    DECLARED = "declared"  # a declaration, or a statement that has not run
+    RAN = "ran"  # it ran and succeeded
+    FAILED = "failed"  # it ran and failed: the saved program leaves it out (as a comment)
 
 
 @dataclass
@@ -44,7 +53,7 @@ class Entry:
     """One line (or block) of the saved program: its text, and the run it made (if any)."""
 
     text: str
-    status: str = "declared"  # declared, ran, failed
+    status: EntryStatus = EntryStatus.DECLARED
     recording: Recording | None = None
     input_line: int = 0
 
@@ -145,7 +154,7 @@ class ReplSession:
         result, recording = self.arm.run(compiled.plan, on_print=on_print, on_result=self.on_result, observers=observers,
                                          speed=self.speed)
         self._keep(compiled, first_line)  # what it declared stays, even if a motion failed
-        self.entries.append(Entry(body, "ran" if result.ok else "failed", recording, compiled.input_line))
+        self.entries.append(Entry(body, EntryStatus.RAN if result.ok else EntryStatus.FAILED, recording, compiled.input_line))
         return Outcome(result, printed, lines)
 
     # ------------------------------------------------------------ monitor commands
@@ -211,7 +220,7 @@ class ReplSession:
         for entry in self.entries:
             starts.append(len(lines) + 1)
             text = entry.text.strip("\n")
-            if entry.status == "failed":
+            if entry.status is EntryStatus.FAILED:
                 lines.append("# failed in the session (left out):")
                 starts[-1] += 1
                 text = "\n".join("# " + line for line in text.splitlines())
@@ -238,9 +247,9 @@ class ReplSession:
         pieces = [Piece(e.recording, e.input_line, start) for e, start in zip(self.entries, starts) if e.recording is not None]
         if not pieces:
             return None
-        failed = sum(e.status == "failed" for e in self.entries)
+        failed = sum(e.status is EntryStatus.FAILED for e in self.entries)
         return concatenate(pieces, program="repl-session.cos", source=text, start_q_rad=self.arm.start_q_rad,
-                           status="failed" if failed else "success",
+                           status=RunStatus.FAILED if failed else RunStatus.SUCCESS,
                            message=f"REPL session: {counted(len(pieces), 'run')}, {failed} failed")
 
     def names(self) -> dict[str, list[str]]:

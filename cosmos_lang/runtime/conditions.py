@@ -20,7 +20,7 @@ import numpy as np
 
 from cosmos_lang.geometry.pose import Pose
 from cosmos_lang.lang import plan
-from cosmos_lang.lang.plan import CONTACT_THRESHOLD_N
+from cosmos_lang.lang.plan import CONTACT_THRESHOLD_N, FrameKind, WrenchKind
 from cosmos_lang.runtime.targets import resolve_pose
 from cosmos_lang.setpoints.obstacles import Obstacle
 
@@ -44,40 +44,46 @@ Reader = Callable[[Sensed], float]
 
 
 def _pose(frame: plan.FrameSpec) -> Callable[[Sensed], tuple[np.ndarray, np.ndarray]]:
-    """(R_world_frame, origin) of a fixed or captured frame, at this tick."""
-    if frame.kind == "world":
-        eye, zero = np.eye(3), np.zeros(3)
-        return lambda s: (eye, zero)
-    if frame.kind == "fixed":
-        R, p = frame.pose.rotation, frame.pose.position
-        return lambda s: (R, p)
-    name, right = frame.name, frame.pose
+    """(R_world_frame, origin) of the world, a fixed or a captured frame, at this tick."""
+    match frame.kind:
+        case FrameKind.WORLD:
+            eye, zero = np.eye(3), np.zeros(3)
+            return lambda s: (eye, zero)
+        case FrameKind.FIXED:
+            R, p = frame.pose.rotation, frame.pose.position
+            return lambda s: (R, p)
+        case FrameKind.CAPTURED:
+            name, right = frame.name, frame.pose
 
-    def captured(s: Sensed):
-        pose = s.captured[name] @ right
-        return pose.rotation, pose.position
+            def captured(s: Sensed):
+                pose = s.captured[name] @ right
+                return pose.rotation, pose.position
 
-    return captured
+            return captured
+    raise ValueError(f"a position is not measured in a frame of kind {frame.kind!r}")
 
 
 def _axes(frame: plan.FrameSpec) -> Callable[[Sensed], np.ndarray]:
     """R_world_frame of a sensing frame, at this tick."""
-    if frame.kind == "world":
-        eye = np.eye(3)
-        return lambda s: eye
-    if frame.kind == "tool":
-        return lambda s: s.rotation
-    if frame.kind == "fixed":
-        R = frame.pose.rotation
-        return lambda s: R
-    name = frame.name
-    return lambda s: s.captured[name].rotation
+    match frame.kind:
+        case FrameKind.WORLD:
+            eye = np.eye(3)
+            return lambda s: eye
+        case FrameKind.TOOL:
+            return lambda s: s.rotation
+        case FrameKind.FIXED:
+            R = frame.pose.rotation
+            return lambda s: R
+        case FrameKind.CAPTURED:
+            name = frame.name
+            return lambda s: s.captured[name].rotation
+    raise ValueError(f"not a sensing frame: {frame.kind!r}")
 
 
 def reader(value) -> Reader:
     """A function giving the value of a `WrenchValue` or `DistanceValue` (SI) at a tick."""
     if isinstance(value, plan.WrenchValue):
-        start = 0 if value.kind == "force" else 3
+        start = 0 if value.kind is WrenchKind.FORCE else 3
         axes, axis = _axes(value.frame), value.axis
         if axis is None:
             return lambda s: math.hypot(*s.wrench_world[start : start + 3])
@@ -146,8 +152,8 @@ def observed(condition, sensed: Sensed) -> str:
         if isinstance(c, plan.Compare):
             for side in (c.left, c.right):
                 if isinstance(side, plan.WrenchValue):
-                    unit = "N" if side.kind == "force" else "N m"
-                    axis = "" if side.axis is None else " " + ("r" if side.kind == "moment" else "") + "xyz"[side.axis]
+                    unit = "N" if side.kind is WrenchKind.FORCE else "N m"
+                    axis = "" if side.axis is None else " " + ("r" if side.kind is WrenchKind.MOMENT else "") + "xyz"[side.axis]
                     parts.append(f"{side.kind}{axis}{_in(side.frame)} = {reader(side)(sensed):.2f} {unit}")
                 elif isinstance(side, plan.DistanceValue):
                     parts.append(f"distance = {reader(side)(sensed) * 1e3:.1f} mm")
@@ -169,6 +175,6 @@ def observed(condition, sensed: Sensed) -> str:
 
 def _in(frame: plan.FrameSpec) -> str:
     """' in tool', ' in NAME' for a reading's frame ('' for the world's)."""
-    if frame.kind == "tool":
+    if frame.kind is FrameKind.TOOL:
         return " in tool"
-    return f" in {frame.name}" if frame.kind != "world" and frame.name else ""
+    return f" in {frame.name}" if frame.kind is not FrameKind.WORLD and frame.name else ""

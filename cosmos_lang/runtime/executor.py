@@ -24,9 +24,10 @@ from cosmos_lang.lang import plan as P
 from cosmos_lang.recording.recording import Recording
 from cosmos_lang.robot.params import ArmParams
 from cosmos_lang.runtime import outcome as O
+from cosmos_lang.runtime.outcome import SegmentOutcome, RunStatus
 from cosmos_lang.runtime.build import Setup, build
 from cosmos_lang.runtime.conditions import Sensed, observed, predicate, reader
-from cosmos_lang.runtime.recorder import Recorder
+from cosmos_lang.runtime.recorder import EventKind, Recorder
 from cosmos_lang.runtime.segment_runner import SegmentRunner
 from cosmos_lang.runtime.servo_loop import ServoLoop
 from cosmos_lang.runtime.targets import resolve_pose
@@ -88,7 +89,7 @@ class Executor:
             self.runner.state, self.runner.compliance = resume
         if flags:
             self.runner.sensed.flags.update(flags)
-        self.result = O.RunResult(program=plan.filename, status="success", message="")
+        self.result = O.RunResult(program=plan.filename, status=RunStatus.SUCCESS, message="")
 
     def carried(self) -> tuple:
         """What a following run on the same arm resumes from (`Executor(..., resume=...)`)."""
@@ -103,23 +104,23 @@ class Executor:
                 self.runner.start()
             self._instructions()
         except KeyboardInterrupt as stop:  # Ctrl-C, or SIGTERM/SIGHUP raised as one by cli/interrupts.py (named in str)
-            self._fail("interrupted", f"interrupted ({stop or 'Ctrl-C'})", self.runner.instruction)
+            self._fail(RunStatus.INTERRUPTED, f"interrupted ({stop or 'Ctrl-C'})", self.runner.instruction, EventKind.INTERRUPTED)
         except CosmosError as error:
             hint = f" ({error.hint})" if error.hint else ""
-            self._fail("failed", f"fault: {error.message}{hint}", self.runner.instruction, kind="fault")
+            self._fail(RunStatus.FAILED, f"fault: {error.message}{hint}", self.runner.instruction, EventKind.FAULT)
         except Exception as error:  # a bug of ours: say so in one line, keep its traceback and the recording
             self.result.traceback = "".join(traceback.format_exception(error))
-            self._fail("failed", O.internal_error(error), self.runner.instruction, kind="fault")
+            self._fail(RunStatus.FAILED, O.internal_error(error), self.runner.instruction, EventKind.FAULT)
         pc = self.runner.instruction
         self.runner.end_saturation(pc, self._line(pc))  # the run's end ends a stretch of saturation too
         # a saturation event is noted when its stretch ends, with the time it began: put it in its place
         self.recorder.events.sort(key=lambda event: event["time_s"])
         r = self.result
         failed_expectations = [e for e in r.expectations if not e.passed]
-        if r.status == "success" and failed_expectations:
+        if r.status == RunStatus.SUCCESS and failed_expectations:
             e = failed_expectations[0]
-            r.status, r.message = "failed", f"{counted(len(failed_expectations), 'expectation')} failed, first at line {e.line}: {e.text}"
-        if r.status == "success" and not r.message:
+            r.status, r.message = RunStatus.FAILED, f"{counted(len(failed_expectations), 'expectation')} failed, first at line {e.line}: {e.text}"
+        if r.status == RunStatus.SUCCESS and not r.message:
             r.message = f"done: {counted(len(r.segments), 'segment')}, {counted(len(r.expectations), 'expectation')} met"
         r.simulated_s, r.wall_s = self.runner.t, time.perf_counter() - wall0
         return r, self.recorder.recording([vars(e) for e in r.expectations], self._meta())
@@ -135,10 +136,11 @@ class Executor:
                 if self.on_result is not None:
                     self.on_result(result)
                 if result.failed:
-                    if result.outcome == O.INTERRUPTED:  # not "INTERRUPTED: line 3: interrupted: Ctrl-C"
-                        self._fail("interrupted", f"stopped at line {result.line} by {result.detail}", pc, record=False)
+                    # the segment's `end` event says how it ended: no event of the run's end
+                    if result.outcome == SegmentOutcome.INTERRUPTED:  # not "INTERRUPTED: line 3: interrupted: Ctrl-C"
+                        self._fail(RunStatus.INTERRUPTED, f"stopped at line {result.line} by {result.detail}", pc, None)
                     else:
-                        self._fail("failed", f"line {result.line}: {result.outcome}: {result.detail}", pc, record=False)
+                        self._fail(RunStatus.FAILED, f"line {result.line}: {result.outcome}: {result.detail}", pc, None)
                     return
             elif isinstance(instruction, P.Branch):
                 if not predicate(instruction.condition)(self.runner.sensed):
@@ -149,13 +151,13 @@ class Executor:
                 continue
             elif isinstance(instruction, P.Capture):
                 self.runner.sensed.captured[instruction.name] = self.runner.measured_pose()
-                self._event("capture", pc, f"here {instruction.name}")
+                self._event(EventKind.CAPTURE, pc, f"here {instruction.name}")
             elif isinstance(instruction, P.Expect):
                 self._expect(pc, instruction)
             elif isinstance(instruction, P.Print):
                 self._print(pc, instruction)
             elif isinstance(instruction, P.Halt):
-                self._fail("failed", f"line {instruction.span.line}: the program stopped (`stop`)", pc, kind="stop")
+                self._fail(RunStatus.FAILED, f"line {instruction.span.line}: the program stopped (`stop`)", pc, EventKind.STOP)
                 return
             pc += 1
 
@@ -167,7 +169,7 @@ class Executor:
         self.result.expectations.append(result)
         if self.on_result is not None:
             self.on_result(result)
-        self._event("expect", pc, f"{e.text}: {'ok' if passed else 'FAILED'} ({result.observed})", passed=passed)
+        self._event(EventKind.EXPECT, pc, f"{e.text}: {'ok' if passed else 'FAILED'} ({result.observed})", passed=passed)
 
     def _print(self, pc: int, p: P.Print) -> None:
         parts = []
@@ -184,10 +186,10 @@ class Executor:
                 if isinstance(item, (P.DistanceValue, P.ClearanceValue, P.PositionValue)):
                     parts.append(f"{value * 1e3:.1f} mm")
                 else:
-                    parts.append(f"{value:.2f} {'N' if item.kind == 'force' else 'N m'}")
+                    parts.append(f"{value:.2f} {'N' if item.kind is P.WrenchKind.FORCE else 'N m'}")
         text = " ".join(parts)
         self.result.printed.append(text)
-        self._event("print", pc, text)
+        self._event(EventKind.PRINT, pc, text)
         if self.on_print is not None:
             self.on_print(text)
 
@@ -195,13 +197,14 @@ class Executor:
     def _line(self, pc: int) -> int:
         return self.plan.instructions[pc].span.line if 0 <= pc < len(self.plan.instructions) else 0
 
-    def _event(self, kind: str, pc: int, message: str, **details) -> None:
+    def _event(self, kind: EventKind, pc: int, message: str, **details) -> None:
         self.recorder.event(self.runner.t, kind, pc, self._line(pc), message, **details)
 
-    def _fail(self, status: str, message: str, pc: int, kind: str | None = None, record: bool = True) -> None:
+    def _fail(self, status: RunStatus, message: str, pc: int, event: EventKind | None) -> None:
+        """End the run with `status`; `event`: the kind of the event that notes it (None: noted already)."""
         self.result.status, self.result.message = status, message
-        if record:
-            self._event(kind or status, pc, message)
+        if event is not None:
+            self._event(event, pc, message)
 
     def _meta(self) -> dict:
         plan = self.plan

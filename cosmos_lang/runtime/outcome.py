@@ -5,18 +5,34 @@ from __future__ import annotations
 import shlex
 import traceback as tb
 from dataclasses import asdict, dataclass, field
-from typing import Callable
+from enum import StrEnum
+from typing import TYPE_CHECKING, Callable
 
-# how a segment ended
-REACHED = "reached"  # the motion arrived (or a dwell's time ran out)
-STOPPED = "stopped"  # an `until` condition fired
-TIMEOUT = "timeout"  # its timeout: handled by the program if labelled, else the run fails
-NOT_REACHED = "not reached"  # the motion did not arrive in time
-GUARD = "guard"  # a guard did not hold: the task stopped safely
-FAULT = "fault"  # the simulation or the runtime failed
-INTERRUPTED = "interrupted"  # Ctrl-C
+if TYPE_CHECKING:  # (not imported at run time: `cosmos` imports this module for every command)
+    from cosmos_lang.lang.plan import SegmentKind
 
-FAILURES = (NOT_REACHED, GUARD, FAULT, INTERRUPTED)
+
+class SegmentOutcome(StrEnum):
+    """How a segment ended (equal to the word the summary, `--json` and the recording's events show)."""
+
+    REACHED = "reached"  # the motion arrived (or a dwell's time ran out)
+    STOPPED = "stopped"  # an `until` condition fired
+    TIMEOUT = "timeout"  # its timeout: handled by the program if labelled, else the run fails
+    NOT_REACHED = "not reached"  # the motion did not arrive in time
+    GUARD = "guard"  # a guard did not hold: the task stopped safely
+    FAULT = "fault"  # the simulation or the runtime failed
+    INTERRUPTED = "interrupted"  # Ctrl-C, SIGTERM, SIGHUP
+
+
+FAILURES = frozenset({SegmentOutcome.NOT_REACHED, SegmentOutcome.GUARD, SegmentOutcome.FAULT, SegmentOutcome.INTERRUPTED})
+
+
+class RunStatus(StrEnum):
+    """How the whole run ended (`RunResult.status`, the recording's `meta["status"]`)."""
+
+    SUCCESS = "success"
+    FAILED = "failed"  # the task failed: a segment, an expectation, `stop`, a fault, a bug of ours
+    INTERRUPTED = "interrupted"  # a signal (Ctrl-C, SIGTERM, SIGHUP)
 
 
 @dataclass
@@ -24,8 +40,8 @@ class SegmentResult:
     instruction: int
     line: int
     statement: str  # the source line, as written
-    kind: str  # line, goal, joints, dwell
-    outcome: str
+    kind: SegmentKind
+    outcome: SegmentOutcome
     detail: str = ""  # which condition, how far off, what went wrong
     label: str | None = None  # the flag it set, if any
     start_s: float = 0.0
@@ -40,7 +56,7 @@ class SegmentResult:
 
     @property
     def failed(self) -> bool:
-        return self.outcome in FAILURES or (self.outcome == TIMEOUT and self.label is None)
+        return self.outcome in FAILURES or (self.outcome == SegmentOutcome.TIMEOUT and self.label is None)
 
 
 @dataclass
@@ -54,10 +70,10 @@ class ExpectationResult:
 
 @dataclass
 class RunResult:
-    """The whole run. `status` is "success", "failed" (the task) or "interrupted"."""
+    """The whole run."""
 
     program: str
-    status: str
+    status: RunStatus
     message: str
     segments: list[SegmentResult] = field(default_factory=list)
     expectations: list[ExpectationResult] = field(default_factory=list)
@@ -69,7 +85,7 @@ class RunResult:
 
     @property
     def ok(self) -> bool:
-        return self.status == "success"
+        return self.status == RunStatus.SUCCESS
 
     @property
     def realtime_factor(self) -> float:

@@ -10,11 +10,32 @@ of copies per servo tick.
 
 from __future__ import annotations
 
+from enum import StrEnum
+
 import numpy as np
 
 from cosmos_lang.control import kernel_layout as K
 from cosmos_lang.recording.recording import CHANNELS, Recording
 from cosmos_lang.setpoints.obstacles import Obstacle
+
+
+
+class EventKind(StrEnum):
+    """What an event of the recording says happened (docs/recording.md, "events"): its `kind` field."""
+
+    SETTLE = "settle"  # the start configuration is held and the wrist sensor zeroed
+    START = "start"  # a motion segment starts
+    CONDITION = "condition"  # an `until` condition ended the segment
+    END = "end"  # a segment ended (with its `outcome`)
+    SAFE_STOP = "safe stop"  # a guard tripped: the pose is held
+    CAPTURE = "capture"  # `here NAME` ran
+    EXPECT = "expect"  # an expectation was checked (with `passed`)
+    PRINT = "print"  # a `print` ran
+    SATURATION = "saturation"  # a stretch with a motor torque at its limit ended
+    STOP = "stop"  # `stop` ended the run
+    FAULT = "fault"  # a fault or an internal error ended the run between motions
+    INTERRUPTED = "interrupted"  # a signal ended the run between motions
+
 
 # per tick: time, instruction, line, parameter tick, saturated
 _T, _INSTRUCTION, _LINE, _PARAMETERS, _SATURATED, _SCALARS = 0, 1, 2, 3, 4, 5
@@ -56,7 +77,7 @@ class Recorder:
             self._clearance[i] = clearance_m
         self.n += 1
 
-    def event(self, t_s: float, kind: str, instruction: int, line: int, message: str, **details) -> dict:
+    def event(self, t_s: float, kind: EventKind, instruction: int, line: int, message: str, **details) -> dict:
         """Note something that happened (a segment started or ended, a condition fired, a fault)."""
         event = {"time_s": float(t_s), "kind": kind, "instruction": int(instruction), "line": int(line), "message": message, **details}
         self.events.append(event)

@@ -19,8 +19,11 @@ from cosmos_lang.control.osc import STATIC_RATE_RAD_S
 from cosmos_lang.errors import SimulationError
 from cosmos_lang.geometry.pose import Pose
 from cosmos_lang.lang import plan as P
+from cosmos_lang.lang.plan import SegmentKind
 from cosmos_lang.runtime import outcome as O
 from cosmos_lang.runtime.conditions import Sensed, observed, predicate
+from cosmos_lang.runtime.outcome import SegmentOutcome
+from cosmos_lang.runtime.recorder import EventKind
 from cosmos_lang.runtime.segment_motion import SegmentMotion, dwell_motion, segment_motion
 from cosmos_lang.setpoints.compliance import Compliance
 
@@ -70,7 +73,7 @@ class SegmentRunner:
         """
         crow = self.controller.compliance_row(Compliance.position())
         row = dwell_motion(self.hold).rows[0]
-        self.ex.recorder.event(self.t, "settle", -1, 0, f"holding the start configuration for {SETTLE_S * 1e3:.0f} ms, zeroing the wrist sensor")
+        self.ex.recorder.event(self.t, EventKind.SETTLE, -1, 0, f"holding the start configuration for {SETTLE_S * 1e3:.0f} ms, zeroing the wrist sensor")
         for _ in range(max(1, int(round(SETTLE_S / self.period_s)))):
             self._tick(-1, 0, row, crow)
             qd = self.out[K.O_QD : K.O_QD + 6]
@@ -107,7 +110,7 @@ class SegmentRunner:
     def run(self, pc: int, segment: P.Segment) -> O.SegmentResult:
         ex, plan = self.ex, self.ex.plan
         line = segment.span.line
-        result = O.SegmentResult(pc, line, plan.statement_text(segment.span), segment.kind, O.REACHED, start_s=self.t)
+        result = O.SegmentResult(pc, line, plan.statement_text(segment.span), segment.kind, SegmentOutcome.REACHED, start_s=self.t)
         start = self.measured_pose()
         motion = segment_motion(segment, self.arm, start, self.plant.q, self.hold, self.sensed.captured, self.period_s)
         compliance = self._compliance(segment)
@@ -118,7 +121,7 @@ class SegmentRunner:
         guards = [(predicate(g.condition), g) for g in segment.guards]
         timeout = segment.timeout_s if segment.timeout_s is not None else np.inf
         stiff = self._stiff_axes(compliance, crow)
-        ex.recorder.event(self.t, "start", pc, line, f"{segment.kind}: {result.statement}")
+        ex.recorder.event(self.t, EventKind.START, pc, line, f"{segment.kind}: {result.statement}")
         for label in segment.labels:
             self.sensed.flags[label] = False
         k, previous = 0, self.sensed.position_m.copy()
@@ -135,15 +138,15 @@ class SegmentRunner:
                 if ended:
                     break
         except KeyboardInterrupt as stop:  # str(stop) names a signal other than SIGINT (cli/interrupts.py)
-            result.outcome, result.detail = O.INTERRUPTED, str(stop) or "Ctrl-C"
+            result.outcome, result.detail = SegmentOutcome.INTERRUPTED, str(stop) or "Ctrl-C"
         except SimulationError as error:
-            result.outcome, result.detail = O.FAULT, error.message
+            result.outcome, result.detail = SegmentOutcome.FAULT, error.message
         result.end_s = self.t
         self.compliance = compliance
-        self.hold = motion.target if result.outcome == O.REACHED and motion.target is not None else self.measured_pose()
-        if result.outcome == O.GUARD:
+        self.hold = motion.target if result.outcome == SegmentOutcome.REACHED and motion.target is not None else self.measured_pose()
+        if result.outcome == SegmentOutcome.GUARD:
             self._safe_stop(pc, line)
-        ex.recorder.event(self.t, "end", pc, line, f"{result.outcome}{': ' + result.detail if result.detail else ''}",
+        ex.recorder.event(self.t, EventKind.END, pc, line, f"{result.outcome}{': ' + result.detail if result.detail else ''}",
                           outcome=result.outcome, label=result.label)
         return result
 
@@ -152,16 +155,16 @@ class SegmentRunner:
         s, out = self.sensed, self.out
         qd = out[K.O_QD : K.O_QD + 6]
         if not np.all(np.isfinite(out[: K.O_WRENCH_WORLD + 6])):
-            result.outcome, result.detail = O.FAULT, f"the state is not finite at t = {self.t:.3f} s (the simulation diverged)"
+            result.outcome, result.detail = SegmentOutcome.FAULT, f"the state is not finite at t = {self.t:.3f} s (the simulation diverged)"
             return True
         if np.max(np.abs(qd)) > self.rate_limit:
             j = int(np.argmax(np.abs(qd)))
-            result.outcome = O.FAULT
+            result.outcome = SegmentOutcome.FAULT
             result.detail = f"runaway: joint {j + 1} at {qd[j]:.1f} rad/s, beyond {self.rate_limit:g} rad/s (t = {self.t:.3f} s)"
             return True
         # (1e-9: the clock is a sum of periods, so 1000 ticks of 1 ms may come to 0.999999... s)
         if self._saturated_since_s is not None and self.t - self._saturated_since_s >= SATURATION_FAULT_S - 1e-9:
-            result.outcome = O.FAULT
+            result.outcome = SegmentOutcome.FAULT
             result.detail = (
                 f"the motor torques stayed at their limits for {SATURATION_FAULT_S:g} s (from t = {self._saturated_since_s:.2f} s): "
                 "the gains are too high for the servo rate, or the task asks more than the motors can give"
@@ -169,42 +172,42 @@ class SegmentRunner:
             return True
         penetration = self._penetration()
         if penetration is not None:
-            result.outcome, result.detail = O.FAULT, penetration
+            result.outcome, result.detail = SegmentOutcome.FAULT, penetration
             return True
         for holds, guard in guards:
             if not holds(s):
                 text = self.ex.plan.statement_text(guard.span)
-                result.outcome = O.GUARD
+                result.outcome = SegmentOutcome.GUARD
                 result.detail = f"guard at line {guard.span.line} ({text}) did not hold: {observed(guard.condition, s)}"
                 return True
         for fired, stop in stops:
             if fired(s):
-                result.outcome, result.label = O.STOPPED, stop.label
+                result.outcome, result.label = SegmentOutcome.STOPPED, stop.label
                 result.detail = f"until {'`' + stop.label + '`' if stop.label else 'condition'} ({observed(stop.condition, s)})"
                 if stop.label:
                     s.flags[stop.label] = True
-                self.ex.recorder.event(self.t, "condition", pc, segment.span.line, result.detail, label=stop.label)
+                self.ex.recorder.event(self.t, EventKind.CONDITION, pc, segment.span.line, result.detail, label=stop.label)
                 return True
         if elapsed >= timeout - 1e-9:
             if segment.timeout_is_end:
-                result.outcome = O.REACHED
+                result.outcome = SegmentOutcome.REACHED
                 return True
-            result.outcome, result.label = O.TIMEOUT, segment.timeout_label
+            result.outcome, result.label = SegmentOutcome.TIMEOUT, segment.timeout_label
             result.detail = f"after {timeout:g} s" + ("" if segment.timeout_label else " (not handled: no `as` label)")
             if segment.timeout_label:
                 s.flags[segment.timeout_label] = True
             return True
         if self.t >= self.duration_limit_s - 1e-9:
-            result.outcome, result.detail = O.FAULT, f"the run reached its duration limit of {self.duration_limit_s:g} s"
+            result.outcome, result.detail = SegmentOutcome.FAULT, f"the run reached its duration limit of {self.duration_limit_s:g} s"
             return True
-        if motion.kind == "dwell" or elapsed < min(motion.trajectory_s, motion.limit_s):
+        if motion.kind is SegmentKind.DWELL or elapsed < min(motion.trajectory_s, motion.limit_s):
             return False  # (the errors are computed only once they can end the segment)
         error = self._axis_errors(stiff)
         settled = error[0] < POSITION_TOLERANCE_M and error[1] < ROTATION_TOLERANCE_RAD and speed < SPEED_TOLERANCE_M_S
         if elapsed >= motion.trajectory_s and settled:
             return True
         if elapsed >= motion.limit_s:
-            result.outcome = O.NOT_REACHED
+            result.outcome = SegmentOutcome.NOT_REACHED
             result.detail = f"{error[0] * 1e3:.1f} mm and {np.degrees(error[1]):.1f} deg from the target after {elapsed:.1f} s"
             return True
         return False
@@ -240,7 +243,7 @@ class SegmentRunner:
         """End the stretch of saturated ticks, if any: one of SATURATION_EVENT_S or more is an event (at its start)."""
         since = self._saturated_since_s
         if since is not None and self.t - since >= SATURATION_EVENT_S - 1e-9:
-            self.ex.recorder.event(since, "saturation", pc, line, f"motor torques at their limits for {(self.t - since) * 1e3:.0f} ms")
+            self.ex.recorder.event(since, EventKind.SATURATION, pc, line, f"motor torques at their limits for {(self.t - since) * 1e3:.0f} ms")
         self._saturated_since_s = None
 
     def _measure(self, result: O.SegmentResult) -> None:
@@ -310,6 +313,6 @@ class SegmentRunner:
         self.state = self.controller.new_state(hold, self.state)
         self._current = hold
         row = dwell_motion(self.measured_pose()).rows[0]
-        self.ex.recorder.event(self.t, "safe stop", pc, line, f"holding the pose for {SAFE_STOP_S:g} s")
+        self.ex.recorder.event(self.t, EventKind.SAFE_STOP, pc, line, f"holding the pose for {SAFE_STOP_S:g} s")
         for _ in range(int(round(SAFE_STOP_S / self.period_s))):
             self._tick(pc, line, row, crow)

@@ -21,7 +21,7 @@ import numpy as np
 
 from cosmos_lang.geometry.pose import Pose
 from cosmos_lang.geometry.rotations import exp_so3_many, log_so3
-from cosmos_lang.setpoints.profiles import TimeScaling
+from cosmos_lang.setpoints.profiles import Profile, TimeScaling
 
 
 @dataclass(frozen=True, eq=False)
@@ -91,7 +91,7 @@ class StraightLine:
     start: Pose
     goal: Pose
     limits: MotionLimits = MotionLimits()
-    profile: str = "trapezoidal"
+    profile: Profile = Profile.TRAPEZOIDAL
     timing: TimeScaling = field(init=False, repr=False)
 
     def __post_init__(self) -> None:

@@ -7,21 +7,33 @@ whole move shares one timing: x(t) = x0 + s(t) (x1 - x0).
 from __future__ import annotations
 
 from dataclasses import dataclass
+from enum import StrEnum
 
 import numpy as np
 
-PROFILES = ("trapezoidal", "minimum_jerk")
+
+class Profile(StrEnum):
+    """The shape of a time scaling (equal to its name, as plans and recordings write it)."""
+
+    TRAPEZOIDAL = "trapezoidal"  # constant acceleration, cruise, constant deceleration
+    MINIMUM_JERK = "minimum_jerk"  # the quintic 10 u^3 - 15 u^4 + 6 u^5: zero acceleration at both ends
+
+
+PROFILES = tuple(p.value for p in Profile)
 
 
 @dataclass(frozen=True)
 class TimeScaling:
     """s(t) on [0, duration_s]; `sd_max` [1/s] and `sdd_max` [1/s^2] are the limits it was built for."""
 
-    kind: str
+    kind: Profile
     duration_s: float
     sd_max: float
     sdd_max: float
     t_accel_s: float = 0.0  # trapezoidal: length of the acceleration (and deceleration) phase
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "kind", Profile(self.kind))
 
     @classmethod
     def fit(cls, kind: str, sd_max: float, sdd_max: float) -> TimeScaling:
@@ -30,7 +42,7 @@ class TimeScaling:
             raise ValueError(f"unknown profile {kind!r}; use one of {', '.join(PROFILES)}")
         if not (sd_max > 0 and sdd_max > 0):
             raise ValueError("velocity and acceleration limits must be > 0")
-        if kind == "minimum_jerk":
+        if kind == Profile.MINIMUM_JERK:
             # s = 10 u^3 - 15 u^4 + 6 u^5: peak s' = 15 / (8 T), peak s'' = 10 / (sqrt(3) T^2).
             T = max(15.0 / (8.0 * sd_max), np.sqrt(10.0 / (np.sqrt(3.0) * sdd_max)))
             return cls(kind, float(T), sd_max, sdd_max)
@@ -43,7 +55,7 @@ class TimeScaling:
     def evaluate(self, t_s) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(s, s', s'') at times `t_s` (scalar or array); held at the ends outside [0, duration]."""
         t = np.clip(np.asarray(t_s, dtype=float), 0.0, self.duration_s)
-        if self.kind == "minimum_jerk":
+        if self.kind is Profile.MINIMUM_JERK:
             T = self.duration_s
             u = t / T
             s = u**3 * (10.0 - 15.0 * u + 6.0 * u * u)

@@ -55,6 +55,32 @@ def test_plan_json_is_plain_json_with_si_values():
     assert all(s["line"] >= 1 and s["column"] >= 1 for s in spans)
 
 
+def test_the_kinds_are_enum_members_that_the_json_writes_as_their_words(compile_ok):
+    p = compile_ok(
+        "here a\n"
+        "move by trans(0 mm, 0 mm, 1 mm) in tool profile smooth until force z in a > 3 N or moment > 1 N m\n"
+        "go to a\nwait 0.1 s\nmove joints to qdown\n"
+    )
+    segments = p.segments()
+    assert [s.kind for s in segments] == [plan.SegmentKind.LINE, plan.SegmentKind.GOAL, plan.SegmentKind.DWELL,
+                                          plan.SegmentKind.JOINTS]
+    assert segments[0].profile is plan.Profile.MINIMUM_JERK and segments[0].target.frame is plan.FrameKind.TOOL
+    force, moment = (stop.condition.left for stop in segments[0].stops)
+    assert (force.kind, force.frame.kind, moment.kind, moment.frame.kind) == (
+        plan.WrenchKind.FORCE, plan.FrameKind.CAPTURED, plan.WrenchKind.MOMENT, plan.FrameKind.WORLD)
+    data = p.to_dict()["instructions"]
+    words = [data[1]["kind"], data[1]["profile"], data[1]["target"]["frame"], data[1]["stops"][0]["condition"]["left"]["kind"]]
+    assert words == ["line", "minimum_jerk", "tool", "force"] and all(type(w) is str for w in words)  # plain JSON strings
+
+
+def test_a_kind_given_as_its_word_becomes_the_member_and_a_wrong_word_is_refused():
+    assert plan.FrameSpec("tool").kind is plan.FrameKind.TOOL and plan.WrenchValue("moment", 2, plan.FrameSpec("world")).kind is plan.WrenchKind.MOMENT
+    with pytest.raises(ValueError):
+        plan.FrameSpec("elbow")
+    with pytest.raises(ValueError, match="tool, the world or a fixed pose"):
+        plan.RelativeTarget(Pose(), "captured")
+
+
 angles = st.floats(-3.0, 3.0)
 
 

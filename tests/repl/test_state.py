@@ -9,7 +9,7 @@ from cosmos_lang import load_recording
 from cosmos_lang.lang.api import compile_file
 from cosmos_lang.lang.source import CompileError
 from cosmos_lang.repl.state import ReplSession, where_text
-from cosmos_lang.runtime.outcome import REACHED
+from cosmos_lang.runtime.outcome import SegmentOutcome
 
 START = """tool peg
 start at qdown
@@ -34,7 +34,7 @@ def test_a_file_gives_its_declarations_and_start_not_its_motions(session):
 
 def test_motions_continue_on_one_arm_and_the_saved_program_runs_them_again(session, tmp_path):
     outcome = session.execute("move by trans(0 mm, 0 mm, -20 mm) in world speed 100 mm/s")
-    assert outcome.result.ok and outcome.result.segments[0].outcome == REACHED
+    assert outcome.result.ok and outcome.result.segments[0].outcome == SegmentOutcome.REACHED
     z_after_first = session.tool_pose().position_m[2]
     assert z_after_first == pytest.approx(START_Z := session.arm.setup.arm.tool_pose(np.array(session.arm.start_q_rad))[2, 3] - 0.020, abs=1.5e-3)
     t_after_first = session.arm.t_s
