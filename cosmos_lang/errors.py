@@ -63,3 +63,7 @@ class SimulationError(CosmosError):
 
 class RecordingError(CosmosError):
     """A recording that cannot be written or read (missing, corrupt, another version)."""
+
+
+class PlanFormatError(CosmosError):
+    """A plan's JSON form (a recording's `meta["plan"]`, `cosmos compile --json`) that is not a plan."""

@@ -34,6 +34,17 @@ class Pose:
         object.__setattr__(self, "quat_wxyz", tuple(sign * v / norm for v in q))
 
     @classmethod
+    def from_stored(cls, position_m, quat_wxyz) -> Pose:
+        """The pose with these fields as a `Pose` wrote them (to JSON): kept bit for bit, so a pose read back
+        equals the pose written (normalising a unit quaternion again moves the last bit of one in three).
+        A quaternion that is not such a normal form (not unit, w < 0) is normalised as the constructor does."""
+        pose = cls(position_m, quat_wxyz)
+        stored = tuple(float(v) for v in quat_wxyz)
+        if stored[0] >= 0.0 and all(abs(a - b) <= 4e-16 for a, b in zip(stored, pose.quat_wxyz)):
+            object.__setattr__(pose, "quat_wxyz", stored)
+        return pose
+
+    @classmethod
     def from_matrix(cls, T: np.ndarray) -> Pose:
         T = np.asarray(T, dtype=float)
         return cls(tuple(T[:3, 3]), tuple(quat_from_matrix(T[:3, :3])))

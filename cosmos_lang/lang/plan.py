@@ -15,17 +15,16 @@ string stay as they were, and a dataclass given the string holds the member.
 
 from __future__ import annotations
 
-import dataclasses
 import json
-import math
 from dataclasses import dataclass
-from enum import Enum, StrEnum
+from enum import StrEnum
 from typing import Union
 
 import numpy as np
 
 from cosmos_lang.geometry.pose import Pose
 from cosmos_lang.geometry.shapes import PlacedShape
+from cosmos_lang.lang.plan_json import from_plain, to_plain
 from cosmos_lang.lang.source import Span, code_of, statement_code
 from cosmos_lang.setpoints.compliance import Compliance
 from cosmos_lang.setpoints.motion import MotionLimits
@@ -230,7 +229,7 @@ class Segment:
     profile: Profile  # the time scaling of a line or a joint move
     compliance: Compliance | None  # None: plain motion
     stops: tuple[StopCondition, ...]
-    timeout_s: float
+    timeout_s: float | None  # None: no timeout
     timeout_label: str | None  # the timeout handled by the program (a flag), or None: an error of the run
     timeout_is_end: bool  # a dwell: reaching the timeout is the normal end
     guards: tuple[Guard, ...]
@@ -341,29 +340,14 @@ class Plan:
         return statement_code(lines[span.line - 1 : max(span.line, span.end_line)]) if 1 <= span.line <= len(lines) else ""
 
     def to_dict(self) -> dict:
-        return _plain(self)
+        """The plan as JSON values (lang/plan_json.py): what `cosmos compile --json` prints, a recording keeps."""
+        return to_plain(self)
+
+    @classmethod
+    def from_dict(cls, data: dict) -> Plan:
+        """The plan `to_dict` gave `data` (a recording's `meta["plan"]`); `PlanFormatError` if it is not one."""
+        return from_plain(data, cls, "plan")
 
     def to_json(self) -> str:
         return json.dumps(self.to_dict(), indent=1)
 
-
-def _plain(value):
-    """Dataclasses to dicts (with their type), poses to position + quaternion, for JSON."""
-    if isinstance(value, Pose):
-        return {"position_m": list(value.position_m), "quat_wxyz": list(value.quat_wxyz)}
-    if dataclasses.is_dataclass(value) and not isinstance(value, type):
-        out = {"type": type(value).__name__}
-        for f in dataclasses.fields(value):
-            out[f.name] = _plain(getattr(value, f.name))
-        return out
-    if isinstance(value, Enum):
-        return value.value
-    if isinstance(value, (list, tuple)):
-        return [_plain(v) for v in value]
-    if isinstance(value, dict):
-        return {str(k): _plain(v) for k, v in value.items()}
-    if isinstance(value, np.ndarray):
-        return value.tolist()
-    if isinstance(value, float) and not math.isfinite(value):
-        return str(value)
-    return value

@@ -2,8 +2,8 @@
 
 No meshcat here: plain values, drawn by `cosmos_lang.viz.meshcat_scene`.
 
-Everything comes from a plan dict (`Plan.to_dict()`, or a recording's
-`meta["plan"]`), so a replay needs nothing but the recording. The arm and tool
+Everything comes from the plan (a recording's `meta["plan"]` read back with
+`Plan.from_dict`), so a replay needs nothing but the recording. The arm and tool
 shapes are the plant's (`ArmParams`, `sized_tool`, placed with
 `cosmos_lang.robot.kinematic_tree` as `cosmos_lang.plant.arm_spec` does), in
 the plant's colours. Each obstacle part gets a fainter *shell*: the part
@@ -36,6 +36,7 @@ from cosmos_lang.geometry.shapes import (
     Sphere,
 )
 from cosmos_lang.geometry.transforms import matrix_from_quat
+from cosmos_lang.lang.plan import JointTarget, Plan, PoseTarget, Segment
 from cosmos_lang.plant.geoms import ARM_RGBA, BASE_RGBA, TOOL_RGBA
 from cosmos_lang.plant.scene import FIXTURE_RGBA, OBSTACLE_RGBA
 from cosmos_lang.robot.kinematic_tree import (
@@ -46,6 +47,7 @@ from cosmos_lang.robot.kinematic_tree import (
 from cosmos_lang.resources import sim_file
 from cosmos_lang.robot.params import ArmParams, Tool, load_arm_params
 from cosmos_lang.robot.tools import sized_tool
+from cosmos_lang.setpoints.obstacles import Obstacle, Waypoints
 
 TOOL_BODY = "tool"
 
@@ -77,7 +79,6 @@ def body_poses(params: ArmParams, q_rad) -> dict[str, np.ndarray]:
 
 
 SHELL_ALPHA = 0.12  # the rho0 shell: the obstacle's colour, much fainter
-SHAPES = {cls.__name__: cls for cls in (Box, Cylinder, Capsule, Sphere, Cone)}
 
 
 @dataclass(frozen=True)
@@ -132,19 +133,6 @@ class SceneView:
         return dict(self.compliance).get(int(instruction))
 
 
-def pose_of(d: dict) -> Pose:
-    return Pose(tuple(d["position_m"]), tuple(d["quat_wxyz"]))
-
-
-def shape_of(d: dict) -> Shape:
-    fields = {k: (tuple(v) if isinstance(v, list) else v) for k, v in d.items() if k != "type"}
-    return SHAPES[d["type"]](**fields)
-
-
-def parts_of(parts: list[dict]) -> tuple[PlacedShape, ...]:
-    return tuple(PlacedShape(shape_of(p["shape"]), pose_of(p["pose"])) for p in parts)
-
-
 def shell(placed: PlacedShape, rho0_m: float) -> PlacedShape:
     """A primitive containing every point within `rho0_m` of `placed` (equal to that set for spheres, capsules).
 
@@ -171,11 +159,11 @@ def shell(placed: PlacedShape, rho0_m: float) -> PlacedShape:
     raise TypeError(f"no shell for {type(shape).__name__}")
 
 
-def _start_pose(obstacle: dict) -> Pose:
-    motion = obstacle.get("motion")
-    if motion and motion.get("type") == "Waypoints":
-        return pose_of(motion["poses"][0])
-    return pose_of(obstacle["pose"])
+def _start_pose(obstacle: Obstacle) -> Pose:
+    """Where the obstacle is at t = 0 (a path starts at its first pose, whatever the declared one)."""
+    if isinstance(obstacle.motion, Waypoints):
+        return obstacle.motion.poses[0]
+    return obstacle.pose
 
 
 def arm_items(params: ArmParams, tool: Tool) -> list[VisualItem]:
@@ -227,41 +215,39 @@ def floor_view(params: ArmParams, tool: Tool, world_file: str | Path | None = No
     return FloorView(z, float(min(wanted, plane_half)))
 
 
-def scene_view(plan: dict, params: ArmParams | None = None) -> SceneView:
-    """The scene of a plan dict (`Plan.to_dict()` or a recording's meta["plan"])."""
+def scene_view(plan: Plan, params: ArmParams | None = None) -> SceneView:
+    """The scene of `plan` (for a recording's, `Plan.from_dict(recording.meta["plan"])`)."""
     params = params if params is not None else load_arm_params()
-    tool = sized_tool(params, plan["tool"]["name"], **dict(plan["tool"].get("options", [])))
+    tool = sized_tool(params, plan.tool.name, **dict(plan.tool.options))
     items = arm_items(params, tool)
     obstacles = []
-    for obstacle in plan.get("obstacles", []):
-        name, rho0 = obstacle["name"], float(obstacle["rho0_m"])
-        group = f"obstacles/{name}"
-        for k, placed in enumerate(parts_of(obstacle["parts"])):
+    for obstacle in plan.obstacles:
+        group = f"obstacles/{obstacle.name}"
+        for k, placed in enumerate(obstacle.parts):
             items.append(VisualItem(group, f"part_{k}", placed.shape, placed.pose, OBSTACLE_RGBA))
-            inflated = shell(placed, rho0)
+            inflated = shell(placed, obstacle.rho0_m)
             shell_rgba = (*OBSTACLE_RGBA[:3], SHELL_ALPHA)
             items.append(VisualItem(group, f"shell_{k}", inflated.shape, inflated.pose, shell_rgba))
-        obstacles.append(ObstacleView(name, _start_pose(obstacle), obstacle.get("motion") is not None))
+        obstacles.append(ObstacleView(obstacle.name, _start_pose(obstacle), obstacle.moving))
     fixtures = []
-    for fixture in plan.get("fixtures", []):
-        group = f"fixtures/{fixture['name']}"
-        items += [VisualItem(group, f"part_{k}", p.shape, p.pose, FIXTURE_RGBA)
-                  for k, p in enumerate(parts_of(fixture["parts"]))]
-        fixtures.append((fixture["name"], pose_of(fixture["pose"])))
+    for fixture in plan.fixtures:
+        group = f"fixtures/{fixture.name}"
+        items += [VisualItem(group, f"part_{k}", p.shape, p.pose, FIXTURE_RGBA) for k, p in enumerate(fixture.parts)]
+        fixtures.append((fixture.name, fixture.pose))
     goals, compliance = [], []
-    for index, instruction in enumerate(plan.get("instructions", [])):
-        if instruction.get("type") != "Segment":
+    for index, instruction in enumerate(plan.instructions):
+        if not isinstance(instruction, Segment):
             continue
-        target = instruction.get("target") or {}
-        if target.get("type") == "PoseTarget":
-            goals.append(pose_of(target["pose"]))
-        elif target.get("type") == "JointTarget":
-            T_world_flange = body_poses(params, target["q_rad"])[TOOL_BODY]
-            goals.append(Pose.from_matrix(T_world_flange @ tool.T_flange_tool_point.matrix()))
-        if instruction.get("compliance"):
-            c = instruction["compliance"]
-            compliance.append((index, ComplianceView(pose_of(c["frame"]), bool(c["attached_to_tool"]))))
-    return SceneView(params, tool, tuple(plan["start_q_rad"]), tuple(items), tuple(obstacles), tuple(fixtures),
+        match instruction.target:
+            case PoseTarget(pose=pose):
+                goals.append(pose)
+            case JointTarget(q_rad=q_rad):
+                T_world_flange = body_poses(params, q_rad)[TOOL_BODY]
+                goals.append(Pose.from_matrix(T_world_flange @ tool.T_flange_tool_point.matrix()))
+        if instruction.compliance is not None:
+            c = instruction.compliance
+            compliance.append((index, ComplianceView(c.frame, c.attached_to_tool)))
+    return SceneView(params, tool, tuple(plan.start_q_rad), tuple(items), tuple(obstacles), tuple(fixtures),
                      tuple(goals), tuple(compliance), floor_view(params, tool))
 
 

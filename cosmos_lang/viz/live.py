@@ -14,6 +14,7 @@ import time
 
 import numpy as np
 
+from cosmos_lang.lang.plan import Plan
 from cosmos_lang.viz.errors import VizError
 from cosmos_lang.viz.geometry import (
     SceneView,
@@ -74,9 +75,9 @@ class LiveView:
         """The meshcat `Visualizer` of this view (to draw more into it, e.g. a replay)."""
         return self._vis
 
-    def show_plan(self, plan) -> None:
-        """(Re)draw the scene of `plan` (a `Plan` or its dict): the arm at its start, obstacles, fixtures, goals."""
-        self._view = scene_view(plan if isinstance(plan, dict) else plan.to_dict())
+    def show_plan(self, plan: Plan) -> None:
+        """(Re)draw the scene of `plan`: the arm at its start, obstacles, fixtures, goals."""
+        self._view = scene_view(plan)
         self._trail = []
         self._guarded(lambda: (draw_scene(self._vis, self._view), place_state(self._vis, initial_state(self._view))))
 

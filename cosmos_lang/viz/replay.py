@@ -6,7 +6,8 @@ from pathlib import Path
 
 import numpy as np
 
-from cosmos_lang.errors import RecordingError
+from cosmos_lang.errors import PlanFormatError, RecordingError
+from cosmos_lang.lang.plan import Plan
 from cosmos_lang.recording.recording import Recording
 from cosmos_lang.viz.geometry import recording_row, scene_view, state_from_row
 from cosmos_lang.viz.meshcat_scene import (
@@ -33,15 +34,25 @@ def frame_ticks(time_s: np.ndarray, fps: float) -> np.ndarray:
     return np.clip(np.searchsorted(time_s, frames + 1e-9, side="right") - 1, 0, len(time_s) - 1)
 
 
+def recorded_plan(recording: Recording) -> Plan:
+    """The plan the recording's run executed (its `meta["plan"]`); a `RecordingError` if it has none it can read."""
+    stored = recording.meta.get("plan")
+    if not isinstance(stored, dict):
+        raise RecordingError("the recording has no plan in its meta: it cannot be replayed",
+                             hint="record it again with this version of cosmos")
+    try:
+        return Plan.from_dict(stored)
+    except PlanFormatError as exc:
+        where = f" (at {exc.where})" if exc.where else ""
+        raise RecordingError(f"its plan cannot be read back{where}: {exc.message}", hint=exc.hint or
+                             "the recording was written by another version of COSMOS; record the run again") from None
+
+
 def replay_into(vis, recording: Recording, fps: float = DEFAULT_FPS, *, play: bool = True):
     """Draw the recording's scene into `vis` and give it the run as an animation; returns the Animation."""
     from meshcat.animation import Animation
 
-    plan = recording.meta.get("plan")
-    if not isinstance(plan, dict):
-        raise RecordingError("the recording has no plan in its meta: it cannot be replayed",
-                             hint="record it again with this version of cosmos")
-    view = scene_view(plan)
+    view = scene_view(recorded_plan(recording))
     channels = {name: recording.channels[name] for name in STATE_CHANNELS if name in recording.channels}
     ticks = frame_ticks(recording.channels["time_s"], fps)
     set_camera(vis)

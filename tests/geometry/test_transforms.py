@@ -88,6 +88,18 @@ def test_pose_normalises_its_quaternion_to_one_representative():
     assert Pose((0, 0, 0), (-2.0, 0, 0, 0)) == Pose()
 
 
+@given(st.tuples(coords, coords, coords), unit_quats)
+def test_a_pose_read_back_from_its_fields_is_the_pose_bit_for_bit(p, q):
+    """What JSON keeps of a pose gives it back exactly (normalising again would move last bits)."""
+    pose = Pose(p, q)
+    assert Pose.from_stored(list(pose.position_m), list(pose.quat_wxyz)) == pose
+
+
+def test_a_stored_quaternion_that_is_no_pose_s_normal_form_is_normalised():
+    assert Pose.from_stored([0, 0, 0], [-2.0, 0, 0, 0]) == Pose()
+    assert Pose.from_stored([1, 2, 3], [0.0, 0.0, 0.0, 3.0]).quat_wxyz == (0.0, 0.0, 0.0, 1.0)
+
+
 @given(st.floats(-np.pi, np.pi), st.floats(-np.pi / 2, np.pi / 2), st.floats(-np.pi, np.pi))
 def test_rpy_round_trips_through_the_matrix(roll, pitch, yaw):
     from cosmos_lang.geometry.transforms import rpy_from_matrix, rpy_matrix

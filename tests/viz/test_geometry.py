@@ -56,7 +56,7 @@ def plant_and_view(scene_plan):
     data = mujoco.MjData(model)
     data.qpos[:] = scene_plan.start_q_rad
     mujoco.mj_kinematics(model, data)
-    return model, data, scene_view(scene_plan.to_dict(), params)
+    return model, data, scene_view(scene_plan, params)
 
 
 def group_pose(view, group: str) -> np.ndarray:
@@ -175,8 +175,11 @@ def test_goals_moving_obstacles_and_a_recording_give_the_same_scene(scene_plan, 
     np.testing.assert_allclose(joint_target.matrix(), T, atol=1e-12)
     import json
 
-    again = scene_view(json.loads(scene_plan.to_json()), view.params)  # what a recording's meta holds
-    assert again.items == view.items and again.goals == view.goals and again.obstacles == view.obstacles
+    from cosmos_lang.lang.plan import Plan
+
+    stored = Plan.from_dict(json.loads(scene_plan.to_json()))  # what a recording's meta holds, read back
+    again = scene_view(stored, view.params)
+    assert again.items == view.items and again.goals == view.goals and again.obstacles == view.obstacles  # bit for bit
 
 
 # ---------------------------------------------------------------- body poses for q
@@ -235,7 +238,7 @@ def a_row(view, instruction: int) -> dict:
 
 def test_a_row_poses_the_arm_the_moving_obstacle_and_the_compliance_frame_on_the_tool():
     plan = compile_source(COMPLIANT, "c.cos")
-    view = scene_view(plan.to_dict())
+    view = scene_view(plan)
     [(index, compliance)] = view.compliance  # the one compliant motion, in the tool frame
     assert compliance.attached_to_tool
     row = a_row(view, index)
@@ -254,7 +257,7 @@ def test_a_row_poses_the_arm_the_moving_obstacle_and_the_compliance_frame_on_the
 
 
 def test_the_state_before_the_run_is_the_plans_start(scene_plan):
-    view = scene_view(scene_plan.to_dict())
+    view = scene_view(scene_plan)
     state = initial_state(view)
     np.testing.assert_allclose(dict(state.bodies)["tool"], body_poses(view.params, scene_plan.start_q_rad)["tool"])
     assert [name for name, _ in state.obstacles] == [o.name for o in scene_plan.obstacles]

@@ -27,7 +27,7 @@ from cosmos_lang.viz.windows import StaticWindow
 def drawn(scene_plan):
     window = StaticWindow()
     vis = meshcat.Visualizer(window=window)
-    view = scene_view(scene_plan.to_dict())
+    view = scene_view(scene_plan)
     draw_scene(vis, view)
     place_state(vis, initial_state(view))
     return window, view
