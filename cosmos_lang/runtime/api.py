@@ -13,6 +13,7 @@ from pathlib import Path
 from cosmos_lang.lang.api import compile_file
 from cosmos_lang.lang.plan import Plan
 from cosmos_lang.recording.files import Existing
+from cosmos_lang.recording.meta import RunStamp
 from cosmos_lang.recording.recording import Recording
 from cosmos_lang.runtime.executor import DEFAULT_DURATION_LIMIT_S, Executor
 from cosmos_lang.runtime.outcome import RunResult
@@ -30,13 +31,11 @@ def run_plan(plan: Plan, *, record: str | Path | None = None, existing: Existing
     `speed`: simulated seconds per wall-clock second (None: as fast as it goes; `realtime` is 1.0).
     `observers`: objects with `tick(t_s, recorder)`, called every servo tick (a live view).
     """
-    started = datetime.now(timezone.utc)
-    executor = Executor(plan, duration_limit_s=duration_limit_s, realtime=realtime, speed=speed, on_tick=on_tick,
-                        on_print=on_print, observers=observers)
-    result, recording = executor.run()
     # which run this is: two runs of one program differ here, whatever their files are called
-    recording.meta["run"] = {"started_utc": started.isoformat(timespec="milliseconds"), "pid": os.getpid(),
-                             "host": socket.gethostname()}
+    stamp = RunStamp(datetime.now(timezone.utc).isoformat(timespec="milliseconds"), os.getpid(), socket.gethostname())
+    executor = Executor(plan, duration_limit_s=duration_limit_s, realtime=realtime, speed=speed, on_tick=on_tick,
+                        on_print=on_print, observers=observers, stamp=stamp)
+    result, recording = executor.run()
     if record is not None:
         with _signals_held():
             result.recording_path = str(recording.save(record, existing=existing))

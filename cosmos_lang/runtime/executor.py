@@ -21,6 +21,7 @@ from cosmos_lang.control import kernel_layout as K
 from cosmos_lang.errors import CosmosError
 from cosmos_lang.geometry.pose import Pose
 from cosmos_lang.lang import plan as P
+from cosmos_lang.recording.meta import RecordingMeta, RunStamp
 from cosmos_lang.recording.recording import Recording
 from cosmos_lang.robot.params import ArmParams
 from cosmos_lang.runtime import outcome as O
@@ -50,7 +51,8 @@ class Executor:
     `resume` (what `carried()` returned after an earlier run on that arm) goes on from
     that run's servo state: the sensor's bias, a selection blending out of a compliance
     block in its frame, a force axis fading its desired wrench; `flags` are the labels
-    earlier runs set (`until ... as NAME`), as the program's `if NAME` will read them.
+    earlier runs set (`until ... as NAME`), as the program's `if NAME` will read them;
+    `stamp` says which run this is, in the recording's meta (`runtime.api.run_plan` gives one).
     """
 
     def __init__(
@@ -70,6 +72,7 @@ class Executor:
         settle: bool = True,
         resume: tuple | None = None,
         flags: dict[str, bool] | None = None,
+        stamp: RunStamp | None = None,
     ):
         if not duration_limit_s > 0:
             raise CosmosError(f"the duration limit must be > 0 s, got {duration_limit_s}")
@@ -84,6 +87,7 @@ class Executor:
         self.on_print = on_print
         self.on_result = on_result  # each SegmentResult and ExpectationResult as it comes (the REPL's report)
         self.settle = settle
+        self.stamp = stamp
         self.runner = SegmentRunner(self, duration_limit_s, speed, on_tick, observers, start_time_s)
         if resume is not None:
             self.runner.state, self.runner.compliance = resume
@@ -206,23 +210,10 @@ class Executor:
         if event is not None:
             self._event(event, pc, message)
 
-    def _meta(self) -> dict:
-        plan = self.plan
-        return {
-            "cosmos_version": __version__,
-            "program": plan.filename,
-            "source": plan.source,
-            "include_sources": [list(pair) for pair in plan.include_sources],
-            "plan": plan.to_dict(),
-            "obstacle_names": [o.name for o in plan.obstacles],
-            "fixture_names": [f.name for f in plan.fixtures],
-            "servo_rate_hz": plan.controller.servo_rate_hz,
-            "parameter_rate_hz": plan.controller.parameter_rate_hz,
-            "status": self.result.status,
-            "message": self.result.message,
-            "traceback": self.result.traceback,
-            "summary": self.result.to_dict(),
-        }
+    def _meta(self) -> RecordingMeta:
+        r = self.result
+        return RecordingMeta.of(self.plan, cosmos_version=__version__, status=r.status, message=r.message,
+                                traceback=r.traceback, summary=r.to_dict(), run=self.stamp)
 
 
 def sensed_from(out: np.ndarray, sensed: Sensed) -> None:

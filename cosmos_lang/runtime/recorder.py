@@ -15,6 +15,7 @@ from enum import StrEnum
 import numpy as np
 
 from cosmos_lang.control import kernel_layout as K
+from cosmos_lang.recording.meta import RecordingMeta
 from cosmos_lang.recording.recording import CHANNELS, Recording
 from cosmos_lang.setpoints.obstacles import Obstacle
 
@@ -130,5 +131,5 @@ class Recorder:
             return None
         return {name: array[0] for name, array in self.channels(self.n - 1, self.n).items()}
 
-    def recording(self, expectations: list[dict], meta: dict) -> Recording:
-        return Recording(self.channels(), list(self.events), list(expectations), dict(meta))
+    def recording(self, expectations: list[dict], meta: RecordingMeta) -> Recording:
+        return Recording(self.channels(), list(self.events), list(expectations), meta.to_dict())

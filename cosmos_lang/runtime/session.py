@@ -9,6 +9,7 @@ current joint angles. `concatenate` joins the runs' recordings into one that
 
 from __future__ import annotations
 
+import dataclasses
 import json
 from dataclasses import dataclass
 
@@ -16,11 +17,12 @@ import numpy as np
 
 from cosmos_lang import __version__
 from cosmos_lang.lang.plan import Plan
+from cosmos_lang.recording.meta import RecordingMeta
 from cosmos_lang.recording.recording import CHANNELS, Recording
 from cosmos_lang.robot.params import ArmParams
 from cosmos_lang.runtime.build import Setup, build
 from cosmos_lang.runtime.executor import DEFAULT_DURATION_LIMIT_S, Executor
-from cosmos_lang.runtime.outcome import RunResult
+from cosmos_lang.runtime.outcome import RunResult, RunStatus
 
 OBSTACLE_CHANNELS = ("clearance_m", "obstacle_position_m", "obstacle_quat_wxyz")
 
@@ -112,15 +114,16 @@ class ArmSession:
         return result, recording
 
 
-def _union(dicts_lists) -> list[dict]:
-    out: dict[str, dict] = {}
-    for dicts in dicts_lists:
-        for d in dicts:
-            out.setdefault(d["name"], d)
-    return list(out.values())
+def _union(groups) -> tuple:
+    """The named things (obstacles, fixtures) of every group, the first of each name."""
+    out: dict[str, object] = {}
+    for group in groups:
+        for thing in group:
+            out.setdefault(thing.name, thing)
+    return tuple(out.values())
 
 
-def concatenate(pieces: list[Piece], *, program: str, source: str, start_q_rad, status: str, message: str) -> Recording:
+def concatenate(pieces: list[Piece], *, program: str, source: str, start_q_rad, status: RunStatus, message: str) -> Recording:
     """The pieces as one recording: channels end to end, obstacles the union of theirs (by name).
 
     An obstacle absent from a piece has infinite clearance there and sits at its declared pose.
@@ -128,13 +131,14 @@ def concatenate(pieces: list[Piece], *, program: str, source: str, start_q_rad, 
     """
     if not pieces:
         raise ValueError("concatenate needs at least one piece")
-    plans = [p.recording.meta["plan"] for p in pieces]
-    obstacles = _union(plan["obstacles"] for plan in plans)
-    names = [o["name"] for o in obstacles]
+    metas = [RecordingMeta.from_dict(p.recording.meta) for p in pieces]
+    plans = [m.plan for m in metas]
+    obstacles = _union(plan.obstacles for plan in plans)
+    names = [o.name for o in obstacles]
     channels: dict[str, list[np.ndarray]] = {name: [] for name in CHANNELS}
     events: list[dict] = []
     expectations: list[dict] = []
-    instructions: list = []
+    instructions: tuple = ()
     for piece, plan in zip(pieces, plans):
         rec, offset, n = piece.recording, len(instructions), piece.recording.ticks
         for name in CHANNELS:
@@ -145,11 +149,11 @@ def concatenate(pieces: list[Piece], *, program: str, source: str, start_q_rad, 
         position = np.zeros((n, len(names), 3))
         quat = np.zeros((n, len(names), 4))
         for j, obstacle in enumerate(obstacles):
-            if obstacle["name"] in here:
-                i = here.index(obstacle["name"])
+            if obstacle.name in here:
+                i = here.index(obstacle.name)
                 clearance[:, j], position[:, j], quat[:, j] = rec.clearance_m[:, i], rec.obstacle_position_m[:, i], rec.obstacle_quat_wxyz[:, i]
             else:
-                position[:, j], quat[:, j] = obstacle["pose"]["position_m"], obstacle["pose"]["quat_wxyz"]
+                position[:, j], quat[:, j] = obstacle.pose.position_m, obstacle.pose.quat_wxyz
         channels["clearance_m"].append(clearance)
         channels["obstacle_position_m"].append(position)
         channels["obstacle_quat_wxyz"].append(quat)
@@ -161,26 +165,16 @@ def concatenate(pieces: list[Piece], *, program: str, source: str, start_q_rad, 
                 shifted["instruction"] += offset
             events.append(shifted)
         expectations += [dict(e, line=piece.line(int(e["line"]))) for e in rec.expectations]
-        instructions += plan["instructions"]
+        instructions += plan.instructions
     joined = {name: np.concatenate(parts) for name, parts in channels.items()}
-    plan = dict(plans[-1], obstacles=obstacles, fixtures=_union(p["fixtures"] for p in plans), instructions=instructions,
-                start_q_rad=list(start_q_rad))
-    last = pieces[-1].recording.meta
-    meta = {
-        "cosmos_version": __version__,
-        "program": program,
-        "source": source,
-        "include_sources": [],
-        "plan": plan,
-        "obstacle_names": names,
-        "fixture_names": [f["name"] for f in plan["fixtures"]],
-        "servo_rate_hz": last["servo_rate_hz"],
-        "parameter_rate_hz": last["parameter_rate_hz"],
-        "status": status,
-        "message": message,
+    # the last run's scene and controller, with every obstacle and fixture of the session
+    plan = dataclasses.replace(plans[-1], obstacles=obstacles, fixtures=_union(p.fixtures for p in plans),
+                               instructions=instructions, start_q_rad=tuple(start_q_rad))
+    meta = RecordingMeta.of(
+        plan, cosmos_version=__version__, program=program, source=source, include_sources=(), status=status,
+        message=message,
         # the bugs in COSMOS that ended inputs of the session (each piece keeps its own), or None
-        "traceback": "\n".join(t for p in pieces if (t := p.recording.meta.get("traceback"))) or None,
-        "summary": {"segments": [s for p in pieces for s in p.recording.meta["summary"].get("segments", [])],
-                    "expectations": expectations},
-    }
-    return Recording(joined, events, expectations, meta)
+        traceback="\n".join(t for m in metas if (t := m.traceback)) or None,
+        summary={"segments": [s for m in metas for s in m.summary.get("segments", [])], "expectations": expectations},
+    )
+    return Recording(joined, events, expectations, meta.to_dict())

@@ -25,6 +25,7 @@ from cosmos_lang import load_recording
 from cosmos_lang.geometry.pose import Pose
 from cosmos_lang.lang import plan as P
 from cosmos_lang.lang.plan import Plan
+from cosmos_lang.recording.meta import RecordingMeta
 from cosmos_lang.setpoints.task import TaskSpace
 from cosmos_lang.viz.geometry import scene_view
 from cosmos_lang.viz.replay import recorded_plan, replay_into
@@ -46,6 +47,9 @@ def test_an_old_recording_gives_its_plan_back_whole(path):
     assert json.loads(json.dumps(plan.to_dict())) == stored  # nothing lost, nothing added
     assert [o.name for o in plan.obstacles] == recording.obstacle_names
     assert len(plan.instructions) > max(recording.instruction)  # the channels index its instructions
+    meta = RecordingMeta.from_dict(recording.meta)
+    assert json.loads(json.dumps(meta.to_dict())) == recording.meta and list(meta.to_dict()) == list(recording.meta)
+    assert (meta.run is None) == path.name.startswith("repl")  # `cosmos run` stamps its recordings; a session does not
 
 
 def test_the_old_plan_has_typed_kinds_and_poses():
