@@ -130,42 +130,50 @@ class Executor:
         return r, self.recorder.recording([vars(e) for e in r.expectations], self._meta())
 
     def _instructions(self) -> None:
+        """Run the plan from its first instruction until it ends, fails or stops."""
         instructions, pc = self.plan.instructions, 0
-        while pc < len(instructions):
-            instruction = instructions[pc]
+        while pc is not None and pc < len(instructions):
             self.runner.instruction = pc
-            if isinstance(instruction, P.Segment):
-                result = self.runner.run(pc, instruction)
-                self.result.segments.append(result)
-                if self.on_result is not None:
-                    self.on_result(result)
-                if result.failed:
-                    # the segment's `end` event says how it ended: no event of the run's end
-                    if result.outcome == SegmentOutcome.INTERRUPTED:  # not "INTERRUPTED: line 3: interrupted: Ctrl-C"
-                        self._fail(RunStatus.INTERRUPTED, f"stopped at line {result.line} by {result.detail}", pc, None)
-                    else:
-                        self._fail(RunStatus.FAILED, f"line {result.line}: {result.outcome}: {result.detail}", pc, None)
-                    return
-            elif isinstance(instruction, P.Branch):
-                if not predicate(instruction.condition)(self.runner.sensed):
-                    pc = instruction.target
-                    continue
-            elif isinstance(instruction, P.Jump):
-                pc = instruction.target
-                continue
-            elif isinstance(instruction, P.Capture):
-                self.runner.sensed.captured[instruction.name] = self.runner.measured_pose()
-                self._event(EventKind.CAPTURE, pc, f"here {instruction.name}")
-            elif isinstance(instruction, P.Expect):
+            pc = self._step(pc, instructions[pc])
+
+    def _step(self, pc: int, instruction: P.Instruction) -> int | None:
+        """Run instruction `pc`; the index of the next one, or None if the run ends here."""
+        match instruction:
+            case P.Segment():
+                return self._segment(pc, instruction)
+            case P.Branch(condition=condition, target=target):
+                return pc + 1 if predicate(condition)(self.runner.sensed) else target
+            case P.Jump(target=target):
+                return target
+            case P.Capture(name=name):
+                self.runner.sensed.captured[name] = self.runner.measured_pose()
+                self._event(EventKind.CAPTURE, pc, f"here {name}")
+            case P.Expect():
                 self._expect(pc, instruction)
-            elif isinstance(instruction, P.Print):
+            case P.Print():
                 self._print(pc, instruction)
-            elif isinstance(instruction, P.Halt):
-                self._fail(RunStatus.FAILED, f"line {instruction.span.line}: the program stopped (`stop`)", pc, EventKind.STOP)
-                return
-            pc += 1
+            case P.Halt(span=span):
+                self._fail(RunStatus.FAILED, f"line {span.line}: the program stopped (`stop`)", pc, EventKind.STOP)
+                return None
+            case _:  # an instruction the compiler makes and the executor does not know: a bug of ours
+                raise TypeError(f"the executor has no case for a {type(instruction).__name__} instruction")
+        return pc + 1
 
     # ------------------------------------------------------------ instructions
+    def _segment(self, pc: int, segment: P.Segment) -> int | None:
+        result = self.runner.run(pc, segment)
+        self.result.segments.append(result)
+        if self.on_result is not None:
+            self.on_result(result)
+        if not result.failed:
+            return pc + 1
+        # the segment's `end` event says how it ended: no event of the run's end
+        if result.outcome == SegmentOutcome.INTERRUPTED:  # not "INTERRUPTED: line 3: interrupted: Ctrl-C"
+            self._fail(RunStatus.INTERRUPTED, f"stopped at line {result.line} by {result.detail}", pc, None)
+        else:
+            self._fail(RunStatus.FAILED, f"line {result.line}: {result.outcome}: {result.detail}", pc, None)
+        return None
+
     def _expect(self, pc: int, e: P.Expect) -> None:
         sensed = self.runner.sensed
         passed = bool(predicate(e.condition)(sensed))
@@ -176,21 +184,22 @@ class Executor:
         self._event(EventKind.EXPECT, pc, f"{e.text}: {'ok' if passed else 'FAILED'} ({result.observed})", passed=passed)
 
     def _print(self, pc: int, p: P.Print) -> None:
-        parts = []
+        parts, sensed = [], self.runner.sensed
         for item in p.items:
-            if isinstance(item, str):
-                parts.append(item)
-            elif isinstance(item, P.PrintCondition):
-                parts.append(str(predicate(item.condition)(self.runner.sensed)).lower())
-            elif isinstance(item, P.CapturedTarget):
-                pose = resolve_pose(item, self.runner.sensed.captured)
-                parts.append("frame at (" + ", ".join(f"{1e3 * v:.1f}" for v in pose.position) + ") mm")
-            else:
-                value = reader(item)(self.runner.sensed)
-                if isinstance(item, (P.DistanceValue, P.ClearanceValue, P.PositionValue)):
-                    parts.append(f"{value * 1e3:.1f} mm")
-                else:
-                    parts.append(f"{value:.2f} {'N' if item.kind is P.WrenchKind.FORCE else 'N m'}")
+            match item:
+                case str():
+                    parts.append(item)
+                case P.PrintCondition(condition=condition):
+                    parts.append(str(predicate(condition)(sensed)).lower())
+                case P.CapturedTarget():
+                    pose = resolve_pose(item, sensed.captured)
+                    parts.append("frame at (" + ", ".join(f"{1e3 * v:.1f}" for v in pose.position) + ") mm")
+                case P.DistanceValue() | P.ClearanceValue() | P.PositionValue():
+                    parts.append(f"{reader(item)(sensed) * 1e3:.1f} mm")
+                case P.WrenchValue(kind=kind):
+                    parts.append(f"{reader(item)(sensed):.2f} {'N' if kind is P.WrenchKind.FORCE else 'N m'}")
+                case _:
+                    raise TypeError(f"print has no case for a {type(item).__name__}")
         text = " ".join(parts)
         self.result.printed.append(text)
         self._event(EventKind.PRINT, pc, text)

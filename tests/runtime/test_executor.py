@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 from pathlib import Path
 
 import numpy as np
@@ -164,6 +165,18 @@ def test_a_bug_inside_a_run_is_one_line_with_its_traceback_kept_in_the_result_an
     assert loaded.line[-1] == 3
     fault = loaded.events[-1]
     assert (fault["kind"], fault["line"], fault["message"]) == ("fault", 3, line)
+
+
+def test_an_instruction_the_executor_has_no_case_for_is_a_bug_not_a_silent_skip(tmp_path):
+    @dataclasses.dataclass(frozen=True)
+    class Teleport:  # what a compiler ahead of its executor would emit
+        span: object
+
+    plan = compile_source("tool peg\nstart at qdown\nwait 10 ms\nprint \"after\"\n", "t.cos")
+    plan = dataclasses.replace(plan, instructions=(plan.instructions[0], Teleport(plan.instructions[0].span), plan.instructions[1]))
+    result, _ = run_plan(plan)
+    assert result.status == "failed" and result.printed == []  # the run stopped there
+    assert result.message == "internal error (a bug in COSMOS): TypeError: the executor has no case for a Teleport instruction"
 
 
 def test_a_run_without_a_bug_keeps_no_traceback(tmp_path):
