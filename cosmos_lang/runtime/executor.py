@@ -21,12 +21,14 @@ from cosmos_lang.control import kernel_layout as K
 from cosmos_lang.errors import CosmosError
 from cosmos_lang.geometry.pose import Pose
 from cosmos_lang.lang import plan as P
+from cosmos_lang.recording.meta import RecordingMeta, RunStamp
 from cosmos_lang.recording.recording import Recording
 from cosmos_lang.robot.params import ArmParams
 from cosmos_lang.runtime import outcome as O
+from cosmos_lang.runtime.outcome import SegmentOutcome, RunStatus
 from cosmos_lang.runtime.build import Setup, build
 from cosmos_lang.runtime.conditions import Sensed, observed, predicate, reader, shown
-from cosmos_lang.runtime.recorder import Recorder
+from cosmos_lang.runtime.recorder import EventKind, Recorder
 from cosmos_lang.runtime.segment_runner import SegmentRunner
 from cosmos_lang.runtime.servo_loop import ServoLoop
 from cosmos_lang.runtime.targets import resolve_pose
@@ -49,7 +51,8 @@ class Executor:
     `resume` (what `carried()` returned after an earlier run on that arm) goes on from
     that run's servo state: the sensor's bias, a selection blending out of a compliance
     block in its frame, a force axis fading its desired wrench; `flags` are the labels
-    earlier runs set (`until ... as NAME`), as the program's `if NAME` will read them.
+    earlier runs set (`until ... as NAME`), as the program's `if NAME` will read them;
+    `stamp` says which run this is, in the recording's meta (`runtime.api.run_plan` gives one).
     """
 
     def __init__(
@@ -69,6 +72,7 @@ class Executor:
         settle: bool = True,
         resume: tuple | None = None,
         flags: dict[str, bool] | None = None,
+        stamp: RunStamp | None = None,
     ):
         if not duration_limit_s > 0:
             raise CosmosError(f"the duration limit must be > 0 s, got {duration_limit_s}")
@@ -83,12 +87,13 @@ class Executor:
         self.on_print = on_print
         self.on_result = on_result  # each SegmentResult and ExpectationResult as it comes (the REPL's report)
         self.settle = settle
+        self.stamp = stamp
         self.runner = SegmentRunner(self, duration_limit_s, speed, on_tick, observers, start_time_s)
         if resume is not None:
             self.runner.state, self.runner.compliance = resume
         if flags:
             self.runner.sensed.flags.update(flags)
-        self.result = O.RunResult(program=plan.filename, status="success", message="")
+        self.result = O.RunResult(program=plan.filename, status=RunStatus.SUCCESS, message="")
 
     def carried(self) -> tuple:
         """What a following run on the same arm resumes from (`Executor(..., resume=...)`)."""
@@ -103,66 +108,75 @@ class Executor:
                 self.runner.start()
             self._instructions()
         except KeyboardInterrupt as stop:  # Ctrl-C, or SIGTERM/SIGHUP raised as one by cli/interrupts.py (named in str)
-            self._fail("interrupted", f"interrupted ({stop or 'Ctrl-C'})", self.runner.instruction)
+            self._fail(RunStatus.INTERRUPTED, f"interrupted ({stop or 'Ctrl-C'})", self.runner.instruction, EventKind.INTERRUPTED)
         except CosmosError as error:
             hint = f" ({error.hint})" if error.hint else ""
-            self._fail("failed", f"fault: {error.message}{hint}", self.runner.instruction, kind="fault")
+            self._fail(RunStatus.FAILED, f"fault: {error.message}{hint}", self.runner.instruction, EventKind.FAULT)
         except Exception as error:  # a bug of ours: say so in one line, keep its traceback and the recording
             self.result.traceback = "".join(traceback.format_exception(error))
-            self._fail("failed", O.internal_error(error), self.runner.instruction, kind="fault")
+            self._fail(RunStatus.FAILED, O.internal_error(error), self.runner.instruction, EventKind.FAULT)
         pc = self.runner.instruction
         self.runner.end_saturation(pc, self._line(pc))  # the run's end ends a stretch of saturation too
         # a saturation event is noted when its stretch ends, with the time it began: put it in its place
         self.recorder.events.sort(key=lambda event: event["time_s"])
         r = self.result
         failed_expectations = [e for e in r.expectations if not e.passed]
-        if r.status == "success" and failed_expectations:
+        if r.status == RunStatus.SUCCESS and failed_expectations:
             e = failed_expectations[0]
-            r.status, r.message = "failed", f"{counted(len(failed_expectations), 'expectation')} failed, first at line {e.line}: {e.text}"
-        if r.status == "success" and not r.message:
+            r.status, r.message = RunStatus.FAILED, f"{counted(len(failed_expectations), 'expectation')} failed, first at line {e.line}: {e.text}"
+        if r.status == RunStatus.SUCCESS and not r.message:
             r.message = f"done: {counted(len(r.segments), 'segment')}, {counted(len(r.expectations), 'expectation')} met"
         r.simulated_s, r.wall_s = self.runner.t, time.perf_counter() - wall0
         return r, self.recorder.recording([vars(e) for e in r.expectations], self._meta())
 
     def _instructions(self) -> None:
+        """Run the plan from its first instruction until it ends, fails or stops."""
         instructions, pc = self.plan.instructions, 0
-        while pc < len(instructions):
-            instruction = instructions[pc]
+        while pc is not None and pc < len(instructions):
             self.runner.instruction = pc
-            if isinstance(instruction, P.Segment):
-                result = self.runner.run(pc, instruction)
-                self.result.segments.append(result)
-                if self.on_result is not None:
-                    self.on_result(result)
-                if result.failed:
-                    if result.outcome == O.INTERRUPTED:  # not "INTERRUPTED: line 3: interrupted: Ctrl-C"
-                        self._fail("interrupted", f"stopped at line {result.line} by {result.detail}", pc, record=False)
-                    else:
-                        self._fail("failed", f"line {result.line}: {result.outcome}: {result.detail}", pc, record=False)
-                    return
-            elif isinstance(instruction, P.Branch):
-                if not predicate(instruction.condition)(self.runner.sensed):
-                    pc = instruction.target
-                    continue
-            elif isinstance(instruction, P.Jump):
-                pc = instruction.target
-                continue
-            elif isinstance(instruction, P.Capture):
-                self.runner.sensed.captured[instruction.name] = self.runner.measured_pose()
-                self._event("capture", pc, f"here {instruction.name}")
-            elif isinstance(instruction, P.Expect):
+            pc = self._step(pc, instructions[pc])
+
+    def _step(self, pc: int, instruction: P.Instruction) -> int | None:
+        """Run instruction `pc`; the index of the next one, or None if the run ends here."""
+        match instruction:
+            case P.Segment():
+                return self._segment(pc, instruction)
+            case P.Branch(condition=condition, target=target):
+                return pc + 1 if predicate(condition)(self.runner.sensed) else target
+            case P.Jump(target=target):
+                return target
+            case P.Capture(name=name):
+                self.runner.sensed.captured[name] = self.runner.measured_pose()
+                self._event(EventKind.CAPTURE, pc, f"here {name}")
+            case P.Expect():
                 self._expect(pc, instruction)
-            elif isinstance(instruction, P.Print):
+            case P.Print():
                 self._print(pc, instruction)
-            elif isinstance(instruction, P.SetVariable):
+            case P.SetVariable(name=name, value=value):
                 sensed = self.runner.sensed
-                sensed.variables[instruction.name] = reader(instruction.value)(sensed)
-            elif isinstance(instruction, P.Halt):
-                self._fail("failed", f"line {instruction.span.line}: the program stopped (`stop`)", pc, kind="stop")
-                return
-            pc += 1
+                sensed.variables[name] = reader(value)(sensed)
+            case P.Halt(span=span):
+                self._fail(RunStatus.FAILED, f"line {span.line}: the program stopped (`stop`)", pc, EventKind.STOP)
+                return None
+            case _:  # an instruction the compiler makes and the executor does not know: a bug of ours
+                raise TypeError(f"the executor has no case for a {type(instruction).__name__} instruction")
+        return pc + 1
 
     # ------------------------------------------------------------ instructions
+    def _segment(self, pc: int, segment: P.Segment) -> int | None:
+        result = self.runner.run(pc, segment)
+        self.result.segments.append(result)
+        if self.on_result is not None:
+            self.on_result(result)
+        if not result.failed:
+            return pc + 1
+        # the segment's `end` event says how it ended: no event of the run's end
+        if result.outcome == SegmentOutcome.INTERRUPTED:  # not "INTERRUPTED: line 3: interrupted: Ctrl-C"
+            self._fail(RunStatus.INTERRUPTED, f"stopped at line {result.line} by {result.detail}", pc, None)
+        else:
+            self._fail(RunStatus.FAILED, f"line {result.line}: {result.outcome}: {result.detail}", pc, None)
+        return None
+
     def _expect(self, pc: int, e: P.Expect) -> None:
         sensed = self.runner.sensed
         passed = bool(predicate(e.condition)(sensed))
@@ -170,29 +184,30 @@ class Executor:
         self.result.expectations.append(result)
         if self.on_result is not None:
             self.on_result(result)
-        self._event("expect", pc, f"{e.text}: {'ok' if passed else 'FAILED'} ({result.observed})", passed=passed)
+        self._event(EventKind.EXPECT, pc, f"{e.text}: {'ok' if passed else 'FAILED'} ({result.observed})", passed=passed)
 
     def _print(self, pc: int, p: P.Print) -> None:
-        parts = []
+        parts, sensed = [], self.runner.sensed
         for item in p.items:
-            if isinstance(item, str):
-                parts.append(item)
-            elif isinstance(item, P.PrintCondition):
-                parts.append(str(predicate(item.condition)(self.runner.sensed)).lower())
-            elif isinstance(item, P.PrintValue):
-                parts.append(shown(reader(item.value)(self.runner.sensed), item.unit))
-            elif isinstance(item, P.CapturedTarget):
-                pose = resolve_pose(item, self.runner.sensed.captured)
-                parts.append("frame at (" + ", ".join(f"{1e3 * v:.1f}" for v in pose.position) + ") mm")
-            else:
-                value = reader(item)(self.runner.sensed)
-                if isinstance(item, (P.DistanceValue, P.ClearanceValue, P.PositionValue)):
-                    parts.append(f"{value * 1e3:.1f} mm")
-                else:
-                    parts.append(f"{value:.2f} {'N' if item.kind == 'force' else 'N m'}")
+            match item:
+                case str():
+                    parts.append(item)
+                case P.PrintCondition(condition=condition):
+                    parts.append(str(predicate(condition)(sensed)).lower())
+                case P.PrintValue(value=value, unit=unit):
+                    parts.append(shown(reader(value)(sensed), unit))
+                case P.CapturedTarget():
+                    pose = resolve_pose(item, sensed.captured)
+                    parts.append("frame at (" + ", ".join(f"{1e3 * v:.1f}" for v in pose.position) + ") mm")
+                case P.DistanceValue() | P.ClearanceValue() | P.PositionValue():
+                    parts.append(f"{reader(item)(sensed) * 1e3:.1f} mm")
+                case P.WrenchValue(kind=kind):
+                    parts.append(f"{reader(item)(sensed):.2f} {'N' if kind is P.WrenchKind.FORCE else 'N m'}")
+                case _:
+                    raise TypeError(f"print has no case for a {type(item).__name__}")
         text = " ".join(parts)
         self.result.printed.append(text)
-        self._event("print", pc, text)
+        self._event(EventKind.PRINT, pc, text)
         if self.on_print is not None:
             self.on_print(text)
 
@@ -200,31 +215,19 @@ class Executor:
     def _line(self, pc: int) -> int:
         return self.plan.instructions[pc].span.line if 0 <= pc < len(self.plan.instructions) else 0
 
-    def _event(self, kind: str, pc: int, message: str, **details) -> None:
+    def _event(self, kind: EventKind, pc: int, message: str, **details) -> None:
         self.recorder.event(self.runner.t, kind, pc, self._line(pc), message, **details)
 
-    def _fail(self, status: str, message: str, pc: int, kind: str | None = None, record: bool = True) -> None:
+    def _fail(self, status: RunStatus, message: str, pc: int, event: EventKind | None) -> None:
+        """End the run with `status`; `event`: the kind of the event that notes it (None: noted already)."""
         self.result.status, self.result.message = status, message
-        if record:
-            self._event(kind or status, pc, message)
+        if event is not None:
+            self._event(event, pc, message)
 
-    def _meta(self) -> dict:
-        plan = self.plan
-        return {
-            "cosmos_version": __version__,
-            "program": plan.filename,
-            "source": plan.source,
-            "include_sources": [list(pair) for pair in plan.include_sources],
-            "plan": plan.to_dict(),
-            "obstacle_names": [o.name for o in plan.obstacles],
-            "fixture_names": [f.name for f in plan.fixtures],
-            "servo_rate_hz": plan.controller.servo_rate_hz,
-            "parameter_rate_hz": plan.controller.parameter_rate_hz,
-            "status": self.result.status,
-            "message": self.result.message,
-            "traceback": self.result.traceback,
-            "summary": self.result.to_dict(),
-        }
+    def _meta(self) -> RecordingMeta:
+        r = self.result
+        return RecordingMeta.of(self.plan, cosmos_version=__version__, status=r.status, message=r.message,
+                                traceback=r.traceback, summary=r.to_dict(), run=self.stamp)
 
 
 def sensed_from(out: np.ndarray, sensed: Sensed) -> None:
