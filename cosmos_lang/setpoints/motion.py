@@ -71,15 +71,27 @@ class CartesianTable:
 
 @dataclass(frozen=True)
 class MotionLimits:
-    """Limits of a Cartesian move: linear [m/s, m/s^2] and angular [rad/s, rad/s^2]."""
+    """Limits of a Cartesian move: linear [m/s, m/s^2, m/s^3] and angular [rad/s, rad/s^2, rad/s^3].
+
+    A joint move reads the angular ones per joint. The jerk limits bound the
+    rate of change of the acceleration (profile "jerk_limited" and paths).
+    Their defaults reach the acceleration limit in 25 ms (linear) and 50 ms
+    (angular): on the PUMA at qn the feedforward torque of 1 m/s^2 at the
+    tool is up to 6.3 % of a joint's limit (joint 1) and that of 1 rad/s^2 of
+    every joint 4.4 %, so the torque changes per 1 ms tick by at most 0.25 %
+    (40 m/s^3) and 0.35 % (80 rad/s^3, joint move) of the limit: a quarter
+    to a third of the 1 % per tick that is the mark of a smooth setpoint.
+    """
 
     v_max_m_s: float = 0.25
     a_max_m_s2: float = 1.0
     w_max_rad_s: float = 1.0
     alpha_max_rad_s2: float = 4.0
+    j_max_m_s3: float = 40.0
+    j_max_rad_s3: float = 80.0
 
     def __post_init__(self) -> None:
-        for name in ("v_max_m_s", "a_max_m_s2", "w_max_rad_s", "alpha_max_rad_s2"):
+        for name in ("v_max_m_s", "a_max_m_s2", "w_max_rad_s", "alpha_max_rad_s2", "j_max_m_s3", "j_max_rad_s3"):
             if not getattr(self, name) > 0:
                 raise ValueError(f"{name} must be > 0, got {getattr(self, name)}")
 
@@ -99,17 +111,20 @@ class StraightLine:
         # One scaling s(t) for both: the slower of the two parts sets the pace.
         candidates_sd = [np.inf]
         candidates_sdd = [np.inf]
+        candidates_sddd = [np.inf]
         if distance_m > 0:
             candidates_sd.append(self.limits.v_max_m_s / distance_m)
             candidates_sdd.append(self.limits.a_max_m_s2 / distance_m)
+            candidates_sddd.append(self.limits.j_max_m_s3 / distance_m)
         if angle_rad > 0:
             candidates_sd.append(self.limits.w_max_rad_s / angle_rad)
             candidates_sdd.append(self.limits.alpha_max_rad_s2 / angle_rad)
-        sd_max, sdd_max = min(candidates_sd), min(candidates_sdd)
+            candidates_sddd.append(self.limits.j_max_rad_s3 / angle_rad)
+        sd_max, sdd_max, sddd_max = min(candidates_sd), min(candidates_sdd), min(candidates_sddd)
         if not np.isfinite(sd_max):  # start == goal: a zero-length move
             timing = TimeScaling(self.profile, 0.0, 1.0, 1.0)
         else:
-            timing = TimeScaling.fit(self.profile, sd_max, sdd_max)
+            timing = TimeScaling.fit(self.profile, sd_max, sdd_max, sddd_max)
         object.__setattr__(self, "timing", timing)
 
     def _extent(self) -> tuple[float, float]:

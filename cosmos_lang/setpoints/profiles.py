@@ -1,7 +1,13 @@
-"""Time scalings s(t) from 0 to 1 under velocity and acceleration limits.
+"""Time scalings s(t) from 0 to 1 under velocity, acceleration (and jerk) limits.
 
 A straight-line move runs its path parameter s through one of these, so the
 whole move shares one timing: x(t) = x0 + s(t) (x1 - x0).
+
+- trapezoidal: phases of constant acceleration; the acceleration steps.
+- minimum_jerk: the quintic 10 u^3 - 15 u^4 + 6 u^5; smooth, not time-optimal.
+- jerk_limited: the time-optimal profile that also keeps the jerk within
+  sddd_max (ruckig, `setpoints.jerk_limited`): the acceleration is
+  continuous and ramps at most at the jerk limit.
 """
 
 from __future__ import annotations
@@ -10,7 +16,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-PROFILES = ("trapezoidal", "minimum_jerk")
+from cosmos_lang.setpoints.jerk_limited import JerkProfile, rest_to_rest
+
+PROFILES = ("trapezoidal", "minimum_jerk", "jerk_limited")
 
 
 @dataclass(frozen=True)
@@ -22,14 +30,21 @@ class TimeScaling:
     sd_max: float
     sdd_max: float
     t_accel_s: float = 0.0  # trapezoidal: length of the acceleration (and deceleration) phase
+    sddd_max: float = np.inf  # [1/s^3] jerk_limited: the jerk limit it was built for
+    jerk: JerkProfile | None = None  # jerk_limited: the profile itself
 
     @classmethod
-    def fit(cls, kind: str, sd_max: float, sdd_max: float) -> TimeScaling:
-        """The fastest scaling of `kind` within |s'| <= sd_max and |s''| <= sdd_max."""
+    def fit(cls, kind: str, sd_max: float, sdd_max: float, sddd_max: float | None = None) -> TimeScaling:
+        """The fastest scaling of `kind` within the limits of s', s'' (and s''' for jerk_limited)."""
         if kind not in PROFILES:
             raise ValueError(f"unknown profile {kind!r}; use one of {', '.join(PROFILES)}")
         if not (sd_max > 0 and sdd_max > 0):
             raise ValueError("velocity and acceleration limits must be > 0")
+        if kind == "jerk_limited":
+            if sddd_max is None or not sddd_max > 0:
+                raise ValueError("a jerk-limited profile needs a jerk limit > 0")
+            profile = rest_to_rest(1.0, sd_max, sdd_max, sddd_max)
+            return cls(kind, profile.duration_s, sd_max, sdd_max, sddd_max=sddd_max, jerk=profile)
         if kind == "minimum_jerk":
             # s = 10 u^3 - 15 u^4 + 6 u^5: peak s' = 15 / (8 T), peak s'' = 10 / (sqrt(3) T^2).
             T = max(15.0 / (8.0 * sd_max), np.sqrt(10.0 / (np.sqrt(3.0) * sdd_max)))
@@ -43,6 +58,11 @@ class TimeScaling:
     def evaluate(self, t_s) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(s, s', s'') at times `t_s` (scalar or array); held at the ends outside [0, duration]."""
         t = np.clip(np.asarray(t_s, dtype=float), 0.0, self.duration_s)
+        if self.kind == "jerk_limited":
+            if self.jerk is None:  # a zero-length move
+                return np.ones_like(t), np.zeros_like(t), np.zeros_like(t)
+            s, sd, sdd, _ = self.jerk.evaluate(t)
+            return np.where(t >= self.duration_s, 1.0, s), sd, sdd  # exactly 1 at the end, not 1 - 1e-16
         if self.kind == "minimum_jerk":
             T = self.duration_s
             u = t / T
