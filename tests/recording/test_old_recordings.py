@@ -35,6 +35,20 @@ FIXTURES = Path(__file__).parent / "fixtures"
 OLD = sorted(FIXTURES.glob("*-7dbcd03.npz"))
 
 
+ADDED_SINCE = {"j_max_m_s3": 40.0, "j_max_rad_s3": 80.0, "blend_m": 0.0}  # fields newer than the fixtures, at their defaults
+
+
+def _holds(new, old) -> bool:
+    """`new` is `old` plus only the fields added since, each at its default."""
+    if isinstance(old, dict) and isinstance(new, dict):
+        extra = set(new) - set(old)
+        return all(k in ADDED_SINCE and new[k] == ADDED_SINCE[k] for k in extra) and all(
+            k in new and _holds(new[k], v) for k, v in old.items())
+    if isinstance(old, list) and isinstance(new, list):
+        return len(old) == len(new) and all(_holds(a, b) for a, b in zip(new, old))
+    return new == old
+
+
 def test_the_fixtures_are_there():
     assert [p.name for p in OLD] == ["every_kind-7dbcd03.npz", "repl-7dbcd03.npz"]
 
@@ -44,7 +58,7 @@ def test_an_old_recording_gives_its_plan_back_whole(path):
     recording = load_recording(path)
     stored = recording.meta["plan"]
     plan = Plan.from_dict(stored)
-    assert json.loads(json.dumps(plan.to_dict())) == stored  # nothing lost, nothing added
+    assert _holds(json.loads(json.dumps(plan.to_dict())), stored)  # nothing lost; what the format gained since takes its default
     assert [o.name for o in plan.obstacles] == recording.obstacle_names
     assert len(plan.instructions) > max(recording.instruction)  # the channels index its instructions
     meta = RecordingMeta.from_dict(recording.meta)
