@@ -180,8 +180,8 @@ def build_path(start: Pose, legs: Sequence[LineTo | ArcTo], limits: MotionLimits
     """
     raw = _legs_to_pieces(start, legs)
     n = len(raw)
-    cut_in, cut_out, blends = [0.0] * n, [0.0] * n, [None] * n  # cut at the start / end of each piece; blend after it
-    stops = [False] * n
+    cut_in, cut_out = [0.0] * n, [0.0] * n  # how much of each piece its start and end blends take
+    blends, stops = [False] * n, [False] * n  # after each piece: a blend, or a stop
     for i in range(n - 1):
         (piece, _, radius), (nxt, _, _) = raw[i], raw[i + 1]
         (_, t0, k0), ((_, t1, k1), _) = _ends(piece)[1], _ends(nxt)
