@@ -29,7 +29,7 @@ __all__ = ["CosmosLexer"]
 # a name "m"; a unit must not run on into a name or a "^", nor into "/" and a letter
 # ("mm/s" is one unit, "6 mm/2" is 6 mm divided by 2).
 UNIT = (
-    r"(N[ \t]+m|mm/s\^2|cm/s\^2|m/s\^2|deg/s\^2|rad/s\^2|mm/s|cm/s|m/s|deg/s|rad/s"
+    r"(N[ \t]+m|mm/s\^3|cm/s\^3|m/s\^3|deg/s\^3|rad/s\^3|mm/s\^2|cm/s\^2|m/s\^2|deg/s\^2|rad/s\^2|mm/s|cm/s|m/s|deg/s|rad/s"
     r"|/s\^2|/s|mm|cm|m|deg|rad|N|ms|s|Hz|kg)(?![A-Za-z0-9_^]|/[A-Za-z^])"
 )
 NUMBER = r"(?:\d+\.\d*|\.\d+|\d+)(?:[eE][-+]?\d+)?"
@@ -47,8 +47,8 @@ KEYWORDS = (
     # procedures
     "include",
     # motion
-    "move", "go", "joints", "approach", "depart", "wait", "here", "to", "by", "in",
-    "speed", "accel", "turn", "profile", "until", "as", "timeout",
+    "move", "go", "joints", "approach", "depart", "wait", "here", "to", "by", "in", "through", "arc", "via",
+    "speed", "accel", "jerk", "turn", "profile", "blend", "defaults", "until", "as", "timeout",
     # compliance
     "comply", "on", "with", "force", "moment", "limit", "hold", "deviation",
     # supervision, checks and control flow

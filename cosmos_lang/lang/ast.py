@@ -64,6 +64,8 @@ class MotionKind(StrEnum):
     GO_TO = "go_to"
     APPROACH = "approach"
     DEPART = "depart"
+    MOVE_THROUGH = "move_through"  # move through (F1, ..., Fn): target is Fn, vias F1 .. Fn-1
+    MOVE_ARC = "move_arc"  # move arc via F1 to F2: target is F2, vias (F1,)
 
 
 # ---------------------------------------------------------------- expressions
@@ -202,7 +204,7 @@ Expr = Union[
 # ---------------------------------------------------------------- statement parts
 @dataclass(frozen=True)
 class Option:
-    """A named setting: tool options, gains, motion options (speed, accel, turn, profile)."""
+    """A named setting: tool options, gains, motion options (speed, accel, jerk, turn, profile, blend)."""
 
     name: str
     value: Expr | str
@@ -330,7 +332,7 @@ class Include:
 
 @dataclass(frozen=True)
 class Motion:
-    """move to / move by / move joints to / go to / approach / depart."""
+    """move to / move by / move through / move arc / move joints to / go to / approach / depart."""
 
     kind: MotionKind
     target: Expr  # the pose, the offset, the joints, or (depart) the distance
@@ -339,6 +341,7 @@ class Motion:
     options: tuple[Option, ...]
     until: tuple[UntilItem, ...]
     span: Span
+    vias: tuple[Expr, ...] = ()  # move through: the frames before the last; move arc: the point it passes
 
 
 @dataclass(frozen=True)
@@ -409,6 +412,14 @@ class Stop:
 
 
 @dataclass(frozen=True)
+class Defaults:
+    """defaults speed V accel A jerk J turn W profile P blend R: for the Cartesian motions after it, to the block's end."""
+
+    options: tuple[Option, ...]
+    span: Span
+
+
+@dataclass(frozen=True)
 class Break:
     """Leave the innermost loop."""
 
@@ -424,7 +435,7 @@ class Continue:
 
 Statement = Union[
     ToolDecl, StartDecl, RatesDecl, GainsDecl, Declare, Assign, ObjectDecl, ProcDecl, CallStmt, Include,
-    Motion, Wait, HereStmt, Comply, Guard, Expect, If, While, Repeat, Print, Stop, Break, Continue,
+    Motion, Wait, HereStmt, Comply, Guard, Expect, If, While, Repeat, Print, Stop, Break, Continue, Defaults,
 ]  # fmt: skip
 
 

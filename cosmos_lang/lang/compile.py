@@ -83,11 +83,12 @@ class Compiler:
     def statements(self, statements: Sequence[ast.Statement], scope: Scope, top: bool) -> None:
         """Compile statements one by one, collecting each one's errors and going on after it."""
         ctx = self.ctx
-        saved_guards = len(ctx.guards)
+        saved_guards, saved_defaults = len(ctx.guards), ctx.motion_defaults
         try:
             self._each(statements, scope, top)
-        finally:
-            del ctx.guards[saved_guards:]  # a guard holds to the end of its block (also when a `break` leaves it)
+        finally:  # a guard and `defaults` hold to the end of their block (also when a `break` leaves it)
+            del ctx.guards[saved_guards:]
+            ctx.motion_defaults = saved_defaults
 
     def _each(self, statements: Sequence[ast.Statement], scope: Scope, top: bool) -> None:
         ctx = self.ctx
@@ -159,6 +160,8 @@ class Compiler:
                 loops.while_statement(ctx, s, scope)
             case ast.Repeat():
                 loops.repeat_statement(ctx, s, scope)
+            case ast.Defaults():
+                statements.defaults(ctx, s, scope)
             case ast.Break():
                 loops.break_statement(ctx, s, scope)
             case ast.Continue():

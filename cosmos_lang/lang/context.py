@@ -20,6 +20,7 @@ from cosmos_lang.lang import units as U
 from cosmos_lang.lang.ast import AXES
 from cosmos_lang.lang.builtins import BUILTINS
 from cosmos_lang.lang.check import Checker
+from cosmos_lang.lang.motion_limits import MotionDefaults
 from cosmos_lang.lang.parsing import keywords
 from cosmos_lang.lang.parsing.parse import MAX_BLOCK_DEPTH
 from cosmos_lang.lang.physical import World
@@ -90,6 +91,7 @@ class CompileContext:
     depth: int = 0  # run-time branches around the statement being compiled
     compliance: Compliance | None = None  # the `comply` block being compiled
     guards: list[plan.Guard] = field(default_factory=list)  # the guards in force
+    motion_defaults: MotionDefaults = MotionDefaults()  # of `defaults`, for the motions after it in its block
     calls: list[tuple[str, Span]] = field(default_factory=list)  # procedure calls being expanded (name, site), outermost first
     call_chains: dict[int, tuple[tuple[str, Span], ...]] = field(default_factory=dict)  # id(error) -> the calls it was found in
     includes: list[Path] = field(default_factory=list)  # the files being included now (to find cycles)

@@ -38,6 +38,11 @@ def target_text(target) -> str:
         return f"by {pose_text(target.delta)} in {frame}"
     if isinstance(target, plan.ObstacleTarget):
         return f"obstacle {target.name} (moving: where it is now)"
+    if isinstance(target, plan.PathTarget):
+        points = [target_text(p) for p in target.points]
+        if target.arc:
+            return f"arc via {_mm(target.points[0].pose.position_m) if isinstance(target.points[0], plan.PoseTarget) else points[0]} to {points[1]}"
+        return "through " + "; ".join(points)
     return "-"
 
 
@@ -117,21 +122,27 @@ def _printed(item) -> str:
 
 
 def _limits(s: plan.Segment) -> str:
-    """The speed limit of a Cartesian motion, and every limit or profile that is not the default."""
+    """The speed limit of a Cartesian motion, and every limit, profile or blend that is not the default."""
     limits, default, text = s.limits, MotionLimits(), ""
-    if s.kind in (SegmentKind.LINE, SegmentKind.GOAL):
+    if s.kind in (SegmentKind.LINE, SegmentKind.GOAL, SegmentKind.PATH):
         text += f"  v<={1e3 * limits.v_max_m_s:g} mm/s"
         if limits.w_max_rad_s != default.w_max_rad_s:
             text += f"  w<={np.degrees(limits.w_max_rad_s):g} deg/s"
-        if s.kind is SegmentKind.LINE and limits.a_max_m_s2 != default.a_max_m_s2:
+        if s.kind is not SegmentKind.GOAL and limits.a_max_m_s2 != default.a_max_m_s2:
             text += f"  a<={1e3 * limits.a_max_m_s2:g} mm/s^2"
+        if s.kind is not SegmentKind.GOAL and limits.j_max_m_s3 != default.j_max_m_s3:
+            text += f"  j<={limits.j_max_m_s3:g} m/s^3"
     elif s.kind is SegmentKind.JOINTS:
         if limits.w_max_rad_s != default.w_max_rad_s:
             text += f"  qd<={np.degrees(limits.w_max_rad_s):g} deg/s"
         if limits.alpha_max_rad_s2 != default.alpha_max_rad_s2:
             text += f"  qdd<={np.degrees(limits.alpha_max_rad_s2):g} deg/s^2"
-    if s.profile is not Profile.TRAPEZOIDAL:
-        text += "  smooth"
+        if limits.j_max_rad_s3 != default.j_max_rad_s3:
+            text += f"  qddd<={np.degrees(limits.j_max_rad_s3):g} deg/s^3"
+    if s.kind in (SegmentKind.LINE, SegmentKind.JOINTS) and s.profile is not Profile.JERK_LIMITED:
+        text += "  smooth" if s.profile is Profile.MINIMUM_JERK else f"  {s.profile}"
+    if s.blend_m > 0:
+        text += f"  blend {1e3 * s.blend_m:g} mm"
     return text
 
 

@@ -13,9 +13,10 @@ from cosmos_lang.lang.source import CompileError
 from cosmos_lang.lang.context import CompileContext
 from cosmos_lang.lang.scope import BindingKind, Scope
 from cosmos_lang.lang.values import CapturedFrame, Frame, Joints, Measured, type_name
+from cosmos_lang.lang.motion_limits import motion_options
 from cosmos_lang.setpoints.motion import MotionLimits
+from cosmos_lang.setpoints.path_pieces import arc_through
 
-PROFILES = {"trapezoidal": "trapezoidal", "smooth": "minimum_jerk"}
 SEGMENT_KIND = {  # the plan's segment kind of each motion statement
     ast.MotionKind.MOVE_TO: "line",
     ast.MotionKind.MOVE_BY: "line",
@@ -23,45 +24,11 @@ SEGMENT_KIND = {  # the plan's segment kind of each motion statement
     ast.MotionKind.DEPART: "line",
     ast.MotionKind.GO_TO: "goal",
     ast.MotionKind.JOINTS: "joints",
+    ast.MotionKind.MOVE_THROUGH: "path",
+    ast.MotionKind.MOVE_ARC: "path",
 }
+ARC_CHORDS = 32  # an arc's obstacle check: the closest approach of this many chords (sagitta < 0.5 % of the radius)
 DEFAULT_WAIT_S = 30.0  # `wait until ...` with no timeout of its own
-
-
-def _limits(options, checker, scope, kind: ast.MotionKind) -> tuple[MotionLimits, str]:
-    defaults = MotionLimits()
-    values = {"v_max_m_s": defaults.v_max_m_s, "a_max_m_s2": defaults.a_max_m_s2, "w_max_rad_s": defaults.w_max_rad_s}
-    profile, seen = "trapezoidal", set()
-    for option in options:
-        if option.name in seen:
-            raise checker.error(f"`{option.name}` is given twice", option.span)
-        seen.add(option.name)
-        if option.name == "profile":
-            if option.value not in PROFILES:
-                raise checker.error(f"unknown profile '{option.value}'", option.span, "use trapezoidal or smooth")
-            if kind is ast.MotionKind.GO_TO:
-                raise checker.error("a goal has no profile: it is approached as an attractive pole", option.span)
-            profile = PROFILES[option.value]
-            continue
-        value = checker.eval(option.value, scope)
-        if option.name == "speed":
-            if kind is ast.MotionKind.JOINTS:
-                values["w_max_rad_s"] = checker.expect_positive(value, U.ANGULAR_SPEED, "a joint move's speed", option.span)
-            else:
-                values["v_max_m_s"] = checker.expect_positive(value, U.SPEED, "the speed", option.span)
-        elif option.name == "accel" and kind is ast.MotionKind.GO_TO:
-            raise checker.error("a goal has no acceleration limit: it is approached as an attractive pole", option.span, "limit its speed instead")
-        elif option.name == "turn" and kind is ast.MotionKind.JOINTS:
-            raise checker.error("a joint move has one speed, for every joint: `speed`", option.span, "move joints to qn speed 30 deg/s")
-        elif option.name == "accel":
-            dim = U.ANGULAR_ACCELERATION if kind is ast.MotionKind.JOINTS else U.ACCELERATION
-            number = checker.expect_positive(value, dim, "the acceleration", option.span)
-            if kind is ast.MotionKind.JOINTS:
-                values["alpha_max_rad_s2"] = number
-            else:
-                values["a_max_m_s2"] = number
-        else:  # turn
-            values["w_max_rad_s"] = checker.expect_positive(value, U.ANGULAR_SPEED, "the turning speed", option.span)
-    return MotionLimits(**values), profile
 
 
 def _stops(until, ctx, scope):
@@ -122,13 +89,13 @@ def build_segment(ctx: CompileContext, s: ast.Motion | ast.Wait, scope: Scope) -
             timeout = DEFAULT_WAIT_S
         return _segment(ctx, "dwell", None, MotionLimits(), "trapezoidal", stops, timeout, label, False, labels, s.span)
 
-    limits, profile = _limits(s.options, checker, scope, s.kind)
+    limits, profile, blend_m = motion_options(s.options, checker, scope, s.kind, ctx.motion_defaults)
     stops, timeout, label, labels = _stops(s.until, ctx, scope)
     kind, target = motion_target(ctx, s, scope)
-    _check_physical(ctx, kind, target, s.target.span)
+    _check_physical(ctx, kind, target, s.target.span, s)
     if stops:  # it may stop anywhere on the way
         ctx.pose = None
-    return _segment(ctx, kind, target, limits, profile, stops, timeout, label, False, labels, s.span)
+    return _segment(ctx, kind, target, limits, profile, stops, timeout, label, False, labels, s.span, blend_m)
 
 
 def motion_target(ctx: CompileContext, s: ast.Motion, scope: Scope) -> tuple[str, plan.Target]:
@@ -146,6 +113,9 @@ def motion_target(ctx: CompileContext, s: ast.Motion, scope: Scope) -> tuple[str
     elif s.kind is ast.MotionKind.DEPART:
         distance = checker.expect_positive(value, U.LENGTH, "`depart`", s.target.span)
         target = plan.RelativeTarget(Pose((0.0, 0.0, -distance)), "tool")
+    elif s.kind in (ast.MotionKind.MOVE_THROUGH, ast.MotionKind.MOVE_ARC):
+        points = [_frame_target(ctx, checker.eval(v, scope), v.span) for v in s.vias]
+        target = plan.PathTarget((*points, _frame_target(ctx, value, s.target.span)), arc=s.kind is ast.MotionKind.MOVE_ARC)
     elif s.kind is ast.MotionKind.MOVE_BY:
         delta = checker.expect_frame(value, "`move by`", s.target.span)
         if s.frame is None or s.frame.kind is ast.FrameRefKind.WORLD:
@@ -184,6 +154,8 @@ def intended_pose(ctx: CompileContext, s: ast.Motion | ast.Wait, scope: Scope, s
         except CompileError:
             return None
         target = plan.JointTarget(value.q_rad) if isinstance(value, Joints) else None
+    if isinstance(target, plan.PathTarget):
+        target = target.points[-1]
     if isinstance(target, plan.PoseTarget):
         return target.pose
     if isinstance(target, plan.RelativeTarget):
@@ -193,7 +165,7 @@ def intended_pose(ctx: CompileContext, s: ast.Motion | ast.Wait, scope: Scope, s
     return None
 
 
-def _segment(ctx, kind, target, limits, profile, stops, timeout, label, timeout_is_end, labels, span) -> plan.Segment:
+def _segment(ctx, kind, target, limits, profile, stops, timeout, label, timeout_is_end, labels, span, blend_m=0.0) -> plan.Segment:
     return plan.Segment(
         kind=kind,
         target=target,
@@ -207,13 +179,17 @@ def _segment(ctx, kind, target, limits, profile, stops, timeout, label, timeout_
         guards=tuple(ctx.guards),
         labels=labels,
         span=span,
+        blend_m=blend_m,
     )
 
 
-def _check_physical(ctx, kind, target, span) -> None:
+def _check_physical(ctx, kind, target, span, s=None) -> None:
     """Reach, joint limits and obstacle influence of the targets known at compile time."""
     world = ctx.ensure_world()
     start = ctx.pose
+    if isinstance(target, plan.PathTarget):
+        _check_path(ctx, target, s)
+        return
     if isinstance(target, plan.JointTarget):
         ctx.pose = Pose.from_matrix(world.arm.tool_pose(np.array(target.q_rad)))
         world.seed = np.array(target.q_rad)
@@ -227,6 +203,17 @@ def _check_physical(ctx, kind, target, span) -> None:
     else:
         ctx.pose = None
         return
+    _check_goal(ctx, goal, span)
+    if kind == "line" and start is not None and ctx.compliance is None:
+        near = world.path_influence(start, goal)
+        if near is not None:
+            raise ctx.error(_path_message(near, start), span, "use `go to` to let the obstacles steer the arm around, or move the path")
+    ctx.pose = goal if not ctx.compliance else None
+
+
+def _check_goal(ctx: CompileContext, goal: Pose, span) -> None:
+    """The PUMA reaches `goal`, and (outside compliance) no obstacle's influence holds it off."""
+    world = ctx.world
     if world.reach(goal) is None:
         detail, hint = world.why_unreachable(goal)
         raise ctx.error(f"the PUMA cannot reach the target {describe_point(goal.position)}: {detail}", span, hint)
@@ -238,11 +225,41 @@ def _check_physical(ctx, kind, target, span) -> None:
             span,
             "the obstacle's repulsion would stop the arm short: move the target away or reduce the influence",
         )
-    if kind == "line" and start is not None and ctx.compliance is None:
-        near = world.path_influence(start, goal)
-        if near is not None:
-            raise ctx.error(_path_message(near, start), span, "use `go to` to let the obstacles steer the arm around, or move the path")
-    ctx.pose = goal if not ctx.compliance else None
+
+
+def _check_path(ctx: CompileContext, target: plan.PathTarget, s: ast.Motion) -> None:
+    """Each point of a path as a target of its own, each leg's closest approach to the obstacles, an arc's circle."""
+    start, spans = ctx.pose, [v.span for v in s.vias] + [s.target.span]
+    ends = []
+    for point, span in zip(target.points, spans):
+        if not isinstance(point, plan.PoseTarget):
+            ctx.pose = None  # a captured frame: known at run time only, and so is the rest of the path
+            return
+        if target.arc and point is target.points[0]:
+            continue  # an arc's via fixes the circle: the tool passes its position, not its orientation
+        _check_goal(ctx, point.pose, span)
+        ends.append(point.pose)
+    if start is None:
+        ctx.pose = ends[-1] if not ctx.compliance else None
+        return
+    world = ctx.world
+    if target.arc:
+        via, end = target.points[0].pose, target.points[1].pose
+        try:
+            arc = arc_through(start.position, via.position, end.position)
+        except ValueError as why:
+            raise ctx.error(f"`move arc`: {why}", s.span, "the arc goes from where the tool is, through the via's position, to the target") from None
+        chords = [arc.frame(u)[0] for u in np.linspace(0.0, arc.length_m, ARC_CHORDS + 1)]
+        legs = [(Pose(a), Pose(b)) for a, b in zip(chords, chords[1:])]
+    else:
+        corners = [start, *ends]
+        legs = list(zip(corners, corners[1:]))
+    if ctx.compliance is None:
+        for (a, b), span in zip(legs, spans if not target.arc else [s.span] * len(legs)):
+            near = world.path_influence(a, b)
+            if near is not None:
+                raise ctx.error(_path_message(near, a), span, "use `go to` to let the obstacles steer the arm around, or move the path")
+    ctx.pose = ends[-1] if not ctx.compliance else None
 
 
 def _path_message(near, start: Pose) -> str:

@@ -42,6 +42,7 @@ class SegmentKind(StrEnum):
     GOAL = "goal"  # the target is an attractive pole (Khatib 1987, section 10): no trajectory
     JOINTS = "joints"  # a joint-space move to a configuration
     DWELL = "dwell"  # stay where the tool is
+    PATH = "path"  # through via frames (straight legs), or along an arc (setpoints/path.py)
 
 
 class FrameKind(StrEnum):
@@ -119,7 +120,19 @@ class ObstacleTarget:
     start: Pose
 
 
-Target = Union[PoseTarget, CapturedTarget, RelativeTarget, JointTarget, ObstacleTarget]
+@dataclass(frozen=True)
+class PathTarget:
+    """The frames a path passes, in order, the last where it ends (each a pose or a captured frame).
+
+    `arc`: the circular arc from the start through points[0]'s position to points[1]
+    (`move arc via F1 to F2`); else straight legs through every point (`move through (...)`).
+    """
+
+    points: tuple[Union[PoseTarget, CapturedTarget], ...]
+    arc: bool = False
+
+
+Target = Union[PoseTarget, CapturedTarget, RelativeTarget, JointTarget, ObstacleTarget, PathTarget]
 
 
 # ---------------------------------------------------------------- conditions (evaluated every servo tick)
@@ -257,7 +270,7 @@ class Guard:
 # ---------------------------------------------------------------- instructions
 @dataclass(frozen=True)
 class Segment:
-    """One stretch of motion: line (straight), goal (attraction), joints, or dwell (stay)."""
+    """One stretch of motion: line (straight), path (through vias or along an arc), goal (attraction), joints, or dwell (stay)."""
 
     kind: SegmentKind
     target: Target | None  # None for a dwell
@@ -271,6 +284,7 @@ class Segment:
     guards: tuple[Guard, ...]
     labels: tuple[str, ...]  # the flags this motion sets (each true iff its condition stopped it)
     span: Span
+    blend_m: float = 0.0  # > 0: hand over to the next motion without stopping, the corner rounded within this
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "kind", SegmentKind(self.kind))

@@ -13,6 +13,7 @@ from cosmos_lang.lang import declarations as D
 from cosmos_lang.lang import units as U
 from cosmos_lang.lang.check import is_runtime_number
 from cosmos_lang.lang.context import CompileContext
+from cosmos_lang.lang.motion_limits import defaults_statement
 from cosmos_lang.lang.scope import Binding, BindingKind, Scope
 from cosmos_lang.lang.source import CompileError
 from cosmos_lang.lang.values import CapturedFrame, Failed, Frame, Joints, Measured, Procedure, Quantity, Reading, RuntimeVariable, Vector, type_name
@@ -140,6 +141,10 @@ def comply(ctx: CompileContext, s: ast.Comply, scope: Scope) -> None:
         ctx.block(s.body, scope.child())
     finally:
         ctx.compliance = None
+
+
+def defaults(ctx: CompileContext, s: ast.Defaults, scope: Scope) -> None:
+    ctx.motion_defaults = defaults_statement(s.options, ctx.checker, scope, ctx.motion_defaults)
 
 
 def guard(ctx: CompileContext, s: ast.Guard, scope: Scope) -> None:

@@ -42,6 +42,8 @@ SPEED = Dim(length=1, time=-1)
 ANGULAR_SPEED = Dim(angle=1, time=-1)
 ACCELERATION = Dim(length=1, time=-2)
 ANGULAR_ACCELERATION = Dim(angle=1, time=-2)
+JERK = Dim(length=1, time=-3)
+ANGULAR_JERK = Dim(angle=1, time=-3)
 FORCE = Dim(length=1, mass=1, time=-2)
 TORQUE = Dim(length=2, mass=1, time=-2)
 
@@ -70,6 +72,11 @@ UNITS: dict[str, tuple[float, Dim]] = {
     "m/s^2": (1.0, ACCELERATION),
     "deg/s^2": (math.pi / 180.0, ANGULAR_ACCELERATION),
     "rad/s^2": (1.0, ANGULAR_ACCELERATION),
+    "mm/s^3": (1e-3, JERK),
+    "cm/s^3": (1e-2, JERK),
+    "m/s^3": (1.0, JERK),
+    "deg/s^3": (math.pi / 180.0, ANGULAR_JERK),
+    "rad/s^3": (1.0, ANGULAR_JERK),
 }
 
 # how a dimension reads in a message, with an example of its literal
@@ -85,6 +92,8 @@ NAMES: dict[Dim, tuple[str, str]] = {
     ANGULAR_SPEED: ("an angular speed", "30 deg/s"),
     ACCELERATION: ("an acceleration", "500 mm/s^2"),
     ANGULAR_ACCELERATION: ("an angular acceleration", "90 deg/s^2"),
+    JERK: ("a jerk", "40 m/s^3"),
+    ANGULAR_JERK: ("an angular jerk", "4000 deg/s^3"),
     FORCE: ("a force", "10 N"),
     TORQUE: ("a moment", "0.5 N m"),
 }
@@ -107,6 +116,7 @@ def name_of(dim: Dim) -> str:
 DISPLAY: dict[Dim, str] = {
     LENGTH: "mm", ANGLE: "deg", MASS: "kg", TIME: "s", FREQUENCY: "/s", STIFFNESS_GAIN: "/s^2",
     SPEED: "mm/s", ANGULAR_SPEED: "deg/s", ACCELERATION: "mm/s^2", ANGULAR_ACCELERATION: "deg/s^2",
+    JERK: "m/s^3", ANGULAR_JERK: "deg/s^3",
     FORCE: "N", TORQUE: "N m",
 }
 

@@ -34,6 +34,8 @@ from cosmos_lang.runtime.servo_loop import ServoLoop
 from cosmos_lang.runtime.targets import resolve_pose
 from cosmos_lang.wording import counted
 
+BLENDABLE = (P.SegmentKind.LINE, P.SegmentKind.PATH)  # what a blend hands over between: motions along a path
+
 DEFAULT_DURATION_LIMIT_S = 600.0  # [s] of simulated time: a run that has not ended by then is stopped
 
 
@@ -164,18 +166,39 @@ class Executor:
 
     # ------------------------------------------------------------ instructions
     def _segment(self, pc: int, segment: P.Segment) -> int | None:
-        result = self.runner.run(pc, segment)
-        self.result.segments.append(result)
-        if self.on_result is not None:
-            self.on_result(result)
+        following = self._blended(pc)
+        results = self.runner.run(pc, segment, following)
+        for result in results:
+            self.result.segments.append(result)
+            if self.on_result is not None:
+                self.on_result(result)
+        result = results[-1]
         if not result.failed:
-            return pc + 1
+            return result.instruction + 1
         # the segment's `end` event says how it ended: no event of the run's end
         if result.outcome == SegmentOutcome.INTERRUPTED:  # not "INTERRUPTED: line 3: interrupted: Ctrl-C"
             self._fail(RunStatus.INTERRUPTED, f"stopped at line {result.line} by {result.detail}", pc, None)
         else:
             self._fail(RunStatus.FAILED, f"line {result.line}: {result.outcome}: {result.detail}", pc, None)
         return None
+
+    def _blended(self, pc: int) -> tuple:
+        """The segments right after `pc` that its blend (and theirs) hands over to: one path with it.
+
+        A segment hands over when it has a blend, no `until` or timeout of its own, and the next
+        instruction is a line or path segment in the same compliance under the same guards.
+        """
+        instructions, chain = self.plan.instructions, []
+        first = last = instructions[pc]
+        while (last.blend_m > 0 and last.kind in BLENDABLE and not last.stops and last.timeout_s is None
+               and pc + 1 < len(instructions)):
+            nxt = instructions[pc + 1]
+            if not (isinstance(nxt, P.Segment) and nxt.kind in BLENDABLE and nxt.compliance == first.compliance
+                    and nxt.guards == first.guards):
+                break
+            pc, last = pc + 1, nxt
+            chain.append((pc, nxt))
+        return tuple(chain)
 
     def _expect(self, pc: int, e: P.Expect) -> None:
         sensed = self.runner.sensed

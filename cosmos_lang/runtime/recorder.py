@@ -27,6 +27,7 @@ class EventKind(StrEnum):
     SETTLE = "settle"  # the start configuration is held and the wrist sensor zeroed
     START = "start"  # a motion segment starts
     CONDITION = "condition"  # an `until` condition ended the segment
+    BRAKE = "brake"  # a stopped motion's setpoint brakes to rest along its path
     END = "end"  # a segment ended (with its `outcome`)
     SAFE_STOP = "safe stop"  # a guard tripped: the pose is held
     CAPTURE = "capture"  # `here NAME` ran

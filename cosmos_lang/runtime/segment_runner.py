@@ -24,7 +24,7 @@ from cosmos_lang.runtime import outcome as O
 from cosmos_lang.runtime.conditions import Sensed, observed, predicate
 from cosmos_lang.runtime.outcome import SegmentOutcome
 from cosmos_lang.runtime.recorder import EventKind
-from cosmos_lang.runtime.segment_motion import SegmentMotion, dwell_motion, segment_motion
+from cosmos_lang.runtime.segment_motion import SegmentMotion, dwell_motion, path_motion, segment_motion
 from cosmos_lang.setpoints.compliance import Compliance
 
 POSITION_TOLERANCE_M = 1e-3  # reached: within 1 mm on every stiff position axis...
@@ -107,36 +107,56 @@ class SegmentRunner:
         return Compliance.position()
 
     # ------------------------------------------------------------ one segment
-    def run(self, pc: int, segment: P.Segment) -> O.SegmentResult:
+    def run(self, pc: int, segment: P.Segment, following: tuple = ()) -> list[O.SegmentResult]:
+        """`segment` on the arm, and the blended segments `following` it ((pc, segment) pairs) as one path
+        with it; the result of each segment that started, in order."""
         ex, plan = self.ex, self.ex.plan
-        line = segment.span.line
-        result = O.SegmentResult(pc, line, plan.statement_text(segment.span), segment.kind, SegmentOutcome.REACHED, start_s=self.t)
+        chain = [(pc, segment), *following]
+        results = [O.SegmentResult(p, s.span.line, plan.statement_text(s.span), s.kind, SegmentOutcome.REACHED, start_s=self.t)
+                   for p, s in chain]
         start = self.measured_pose()
-        motion = segment_motion(segment, self.arm, start, self.plant.q, self.hold, self.sensed.captured, self.period_s)
         compliance = self._compliance(segment)
+        try:
+            if following:
+                motion = path_motion([s for _, s in chain], start, self.sensed.captured, self.period_s)
+            else:
+                motion = segment_motion(segment, self.arm, start, self.plant.q, self.hold, self.sensed.captured, self.period_s)
+        except SimulationError as error:  # a path that cannot be built from where the arm is
+            result = results[0]
+            result.outcome, result.detail, result.end_s = SegmentOutcome.FAULT, error.message, self.t
+            ex.recorder.event(self.t, EventKind.END, pc, segment.span.line, f"{result.outcome}: {result.detail}", outcome=result.outcome)
+            return [result]
         crow = self.controller.compliance_row(compliance)
         self.state = self.controller.new_state(compliance, self.state)
         self._current = compliance
-        stops = [(predicate(s.condition), s) for s in segment.stops]
         guards = [(predicate(g.condition), g) for g in segment.guards]
-        timeout = segment.timeout_s if segment.timeout_s is not None else np.inf
         stiff = self._stiff_axes(compliance, crow)
-        ex.recorder.event(self.t, EventKind.START, pc, line, f"{segment.kind}: {result.statement}")
-        for label in segment.labels:
-            self.sensed.flags[label] = False
+        leg, leg_start_s, brake, elapsed = 0, 0.0, None, 0.0
+        result, (pc, segment) = results[0], chain[0]
+        stops, timeout = self._begin(pc, segment, result)
         k, previous = 0, self.sensed.position_m.copy()
         try:
             while True:
                 row = motion.row(k)
-                self._tick(pc, line, row, crow)
+                self._tick(pc, segment.span.line, row, crow)
                 k += 1
                 elapsed = k * self.period_s
+                if leg < len(chain) - 1 and elapsed >= motion.leg_ends_s[leg]:  # the path passes into the next segment's part
+                    result.end_s = self.t
+                    self._end(pc, segment, result)
+                    leg, leg_start_s = leg + 1, elapsed
+                    result, (pc, segment) = results[leg], chain[leg]
+                    result.start_s = self.t
+                    stops, timeout = self._begin(pc, segment, result)
                 self._measure(result)
                 speed = math.hypot(*(self.sensed.position_m - previous)) / self.period_s
                 previous = self.sensed.position_m.copy()
-                ended = self._checks(pc, segment, motion, result, stops, guards, timeout, elapsed, stiff, speed)
+                ended = self._checks(pc, segment, motion, result, stops, guards, timeout, elapsed, stiff, speed, elapsed - leg_start_s)
                 if ended:
                     break
+            brake = motion.stop_from(elapsed) if result.outcome in (SegmentOutcome.STOPPED, SegmentOutcome.GUARD) else None
+            if brake is not None and result.outcome == SegmentOutcome.STOPPED:
+                self._brake(pc, segment.span.line, brake, result, crow, guards)
         except KeyboardInterrupt as stop:  # str(stop) names a signal other than SIGINT (cli/interrupts.py)
             result.outcome, result.detail = SegmentOutcome.INTERRUPTED, str(stop) or "Ctrl-C"
         except SimulationError as error:
@@ -145,14 +165,37 @@ class SegmentRunner:
         self.compliance = compliance
         self.hold = motion.target if result.outcome == SegmentOutcome.REACHED and motion.target is not None else self.measured_pose()
         if result.outcome == SegmentOutcome.GUARD:
-            self._safe_stop(pc, line)
-        ex.recorder.event(self.t, EventKind.END, pc, line, f"{result.outcome}{': ' + result.detail if result.detail else ''}",
-                          outcome=result.outcome, label=result.label)
-        return result
+            self._safe_stop(pc, segment.span.line, brake, result)
+        self._end(pc, segment, result)
+        return results[: leg + 1]
 
-    def _checks(self, pc, segment, motion: SegmentMotion, result, stops, guards, timeout, elapsed, stiff, speed) -> bool:
-        """Whether the segment ends at this tick; fills in `result` when it does."""
-        s, out = self.sensed, self.out
+    def _begin(self, pc: int, segment: P.Segment, result: O.SegmentResult):
+        """A segment starts (alone or as its part of a chain): its event, its flags cleared, its stops and timeout."""
+        self.ex.recorder.event(self.t, EventKind.START, pc, segment.span.line, f"{segment.kind}: {result.statement}")
+        for label in segment.labels:
+            self.sensed.flags[label] = False
+        stops = [(predicate(s.condition), s) for s in segment.stops]
+        return stops, segment.timeout_s if segment.timeout_s is not None else np.inf
+
+    def _end(self, pc: int, segment: P.Segment, result: O.SegmentResult) -> None:
+        self.ex.recorder.event(self.t, EventKind.END, pc, segment.span.line,
+                               f"{result.outcome}{': ' + result.detail if result.detail else ''}", outcome=result.outcome, label=result.label)
+
+    def _brake(self, pc: int, line: int, brake, result: O.SegmentResult, crow: np.ndarray, guards=()) -> None:
+        """A stopped motion's setpoint decelerates to rest along its path within its limits (faults and guards watched)."""
+        result.stop_distance_mm = brake.distance_m * 1e3
+        result.detail += f"; braked to rest in {brake.distance_m * 1e3:.1f} mm"
+        self.ex.recorder.event(self.t, EventKind.BRAKE, pc, line, f"braking to rest in {brake.duration_s * 1e3:.0f} ms, "
+                               f"{brake.distance_m * 1e3:.1f} mm along the path")
+        for row in brake.rows:
+            self._tick(pc, line, row, crow)
+            self._measure(result)
+            if self._fault(result) or self._guard_fails(result, guards):
+                return
+
+    def _fault(self, result: O.SegmentResult) -> bool:
+        """A fault at this tick (a diverged or runaway state, saturation too long, deep contact): fills in `result`."""
+        out = self.out
         qd = out[K.O_QD : K.O_QD + 6]
         if not np.all(np.isfinite(out[: K.O_WRENCH_WORLD + 6])):
             result.outcome, result.detail = SegmentOutcome.FAULT, f"the state is not finite at t = {self.t:.3f} s (the simulation diverged)"
@@ -174,12 +217,23 @@ class SegmentRunner:
         if penetration is not None:
             result.outcome, result.detail = SegmentOutcome.FAULT, penetration
             return True
+        return False
+
+    def _guard_fails(self, result: O.SegmentResult, guards) -> bool:
         for holds, guard in guards:
-            if not holds(s):
+            if not holds(self.sensed):
                 text = self.ex.plan.statement_text(guard.span)
                 result.outcome = SegmentOutcome.GUARD
-                result.detail = f"guard at line {guard.span.line} ({text}) did not hold: {observed(guard.condition, s)}"
+                result.detail = f"guard at line {guard.span.line} ({text}) did not hold: {observed(guard.condition, self.sensed)}"
                 return True
+        return False
+
+    def _checks(self, pc, segment, motion: SegmentMotion, result, stops, guards, timeout, elapsed, stiff, speed, since_s=None) -> bool:
+        """Whether the segment ends at this tick; fills in `result` when it does (`since_s`: since its part of a chain began)."""
+        since_s = elapsed if since_s is None else since_s
+        s = self.sensed
+        if self._fault(result) or self._guard_fails(result, guards):
+            return True
         for fired, stop in stops:
             if fired(s):
                 result.outcome, result.label = SegmentOutcome.STOPPED, stop.label
@@ -188,7 +242,7 @@ class SegmentRunner:
                     s.flags[stop.label] = True
                 self.ex.recorder.event(self.t, EventKind.CONDITION, pc, segment.span.line, result.detail, label=stop.label)
                 return True
-        if elapsed >= timeout - 1e-9:
+        if since_s >= timeout - 1e-9:
             if segment.timeout_is_end:
                 result.outcome = SegmentOutcome.REACHED
                 return True
@@ -306,13 +360,18 @@ class SegmentRunner:
             return f"{'fixture' if name in {f.name for f in self.ex.plan.fixtures} else 'obstacle'} '{name}'"
         return name
 
-    def _safe_stop(self, pc: int, line: int) -> None:
-        """Hold where the arm is, every axis position-controlled (no force command), for SAFE_STOP_S."""
+    def _safe_stop(self, pc: int, line: int, brake=None, result: O.SegmentResult | None = None) -> None:
+        """A tripped guard: every axis position-controlled (no force command), the setpoint braked to rest
+        along its path if it was moving (`brake`), then the pose held for SAFE_STOP_S."""
         hold = Compliance(frame=self.compliance.frame, attached_to_tool=self.compliance.attached_to_tool, decouple_external=False)
         crow = self.controller.compliance_row(hold)
         self.state = self.controller.new_state(hold, self.state)
         self._current = hold
+        if brake is not None and result is not None:
+            self._brake(pc, line, brake, result, crow)
+        # then hold where the arm is: on a contact that tripped the guard, not where the braked setpoint went on to
         row = dwell_motion(self.measured_pose()).rows[0]
         self.ex.recorder.event(self.t, EventKind.SAFE_STOP, pc, line, f"holding the pose for {SAFE_STOP_S:g} s")
         for _ in range(int(round(SAFE_STOP_S / self.period_s))):
             self._tick(pc, line, row, crow)
+

@@ -146,6 +146,16 @@ class StraightLine:
             sd = sdd = np.zeros_like(times)
         else:
             s, sd, sdd = self.timing.evaluate(times)
+        return self.along(times, s, sd, sdd)
+
+    def jerk_limit(self) -> float:
+        """The bound on the third derivative of s [1/s^3]: the slower of the position's and the rotation's."""
+        distance_m, angle_rad = self._extent()
+        return min(self.limits.j_max_m_s3 / distance_m if distance_m > 0 else np.inf,
+                   self.limits.j_max_rad_s3 / angle_rad if angle_rad > 0 else np.inf)
+
+    def along(self, times, s, sd, sdd) -> CartesianTable:
+        """The line's samples for a path parameter s(t) and its rates (any timing of this line)."""
         dp = self.goal.position - self.start.position
         w = self._rotvec()
         rotations = exp_so3_many(np.outer(s, w)) @ self.start.rotation

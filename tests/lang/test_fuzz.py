@@ -301,12 +301,13 @@ SEED_TEXTS = tuple(SEEDS.values())
 KEYWORDS = (
     "tool start at rates servo parameters gains bandwidth ratio stiffness damping rotation const let frame "
     "obstacle fixture box size cylinder radius length cone height sphere influence repel moving velocity path "
-    "proc include move to by in joints go approach depart wait here speed accel turn profile until or as "
+    "proc include move to by in through arc via joints go approach depart wait here speed accel jerk turn profile blend defaults until or as "
     "timeout world comply on with force limit moment hold deviation x y z rx ry rz guard expect if else "
     "while repeat break continue print stop and not true false distance angle contact position clearance"
 ).split()
 UNITS = (
-    "mm cm m deg rad kg N ms s Hz /s /s^2 mm/s cm/s m/s deg/s rad/s mm/s^2 cm/s^2 m/s^2 deg/s^2 rad/s^2"
+    "mm cm m deg rad kg N ms s Hz /s /s^2 mm/s cm/s m/s deg/s rad/s mm/s^2 cm/s^2 m/s^2 deg/s^2 rad/s^2 "
+    "mm/s^3 cm/s^3 m/s^3 deg/s^3 rad/s^3"
 ).split() + ["N m"]
 BAD_UNITS = ["mms", "km", "in", "ft", "degree", "N*m", "m/s^3", "s^2", "/", "^2", "Nm", "MM", "Deg"]
 NAMES = (

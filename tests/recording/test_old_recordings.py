@@ -62,14 +62,14 @@ def test_an_old_recording_gives_its_plan_back_whole(path):
     assert [o.name for o in plan.obstacles] == recording.obstacle_names
     assert len(plan.instructions) > max(recording.instruction)  # the channels index its instructions
     meta = RecordingMeta.from_dict(recording.meta)
-    assert json.loads(json.dumps(meta.to_dict())) == recording.meta and list(meta.to_dict()) == list(recording.meta)
+    assert _holds(json.loads(json.dumps(meta.to_dict())), recording.meta) and list(meta.to_dict()) == list(recording.meta)
     assert (meta.run is None) == path.name.startswith("repl")  # `cosmos run` stamps its recordings; a session does not
 
 
 def test_the_old_plan_has_typed_kinds_and_poses():
     plan = recorded_plan(load_recording(FIXTURES / "every_kind-7dbcd03.npz"))
     segments = plan.segments()
-    assert {s.kind for s in segments} == set(P.SegmentKind)
+    assert {s.kind for s in segments} == set(P.SegmentKind) - {P.SegmentKind.PATH}  # paths are newer than the fixture
     frames = [s.target.frame for s in segments if isinstance(s.target, P.RelativeTarget)]
     assert frames[:2] == [P.FrameKind.WORLD, P.FrameKind.TOOL] and isinstance(frames[2], Pose)  # `in above`
     assert plan.tool.name == "probe" and dict(plan.tool.options) == {"length": 0.1, "tip": 0.008}

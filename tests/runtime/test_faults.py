@@ -68,7 +68,7 @@ def test_a_joint_move_far_beyond_the_arms_speed_is_a_runaway(tmp_path):
     # joint 6 asked to turn 440 deg at 3000 deg/s: the motors follow until the runtime calls it a runaway
     text = """tool peg
 start at qdown
-move joints to joints(0 deg, 45 deg, -180 deg, 0 deg, -45 deg, -260 deg) speed 3000 deg/s accel 100000 deg/s^2
+move joints to joints(0 deg, 45 deg, -180 deg, 0 deg, -45 deg, -260 deg) speed 3000 deg/s accel 100000 deg/s^2 profile trapezoidal
 """
     plan, result, recording, loaded = run(text, tmp_path)
     detail = assert_fault_recorded(result, recording, loaded, line=3)
@@ -90,7 +90,7 @@ start at qdown
 {TABLE}
 gains bandwidth 40 rad/s
 move to trans(550 mm, -150 mm, 450 mm) * {DOWN}
-move to trans(550 mm, -150 mm, 100 mm) * {DOWN} speed 2000 mm/s accel 20000 mm/s^2
+move to trans(550 mm, -150 mm, 100 mm) * {DOWN} speed 2000 mm/s accel 20000 mm/s^2 profile trapezoidal
 """
     _, result, recording, loaded = run(text, tmp_path)
     detail = assert_fault_recorded(result, recording, loaded, line=6)
@@ -135,15 +135,15 @@ go to trans(550 mm, -150 mm, 150 mm) * {DOWN}
 
 
 def test_every_stretch_of_saturation_of_20_ms_or_more_is_an_event_in_its_place(tmp_path):
-    # fast moves saturate the motors briefly; the second is cut short by its `until` while saturated,
-    # so its stretch goes on into the third motion (its event comes after two later ones, in time order)
+    # fast moves saturate the motors briefly; the second is cut short by its timeout while saturated (a timeout
+    # ends a motion at once; a condition would brake it), so its stretch goes on into the third motion
     text = f"""tool peg
 start at qdown
 frame a = trans(600 mm, -150 mm, 300 mm) * {DOWN}
 frame b = trans(600 mm, 150 mm, 300 mm) * {DOWN}
-move to a speed 1500 mm/s accel 20000 mm/s^2
-move to b speed 1500 mm/s accel 20000 mm/s^2 until distance to a > 30 mm
-move to a speed 1500 mm/s accel 20000 mm/s^2
+move to a speed 1500 mm/s accel 20000 mm/s^2 profile trapezoidal
+move to b speed 1500 mm/s accel 20000 mm/s^2 profile trapezoidal until timeout 80 ms as late  # ends at once, saturated
+move to a speed 1500 mm/s accel 20000 mm/s^2 profile trapezoidal
 """
     _, result, _, loaded = run(text, tmp_path)
     assert result.ok, result.message

@@ -159,6 +159,17 @@ class ToAst(Transformer):
         frame = next((i for i in items[1:] if isinstance(i, ast.FrameRef)), None)
         return self._motion(ast.MotionKind.MOVE_BY, meta, items, frame=frame)
 
+    def move_through(self, meta, items):
+        vias = tuple(i for i in items if not isinstance(i, (ast.Option, tuple)))
+        options = tuple(i for i in items if isinstance(i, ast.Option))
+        until = next((i for i in items if isinstance(i, tuple)), ())
+        return ast.Motion(ast.MotionKind.MOVE_THROUGH, vias[-1], None, None, options, until, self._span(meta), vias[:-1])
+
+    def move_arc(self, meta, items):
+        options = tuple(i for i in items if isinstance(i, ast.Option))
+        until = next((i for i in items if isinstance(i, tuple)), ())
+        return ast.Motion(ast.MotionKind.MOVE_ARC, items[1], None, None, options, until, self._span(meta), (items[0],))
+
     def joints_move(self, meta, items):
         return self._motion(ast.MotionKind.JOINTS, meta, items)
 
@@ -191,6 +202,8 @@ class ToAst(Transformer):
     accel_option = _option("accel")
     turn_option = _option("turn")
     profile_option = _option("profile")
+    jerk_option = _option("jerk")
+    blend_option = _option("blend")
 
     def until_clause(self, meta, items):
         return tuple(items)
@@ -277,6 +290,9 @@ class ToAst(Transformer):
 
     def stop_stmt(self, meta, items):
         return ast.Stop(self._span(meta))
+
+    def defaults_stmt(self, meta, items):
+        return ast.Defaults(tuple(items), self._span(meta))
 
     def break_stmt(self, meta, items):
         return ast.Break(self._span(meta))
