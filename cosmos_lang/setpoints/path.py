@@ -130,12 +130,12 @@ def _blend_speed(coefficients: np.ndarray, limits: MotionLimits) -> float:
     return min(np.sqrt(limits.a_max_m_s2 / max(kappa, 1e-12)), np.cbrt(CURVE_JERK_SHARE * limits.j_max_m_s3 / max(rate, 1e-12)))
 
 
-def _round(end_in, start_out, limits: MotionLimits) -> Blend:
+def _round(end_in, start_out, cut_in: float, cut_out: float, limits: MotionLimits) -> Blend:
     """The quintic between two cut points whose tangent scale lets the highest speed through (golden section)."""
     (p0, t0, k0), (p1, t1, k1) = end_in, start_out
-    chord = float(np.linalg.norm(p1 - p0))
-    speed = lambda f: _blend_speed(Blend.hermite(p0, t0, k0, p1, t1, k1, f * chord), limits)  # noqa: E731
-    lo, hi, g = 0.3, 2.5, (np.sqrt(5.0) - 1.0) / 2.0  # the tangent scale, in chords
+    speed = lambda ell: _blend_speed(Blend.hermite(p0, t0, k0, p1, t1, k1, ell), limits)  # noqa: E731
+    # the tangent scale [m]: about the chord for a gentle corner, up to the cut lengths for a hairpin (the chord -> 0)
+    lo, hi, g = 0.2 * float(np.linalg.norm(p1 - p0)), 1.5 * (cut_in + cut_out), (np.sqrt(5.0) - 1.0) / 2.0
     a, b = hi - g * (hi - lo), lo + g * (hi - lo)
     va, vb = speed(a), speed(b)
     for _ in range(14):  # the bracket shrinks to 0.3 % of its width
@@ -147,7 +147,7 @@ def _round(end_in, start_out, limits: MotionLimits) -> Blend:
             lo, a, va = a, b, vb
             b = lo + g * (hi - lo)
             vb = speed(b)
-    return Blend(Blend.hermite(p0, t0, k0, p1, t1, k1, 0.5 * (lo + hi) * chord))
+    return Blend(Blend.hermite(p0, t0, k0, p1, t1, k1, 0.5 * (lo + hi)))
 
 
 def _legs_to_pieces(start: Pose, legs: Sequence[LineTo | ArcTo]):
@@ -212,7 +212,7 @@ def build_path(start: Pose, legs: Sequence[LineTo | ArcTo], limits: MotionLimits
             nxt = raw[i + 1][0]
             end_in = _ends(part)[1] if part is not None else _ends(_cut(piece, 0.0, piece.length_m - cut_out[i]))[1]
             start_out = _ends(_cut(nxt, cut_in[i + 1], nxt.length_m))[0]
-            blend = _round(end_in, start_out, limits)
+            blend = _round(end_in, start_out, cut_out[i], cut_in[i + 1], limits)
             pieces.append(blend)
             knots.append(s + 0.5 * blend.length_m)
             s += blend.length_m

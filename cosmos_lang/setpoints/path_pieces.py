@@ -184,7 +184,7 @@ class Blend:
     """A quintic Hermite curve p(w), w in [0, 1], tabulated so that w is a function of arclength u."""
 
     coefficients: np.ndarray  # (6, 3)
-    nodes: int = 256
+    nodes: int = 1024  # intervals of equal parameter: short where the curve turns tightly
     w_nodes: np.ndarray = field(init=False, repr=False)
     u_nodes: np.ndarray = field(init=False, repr=False)
     dw_du: np.ndarray = field(init=False, repr=False)

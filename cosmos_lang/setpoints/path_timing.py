@@ -31,7 +31,7 @@ import numpy as np
 from cosmos_lang.setpoints.jerk_limited import AxisState, JerkProfile, speed_change_distance, state_to_state
 from cosmos_lang.setpoints.motion import MotionLimits
 from cosmos_lang.setpoints.path import CURVE_JERK_SHARE, Path
-from cosmos_lang.setpoints.path_pieces import Line
+from cosmos_lang.setpoints.path_pieces import Blend, Line
 
 RAMP_SHARE = 0.5  # outside the zones the path's own terms take at most this share of a limit at full speed
 _EPS = 1e-12
@@ -68,8 +68,11 @@ class PathTerms:
         norm = lambda v: np.linalg.norm(v, axis=1)  # noqa: E731
         columns = []
         for start, piece in zip(path.starts_m, path.pieces):
-            spacing = 1e-3 if isinstance(piece, Line) else 2.5e-4  # [m]
-            u = np.linspace(0.0, piece.length_m, int(np.clip(np.ceil(piece.length_m / spacing), 8, 4000)) + 1)
+            if isinstance(piece, Blend):  # its table's nodes: equal steps of its parameter, dense where it turns most
+                u = piece.u_nodes
+            else:
+                spacing = 1e-3 if isinstance(piece, Line) else 2.5e-4  # [m]
+                u = np.linspace(0.0, piece.length_m, int(np.clip(np.ceil(piece.length_m / spacing), 8, 4000)) + 1)
             _, _, curvature, curvature_rate = piece.geometry(u)
             _, omega, omega_rate = path.orientation.evaluate(start + u)
             values = [norm(curvature), norm(curvature_rate), norm(omega), norm(omega_rate), norm(np.gradient(omega_rate, u, axis=0))]

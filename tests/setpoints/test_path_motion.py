@@ -17,7 +17,7 @@ from cosmos_lang.geometry import Pose
 from cosmos_lang.geometry.rotations import exp_so3
 from cosmos_lang.geometry.transforms import quat_from_matrix
 from cosmos_lang.setpoints.motion import MotionLimits
-from cosmos_lang.setpoints.path import ArcTo, build_path, path_through
+from cosmos_lang.setpoints.path import ArcTo, LineTo, build_path, path_through
 from cosmos_lang.setpoints.path_motion import PathMotion
 
 DT = 1e-3  # [s] the servo period
@@ -204,5 +204,34 @@ def test_any_blended_path_is_smooth_and_within_its_limits(steps, blend_m, speed)
         return
     path = path_through(_pose((0.5, 0.0, 0.3)), targets, blend_m)
     motion = PathMotion.plan(path, MotionLimits(v_max_m_s=speed))
+    _assert_smooth_and_within(motion)
+    assert motion.peaks().within(motion.limits)
+
+
+@settings(max_examples=10, deadline=None)
+@given(
+    st.lists(st.tuples(st.booleans(), st.floats(0.02, 0.08), st.floats(-2.5, 2.5), st.floats(-0.6, 0.6)), min_size=1, max_size=3),
+    st.floats(0.0, 0.02),
+    st.floats(0.01, 0.2),
+)
+def test_any_path_of_lines_and_arcs_is_smooth_and_within_its_limits(legs, blend_m, speed):
+    """Each leg turns by `angle` from the last direction: a line of `length`, or an arc bending that way."""
+    here, heading, R0, spec = np.array([0.5, 0.0, 0.3]), 0.0, _pose((0, 0, 0)).rotation, []
+    for is_arc, length, angle, bend in legs:
+        heading += angle
+        direction = np.array([np.cos(heading), np.sin(heading), 0.0])
+        end = here + length * direction
+        target = _pose(end, exp_so3([0.0, 0.0, 0.3 * angle]) @ R0)
+        if is_arc:  # the via point off the chord by a share of it: bend != 0
+            if abs(bend) < 0.05:
+                continue
+            via = 0.5 * (here + end) + bend * 0.5 * length * np.array([-direction[1], direction[0], 0.0])
+            spec.append(ArcTo(tuple(via), target, blend_m))
+        else:
+            spec.append(LineTo(target, blend_m))
+        here = end
+    if not spec:
+        return
+    motion = PathMotion.plan(build_path(_pose((0.5, 0.0, 0.3)), spec), MotionLimits(v_max_m_s=speed))
     _assert_smooth_and_within(motion)
     assert motion.peaks().within(motion.limits)
