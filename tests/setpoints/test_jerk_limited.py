@@ -28,14 +28,18 @@ def _assert_within(profile: JerkProfile, v_max: float, a_max: float, j_max: floa
 
 
 def _assert_continuous(profile: JerkProfile) -> None:
-    """At every phase boundary the state from the left (integrated) equals the state from the right (stored)."""
+    """At every phase boundary the state from the left (integrated) equals the state from the right (stored).
+
+    To rounding: 1e-9 of the profile's extent (an extreme start can make it a long way, 86 m over 4300 s).
+    """
     ends = profile.t0_s[1:]
+    extent = max(1.0, *map(abs, profile.s0), max(map(abs, profile.v0)) * profile.duration_s)
     for k, t in enumerate(ends):
         dt = t - profile.t0_s[k]
         v, a, j = profile.v0[k], profile.a0[k], profile.jerk[k]
         left = (profile.s0[k] + v * dt + a * dt**2 / 2 + j * dt**3 / 6, v + a * dt + j * dt**2 / 2, a + j * dt)
         right = (profile.s0[k + 1], profile.v0[k + 1], profile.a0[k + 1])
-        np.testing.assert_allclose(left, right, atol=1e-9)
+        np.testing.assert_allclose(left, right, rtol=0.0, atol=1e-9 * extent)
 
 
 @settings(max_examples=150, deadline=None)
