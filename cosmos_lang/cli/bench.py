@@ -5,12 +5,12 @@ from __future__ import annotations
 import argparse
 import json
 from datetime import datetime, timezone
-from pathlib import Path
 
 from rich.table import Table
 
 from cosmos_lang.cli.common import console, say_if_compiling
 from cosmos_lang.errors import CosmosError
+from cosmos_lang.recording.files import check_destination, write_atomically
 from cosmos_lang.platform_info import describe_machine
 from cosmos_lang.wording import counted
 
@@ -24,7 +24,7 @@ def add_parser(commands) -> None:
         "means something on a shared machine. A peer (the usual Python OSC recomputing everything each tick "
         "with MuJoCo's functions) runs side by side. Run it on an otherwise idle core.",
         epilog="exit codes: 0 every target met, 1 a target missed (each one is named), 2 misuse "
-        "(a --json or --markdown file that cannot be written, --repeats below 1).",
+        "(a --json or --markdown file that cannot be written, found before the timing starts; --repeats below 1).",
     )
     parser.add_argument("--json", metavar="FILE", help="also write the table as JSON")
     parser.add_argument("--markdown", metavar="FILE", help="also write the table as Markdown (for docs/controller.md)")
@@ -33,10 +33,8 @@ def add_parser(commands) -> None:
 
 
 def _write(path: str, text: str, what: str) -> None:
-    try:
-        Path(path).write_text(text, encoding="utf-8")
-    except OSError as exc:
-        raise CosmosError(f"cannot write the {what} to {path}: {exc.strerror or exc}") from None
+    """Write a table atomically, like every other output (the folders on the way are created)."""
+    write_atomically(path, lambda out: out.write(text.encode("utf-8")))
 
 
 def _figure(row) -> str:
@@ -49,6 +47,9 @@ def run(args: argparse.Namespace) -> int:
 
     if args.repeats < 1:
         raise CosmosError(f"--repeats must be at least 1, got {args.repeats}")
+    for option, path in (("--json", args.json), ("--markdown", args.markdown)):
+        if path:  # before minutes of timing: a bad path is found now, not after
+            check_destination(path, option)
     out = console()
     say_if_compiling("bench")
     out.print("benchmarking...")

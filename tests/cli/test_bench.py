@@ -45,8 +45,10 @@ def test_every_target_met_exits_0(rows, capsys):
 
 def test_an_unwritable_file_or_no_repeats_is_a_one_line_error(rows, tmp_path, capsys):
     rows += [MET]
-    assert main(["bench", "--markdown", str(tmp_path / "no" / "such" / "dir.md")]) == 2
-    err = capsys.readouterr().err
-    assert err.startswith("cosmos bench: error: cannot write the table to") and "Traceback" not in err
+    (tmp_path / "file").write_text("")
+    assert main(["bench", "--markdown", str(tmp_path / "file" / "dir.md")]) == 2  # below a regular file
+    captured = capsys.readouterr()
+    assert captured.err.startswith("cosmos bench: error: --markdown") and "is a file, not a folder" in captured.err
+    assert "Traceback" not in captured.err and "benchmarking" not in captured.out  # refused before the timing
     assert main(["bench", "--repeats", "0"]) == 2
     assert "--repeats must be at least 1" in capsys.readouterr().err
