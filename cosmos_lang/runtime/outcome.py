@@ -49,6 +49,10 @@ class SegmentResult:
     max_error_mm: float = 0.0  # largest position error on the position-controlled axes
     max_force_N: float = 0.0  # largest sensed force magnitude
     min_clearance_mm: float = float("inf")  # smallest distance between the arm and any obstacle
+    stop_distance_mm: float | None = None  # a stopped motion (`until`, a guard): how far its setpoint went on, braking
+    path_length_mm: float | None = None  # a line or path: how far its setpoint travelled along the path
+    max_deviation_mm: float | None = None  # ... the measured tool point's largest distance from the nominal path
+    min_speed_mm_s: float | None = None  # ... the lowest measured tool speed, away from the path's ends (PATH_END_M)
 
     @property
     def duration_s(self) -> float:

@@ -116,6 +116,10 @@ class SegmentRunner:
                    for p, s in chain]
         start = self.measured_pose()
         compliance = self._compliance(segment)
+        if following or segment.kind is SegmentKind.PATH:
+            # a path starts where the setpoint is (the last target reached, else where the arm is), so the
+            # curve is the one programmed and the setpoint does not jump by the last motion's settling error
+            start = self.hold
         try:
             if following:
                 motion = path_motion([s for _, s in chain], start, self.sensed.captured, self.period_s)
@@ -135,6 +139,7 @@ class SegmentRunner:
         result, (pc, segment) = results[0], chain[0]
         stops, timeout = self._begin(pc, segment, result)
         k, previous = 0, self.sensed.position_m.copy()
+        along = PathMeasure.of(motion, start, self.period_s) if motion.kind in (SegmentKind.LINE, SegmentKind.PATH) else None
         try:
             while True:
                 row = motion.row(k)
@@ -151,6 +156,8 @@ class SegmentRunner:
                 self._measure(result)
                 speed = math.hypot(*(self.sensed.position_m - previous)) / self.period_s
                 previous = self.sensed.position_m.copy()
+                if along is not None:
+                    along.tick(result, row, self.sensed.position_m, speed, k)
                 ended = self._checks(pc, segment, motion, result, stops, guards, timeout, elapsed, stiff, speed, elapsed - leg_start_s)
                 if ended:
                     break
@@ -375,3 +382,53 @@ class SegmentRunner:
         for _ in range(int(round(SAFE_STOP_S / self.period_s))):
             self._tick(pc, line, row, crow)
 
+
+PATH_END_M = 0.010  # the lowest speed along a path is taken this far from its ends (where it speeds up and stops)
+DEVIATION_EVERY = 5  # ticks between two measurements of the deviation from the path
+SAMPLE_M = 2e-4  # [m] the chords a curved path is measured against
+DEVIATION_WINDOW_M = 0.02  # [m] the part of the path around the setpoint searched for the nearest point
+
+
+class PathMeasure:
+    """For a motion along a path: how far its setpoint went, the tool point's deviation from it, the lowest speed."""
+
+    def __init__(self, length_m: float, distance_to_path, period_s: float):
+        self.length_m, self.distance_to_path, self.period_s = length_m, distance_to_path, period_s
+        self.travelled_m = 0.0  # along the whole path (a chain's too), by the setpoint
+
+    @classmethod
+    def of(cls, motion: SegmentMotion, start: Pose, period_s: float) -> PathMeasure:
+        if motion.path is None:  # a line: the segment from start to target
+            points = np.array([start.position, motion.target.position], dtype=float)
+            return cls(float(np.linalg.norm(points[1] - points[0])), lambda p, s: _to_polyline(points, p), period_s)
+        length_m = motion.path.length_m
+        # the path as a polyline of chords at most SAMPLE_M long (on a 40 mm radius the chord is 0.8 um off the arc)
+        n = max(2, int(math.ceil(length_m / SAMPLE_M)) + 1)
+        points = motion.path.path.geometry(np.linspace(0.0, length_m, n)).position
+        window = int(math.ceil(DEVIATION_WINDOW_M / (length_m / (n - 1))))
+
+        def near_setpoint(p, s_m: float) -> float:  # the polyline around the setpoint's arclength
+            i = int(round(s_m / length_m * (n - 1))) if length_m > 0 else 0
+            return _to_polyline(points[max(0, i - window): i + window + 2], p)
+
+        return cls(length_m, near_setpoint, period_s)
+
+    def tick(self, result: O.SegmentResult, row: np.ndarray, position_m: np.ndarray, speed_m_s: float, k: int) -> None:
+        step_m = float(np.linalg.norm(row[K.R_V : K.R_V + K.SPACE])) * self.period_s
+        self.travelled_m += step_m
+        result.path_length_mm = (result.path_length_mm or 0.0) + step_m * 1e3
+        if k % DEVIATION_EVERY == 0:
+            d_mm = self.distance_to_path(position_m, self.travelled_m) * 1e3
+            result.max_deviation_mm = d_mm if result.max_deviation_mm is None else max(result.max_deviation_mm, d_mm)
+        if PATH_END_M <= self.travelled_m <= self.length_m - PATH_END_M:
+            v_mm_s = speed_m_s * 1e3
+            result.min_speed_mm_s = v_mm_s if result.min_speed_mm_s is None else min(result.min_speed_mm_s, v_mm_s)
+
+
+def _to_polyline(points: np.ndarray, p: np.ndarray) -> float:
+    """The distance from `p` to the polyline through `points` (n >= 2)."""
+    a, b = points[:-1], points[1:]
+    ab = b - a
+    span2 = np.einsum("ij,ij->i", ab, ab)
+    u = np.clip(np.einsum("ij,ij->i", p - a, ab) / np.where(span2 > 0.0, span2, 1.0), 0.0, 1.0)
+    return float(np.min(np.linalg.norm(p - (a + u[:, None] * ab), axis=1)))
