@@ -1,8 +1,9 @@
 """Compile-time checks against the physical world: reach, joint limits, obstacles' influence.
 
 They catch at compile time what would otherwise fail on the (simulated)
-robot: a goal the PUMA cannot reach, or one the obstacles' repulsion would
-never let it reach.
+robot: a goal the PUMA cannot reach, a straight path that turns a joint past
+its limit on the way (`lang.joint_paths`), or a goal the obstacles' repulsion
+would never let it reach.
 """
 
 from __future__ import annotations
@@ -14,10 +15,11 @@ from dataclasses import dataclass
 from cosmos_lang.geometry.distance import capsule_distance, point_signed_distance
 from cosmos_lang.geometry.distance_shapes import kind_and_dims
 from cosmos_lang.geometry.pose import Pose
+from cosmos_lang.lang.joint_paths import JointLimitHit, PathLimits
 from cosmos_lang.robot.ik import reach
 from cosmos_lang.robot.puma560 import Puma560
 from cosmos_lang.setpoints.obstacles import Obstacle
-
+from cosmos_lang.setpoints.task import ControllerConfig
 
 
 @dataclass(frozen=True)
@@ -31,11 +33,16 @@ class Approach:
 
 
 class World:
-    """The arm and the static obstacles a program declares, for checking its goals and paths."""
+    """The arm and the static obstacles a program declares, for checking its goals and paths.
 
-    def __init__(self, arm: Puma560, start_q: np.ndarray):
+    `seed` is the arm's configuration where the last checked motion left it: the
+    start of the next one's branch, and the IK's first guess for its goal.
+    """
+
+    def __init__(self, arm: Puma560, start_q: np.ndarray, controller: ControllerConfig | None = None):
         self.arm, self.obstacles, self.seed = arm, [], np.array(start_q, dtype=float)
         self._local: list[tuple[Obstacle, int, np.ndarray, np.ndarray, np.ndarray]] = []
+        self._limits = PathLimits(arm, controller)
 
     def add_obstacle(self, obstacle: Obstacle) -> None:
         self.obstacles.append(obstacle)
@@ -52,6 +59,22 @@ class World:
         if q is not None:
             self.seed = q  # the next goal is most likely near this one
         return q
+
+    def path_joint_limits(self, start: Pose | None, goal: Pose, q_start_rad=None) -> JointLimitHit | None:
+        """Where the straight-line motion from `start` to `goal` turns a joint past its limit (or into the
+        controller's margin of it), on the branch the arm is on; None if it does not.
+
+        The arm starts at `q_start_rad` (default: `seed`; `start` None: the pose of those joints), or at its
+        solution of `start` nearest them. A motion that passes leaves `seed` where its path ends, on the same
+        branch, as the controller would take the arm there. A goal out of reach is None: `reach` says why.
+        """
+        q_near = self.seed if q_start_rad is None else np.asarray(q_start_rad, dtype=float)
+        if start is None:
+            start = Pose.from_matrix(self.arm.tool_pose(q_near))
+        hit, q_end = self._limits.check(start, goal, q_near)
+        if q_end is not None:
+            self.seed = q_end
+        return hit
 
     def why_unreachable(self, pose: Pose) -> tuple[str, str]:
         """What keeps the PUMA from `pose`, in words: (message detail, hint)."""

@@ -7,6 +7,10 @@ elbow solutions; the wrist orientation then fixes q4, q5, q6: two wrist
 solutions, each also shifted by whole turns where the joint limits allow.
 The solutions are candidates: `robot.ik` checks each by forward kinematics
 and polishes it numerically.
+
+`puma_branch_table` solves many poses at once (a path's samples): the eight
+branches keep their slot, (shoulder, elbow, wrist) = (+-, +-, +-), from pose to
+pose, which is what following a path on one branch needs (`robot.branch`).
 """
 
 from __future__ import annotations
@@ -18,11 +22,16 @@ import numpy as np
 from cosmos_lang.robot.params import ArmParams
 
 TWO_PI = 2.0 * np.pi
+N_BRANCHES = 8  # 2 shoulders x 2 elbows x 2 wrists
+WRIST_SINGULAR = 1e-9  # |sin q5| below this: q4 and q6 turn about one axis, only their sum is fixed
 
 
-def _rz(angle: float) -> np.ndarray:
+def _rz(angle: np.ndarray) -> np.ndarray:
+    """(n, 3, 3) rotations about z by each angle."""
     c, s = np.cos(angle), np.sin(angle)
-    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+    R = np.zeros(np.shape(angle) + (3, 3))
+    R[..., 0, 0], R[..., 0, 1], R[..., 1, 0], R[..., 1, 1], R[..., 2, 2] = c, -s, s, c, 1.0
+    return R
 
 
 def _rx(angle: float) -> np.ndarray:
@@ -30,48 +39,74 @@ def _rx(angle: float) -> np.ndarray:
     return np.array([[1.0, 0.0, 0.0], [0.0, c, -s], [0.0, s, c]])
 
 
-def _R_0_3(params: ArmParams, q1: float, q2: float, q3: float) -> np.ndarray:
+def _R_0_3(params: ArmParams, q1: np.ndarray, q2: np.ndarray, q3: np.ndarray) -> np.ndarray:
     R = np.eye(3)
     for link, q in zip(params.links[:3], (q1, q2, q3)):
         R = R @ _rz(q) @ _rx(link.alpha_rad)
     return R
 
 
-def _arm_solutions(params: ArmParams, p_0_wrist: np.ndarray) -> list[tuple[float, float, float]]:
-    """(q1, q2, q3) [rad] putting the wrist centre at `p_0_wrist` [m] (world = base frame)."""
+def _arm_table(params: ArmParams, p_0_wrist: np.ndarray) -> np.ndarray:
+    """(n, 4, 3) (q1, q2, q3) [rad] putting the wrist centre at each row of `p_0_wrist` (n, 3) [m]
+    (world = base frame), slots (shoulder +, elbow +), (+, -), (-, +), (-, -); NaN where out of reach."""
     d1, a2 = params.links[0].d_m, params.links[1].a_m
     d3, a3, d4 = params.links[2].d_m, params.links[2].a_m, params.links[3].d_m
-    px, py, pz = p_0_wrist
-    r2 = px * px + py * py - d3 * d3  # squared reach in the arm's plane
-    if r2 < 0.0:
-        return []  # inside the shoulder offset's cylinder
+    px, py, pz = p_0_wrist[:, 0], p_0_wrist[:, 1], p_0_wrist[:, 2]
+    r2 = px * px + py * py - d3 * d3  # squared reach in the arm's plane; < 0: inside the shoulder offset's cylinder
     L, phi = np.hypot(a3, d4), np.arctan2(d4, a3)  # the forearm as one link, and its angle to x3
-    solutions = []
-    for X in (np.sqrt(r2), -np.sqrt(r2)):  # in frame {1}: (px, py) = Rz(q1) (X, -d3)
+    table = np.full((len(p_0_wrist), 4, 3), np.nan)
+    root = np.sqrt(np.where(r2 >= 0.0, r2, np.nan))
+    for i, X in enumerate((root, -root)):  # in frame {1}: (px, py) = Rz(q1) (X, -d3)
         q1 = np.arctan2(py, px) - np.arctan2(-d3, X)
         Y = pz - d1
         cos_beta = (X * X + Y * Y - a2 * a2 - L * L) / (2.0 * a2 * L)
-        if abs(cos_beta) > 1.0 + 1e-12:
-            continue  # beyond the arm's reach
-        for beta in (np.arccos(np.clip(cos_beta, -1.0, 1.0)), -np.arccos(np.clip(cos_beta, -1.0, 1.0))):
+        cos_beta = np.where(np.abs(cos_beta) > 1.0 + 1e-12, np.nan, np.clip(cos_beta, -1.0, 1.0))  # NaN: beyond reach
+        for j, beta in enumerate((np.arccos(cos_beta), -np.arccos(cos_beta))):
             q2 = np.arctan2(Y, X) - np.arctan2(L * np.sin(beta), a2 + L * np.cos(beta))
-            solutions.append((q1, q2, beta - phi))
-    return solutions
+            table[:, 2 * i + j] = np.stack([q1, q2, beta - phi], axis=-1)
+    return table
 
 
-def _wrist_solutions(R_3_6: np.ndarray) -> list[tuple[float, float, float]]:
-    """(q4, q5, q6) [rad] with Rz(q4) Rx(90) Rz(q5) Rx(-90) Rz(q6) = Rz(q4) Ry(-q5) Rz(q6) = `R_3_6`."""
+def _wrist_table(R_3_6: np.ndarray) -> np.ndarray:
+    """(..., 2, 3) (q4, q5, q6) [rad] with Rz(q4) Rx(90) Rz(q5) Rx(-90) Rz(q6) = Rz(q4) Ry(-q5) Rz(q6) = `R_3_6` (..., 3, 3)."""
     r = R_3_6
-    sin_theta = np.hypot(r[0, 2], r[1, 2])
+    sin_theta = np.hypot(r[..., 0, 2], r[..., 1, 2])
+    regular = sin_theta > WRIST_SINGULAR
     solutions = []
     for sign in (1.0, -1.0):
-        theta = np.arctan2(sign * sin_theta, r[2, 2])
-        if sin_theta > 1e-9:
-            q4, q6 = np.arctan2(sign * r[1, 2], sign * r[0, 2]), np.arctan2(sign * r[2, 1], -sign * r[2, 0])
-        else:  # q4 and q6 turn about the same axis: split their sum
-            q4, q6 = 0.0, np.arctan2(r[1, 0], r[1, 1])  # Rz(q6) or Ry(pi) Rz(q6): the same two entries
-        solutions.append((q4, -theta, q6))
-    return solutions
+        theta = np.arctan2(sign * sin_theta, r[..., 2, 2])
+        q4 = np.where(regular, np.arctan2(sign * r[..., 1, 2], sign * r[..., 0, 2]), 0.0)
+        # singular: q4 and q6 turn about the same axis, so split their sum (Rz(q6) or Ry(pi) Rz(q6): the same two entries)
+        q6 = np.where(regular, np.arctan2(sign * r[..., 2, 1], -sign * r[..., 2, 0]), np.arctan2(r[..., 1, 0], r[..., 1, 1]))
+        solutions.append(np.stack([q4, -theta, q6], axis=-1))
+    return np.stack(solutions, axis=-2)
+
+
+def puma_branch_table(params: ArmParams, T_world_6: np.ndarray) -> np.ndarray:
+    """(n, 8, 6) the closed-form solution [rad] of each branch for each pose of `T_world_6` (n, 4, 4), every
+    angle in (-pi, pi], whatever the joint limits; a branch the pose does not have (out of reach) is NaN.
+
+    Slot 2 k + w is arm solution k (`_arm_table`'s order) with wrist solution w (0: the first, 1: flipped).
+    """
+    T = np.asarray(T_world_6, dtype=float)
+    R_3_6_at_zero = _rx(params.links[3].alpha_rad) @ _rx(params.links[4].alpha_rad) @ _rx(params.links[5].alpha_rad)
+    if not np.allclose(R_3_6_at_zero, np.eye(3), atol=1e-9):
+        raise ValueError("analytic IK needs the PUMA's wrist (alpha4 = -alpha5, alpha6 = 0)")
+    n = len(T)
+    arm = _arm_table(params, T[:, :3, 3])  # (n, 4, 3)
+    reachable = np.all(np.isfinite(arm), axis=-1)
+    safe = np.where(reachable[..., None], arm, 0.0)
+    R_3_6 = np.swapaxes(_R_0_3(params, safe[..., 0], safe[..., 1], safe[..., 2]), -1, -2) @ T[:, None, :3, :3]
+    wrist = _wrist_table(R_3_6)  # (n, 4, 2, 3)
+    table = np.concatenate([np.broadcast_to(arm[:, :, None, :], (n, 4, 2, 3)), wrist], axis=-1).reshape(n, N_BRANCHES, 6)
+    table[~np.repeat(reachable, 2, axis=1)] = np.nan
+    return np.angle(np.exp(1j * table))  # into (-pi, pi] (NaN stays NaN)
+
+
+def puma_branches(params: ArmParams, T_world_6: np.ndarray) -> list[np.ndarray]:
+    """The closed-form solutions [rad] putting frame {6} at `T_world_6`, one per branch the pose has (up to 8),
+    every angle in (-pi, pi], whatever the joint limits; [] beyond reach."""
+    return [q for q in puma_branch_table(params, np.asarray(T_world_6, dtype=float)[None])[0] if np.isfinite(q[0])]
 
 
 def _turns(angle: float, low: float, high: float) -> list[float]:
@@ -82,14 +117,8 @@ def _turns(angle: float, low: float, high: float) -> list[float]:
 
 def puma_solutions(params: ArmParams, T_world_6: np.ndarray, q_min: np.ndarray, q_max: np.ndarray) -> list[np.ndarray]:
     """Every joint vector [rad] within the limits that puts frame {6} at `T_world_6` (up to 8, and whole-turn variants)."""
-    T_world_6 = np.asarray(T_world_6, dtype=float)
-    R_3_6_at_zero = _rz(0.0) @ _rx(params.links[3].alpha_rad) @ _rx(params.links[4].alpha_rad) @ _rx(params.links[5].alpha_rad)
-    if not np.allclose(R_3_6_at_zero, np.eye(3), atol=1e-9):
-        raise ValueError("analytic IK needs the PUMA's wrist (alpha4 = -alpha5, alpha6 = 0)")
     found = []
-    for q1, q2, q3 in _arm_solutions(params, T_world_6[:3, 3]):
-        R_3_6 = _R_0_3(params, q1, q2, q3).T @ T_world_6[:3, :3]
-        for q4, q5, q6 in _wrist_solutions(R_3_6):
-            options = [_turns(q, lo, hi) for q, lo, hi in zip((q1, q2, q3, q4, q5, q6), q_min, q_max)]
-            found.extend(np.array(q) for q in itertools.product(*options))
+    for q in puma_branches(params, T_world_6):
+        options = [_turns(angle, lo, hi) for angle, lo, hi in zip(q, q_min, q_max)]
+        found.extend(np.array(variant) for variant in itertools.product(*options))
     return found
