@@ -19,6 +19,7 @@ from cosmos_lang.control.osc import STATIC_RATE_RAD_S
 from cosmos_lang.errors import SimulationError
 from cosmos_lang.geometry.pose import Pose
 from cosmos_lang.lang import plan as P
+from cosmos_lang.lang.joint_paths import ZONE_FRACTION
 from cosmos_lang.runtime import outcome as O
 from cosmos_lang.runtime.conditions import Sensed, observed, predicate
 from cosmos_lang.runtime.segment_motion import SegmentMotion, dwell_motion, segment_motion
@@ -34,6 +35,20 @@ PENETRATION_CHECK_TICKS = 10
 SATURATION_FAULT_S = 1.0  # [s] motor torques at their limits this long, without a break, is a fault
 SATURATION_EVENT_S = 0.02  # [s] a stretch of saturation this long is an event of the recording
 SETTLE_S = 0.05  # [s] the start configuration is held this long before the program's first instruction
+
+
+def joint_limit_note(q_rad, q_min, q_max, margin_rad: float) -> str:
+    """"; joint 6 at its limit (264.6 deg, the limit is 266 deg)" for each joint within `margin_rad` of a limit, else "".
+
+    The controller's joint-limit potential holds a joint a degree or two off its limit, so a motion that
+    asks for more stalls there (`lang.joint_paths`: within half the potential's zone).
+    """
+    notes = []
+    for j, (q, low, high) in enumerate(zip(q_rad, q_min, q_max)):
+        limit = high if high - q < q - low else low
+        if abs(limit - q) <= margin_rad:
+            notes.append(f"joint {j + 1} at its limit ({np.degrees(q):.1f} deg, the limit is {np.degrees(limit):g} deg)")
+    return "".join(f"; {note}" for note in notes)
 
 
 class SegmentRunner:
@@ -206,6 +221,9 @@ class SegmentRunner:
         if elapsed >= motion.limit_s:
             result.outcome = O.NOT_REACHED
             result.detail = f"{error[0] * 1e3:.1f} mm and {np.degrees(error[1]):.1f} deg from the target after {elapsed:.1f} s"
+            # why, if a joint is held at a limit: the measured joint angles, as the controller has them
+            margin = ZONE_FRACTION * self.controller.config.joint_limit_zone_rad
+            result.detail += joint_limit_note(out[K.O_Q : K.O_Q + 6], self.arm.q_min, self.arm.q_max, margin)
             return True
         return False
 
