@@ -88,7 +88,7 @@ class JointLimitHit:
 
 _BRANCH_NOTE = {
     OtherBranch.NONE: "",
-    OtherBranch.WHOLE_TURN: " (the arm could hold that pose with joint {j} a whole turn back, but cannot get there along this path)",
+    OtherBranch.WHOLE_TURN: " (the arm could hold that pose with joint {j} a whole turn round, but cannot get there along this path)",
     OtherBranch.WRIST_FLIP: " (the arm could hold that pose with its wrist flipped, but only through the wrist singularity)",
     OtherBranch.ARM: " (the arm could hold that pose only in another shoulder or elbow configuration)",
 }
@@ -128,7 +128,7 @@ def straight_path(start: Pose, goal: Pose) -> Callable[[np.ndarray], np.ndarray]
 class _Followed:
     path: BranchPath
     follower: PathFollower
-    exit: Exit | None  # past the margin
+    exit: Exit | None  # where it passes the limit (JOINT_LIMIT) or comes within the margin (LIMIT_ZONE)
     problem: PathProblem | None
 
 
@@ -143,19 +143,21 @@ class PathLimits:
     def follow(self, start: Pose, goal: Pose, q_near_rad) -> tuple[np.ndarray, _Followed] | None:
         """(the start configuration, what the branch does); None if the goal has no configuration at all."""
         follower = PathFollower(self.arm, straight_path(start, goal))
+        if not np.isfinite(follower.solutions(np.ones(1))[0, :, 0]).any():
+            return None  # the goal is out of reach: the reach check says why
         q0 = follower.start(q_near_rad)
         if q0 is None:
             return None  # the start pose itself is out of reach (not a pose the arm is at)
         path = follower.follow(q0)
         if not path.complete:
-            if not np.isfinite(follower.solutions(np.ones(1))[0, :, 0]).any():
-                return None  # the goal is out of reach: the reach check says why
             return q0, _Followed(path, follower, None, PathProblem.OUT_OF_REACH)
-        low, high = self._bounds(q0)
-        exit = follower.first_exit(path, low, high)
+        crossing = follower.first_exit(path, self.arm.q_min, self.arm.q_max)
+        if crossing is not None:  # past a limit: where it passes it (whatever came within the margin before)
+            return q0, _Followed(path, follower, crossing, PathProblem.JOINT_LIMIT)
+        exit = follower.first_exit(path, *self.bounds(q0))
         return q0, _Followed(path, follower, exit, None if exit is None else PathProblem.LIMIT_ZONE)
 
-    def _bounds(self, q0: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    def bounds(self, q0: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """The range a path must keep: the limits less the margin; a joint that starts within the margin may stay."""
         low, high = self.arm.q_min + self.margin_rad, self.arm.q_max - self.margin_rad
         return np.minimum(low, q0), np.maximum(high, q0)
@@ -187,21 +189,14 @@ class PathLimits:
             hint = "go through a via frame further from the base's vertical axis (the shoulder cannot pass within 150 mm of it)"
             return JointLimitHit(PathProblem.OUT_OF_REACH, 0, 0.0, 0.0, self.margin_rad, s, s * length_m, s * angle_rad,
                                  point, OtherBranch.NONE, hint)
-        j = f.exit.joint
-        upper = bool(f.exit.q_rad[j] > f.exit.bound_rad)
+        j, s, q_at = f.exit.joint, f.exit.s, f.exit.q_rad
+        upper = bool(q_at[j] > f.exit.bound_rad)
         limit = float(self.arm.q_max[j] if upper else self.arm.q_min[j])
         extreme = float(np.max(f.path.q_rad[:, j]) if upper else np.min(f.path.q_rad[:, j]))
-        s, problem, q_at = f.exit.s, PathProblem.LIMIT_ZONE, f.exit.q_rad
-        past = (extreme > limit) if upper else (extreme < limit)
-        if past:  # report where it passes the limit itself
-            low, high = np.full(6, -np.inf), np.full(6, np.inf)
-            (high if upper else low)[j] = limit
-            crossing = f.follower.first_exit(f.path, low, high)
-            s, problem, q_at = crossing.s, PathProblem.JOINT_LIMIT, crossing.q_rad
         point = f.follower.pose_at(np.array([s]))[0, :3, 3]
         other = self._other_branch(f.follower, s, q_at)
         hint = self._hint(start, goal, q0, j, angle_rad, length_m)
-        return JointLimitHit(problem, j + 1, extreme, limit, self.margin_rad, s, s * length_m, s * angle_rad, point, other, hint)
+        return JointLimitHit(f.problem, j + 1, extreme, limit, self.margin_rad, s, s * length_m, s * angle_rad, point, other, hint)
 
     def _other_branch(self, follower: PathFollower, s: float, q_rad: np.ndarray) -> OtherBranch:
         """Which other solution of the pose at `s` is within the limits (the nearest kind of switch)."""

@@ -26,13 +26,14 @@ from typing import Callable
 
 import numpy as np
 
-from cosmos_lang.robot.analytic_ik import puma_branch_table
+from cosmos_lang.robot.analytic_ik import puma_branch_table, puma_solutions
 from cosmos_lang.robot.puma560 import Puma560
 
 MAX_STEP_RAD = np.radians(1.0)  # [rad] the most a joint may turn between neighbouring samples
 OVERSHOOT_RAD = np.radians(0.01)  # [rad] the most a joint may go beyond the samples between two of them
 MIN_STEP = 1e-7  # of the path parameter: finer than this, a fast-turning joint is a singularity
 INITIAL_SAMPLES = 33
+SAME_RAD = 1e-6  # [rad] a seed this near a solution of the start pose is that solution (the arm is there)
 BISECTIONS = 40  # a limit crossing is located to 2^-40 of the step it falls in
 
 
@@ -87,8 +88,15 @@ class PathFollower:
         return puma_branch_table(self.arm.params, self.pose_at(np.asarray(s, dtype=float)) @ self._T_tool_6)
 
     def start(self, q_near_rad) -> np.ndarray | None:
-        """The configuration the path starts from: `q_near_rad` if it is the start pose's, else its solution nearest it."""
-        return nearest(self.solutions(np.zeros(1))[0], np.asarray(q_near_rad, dtype=float))
+        """The configuration the path starts from: `q_near_rad` if it is a solution of the start pose, else the
+        start pose's solution within the joint limits nearest it (None if it has none)."""
+        q_near = np.asarray(q_near_rad, dtype=float)
+        same = nearest(self.solutions(np.zeros(1))[0], q_near)
+        if same is not None and np.max(np.abs(same - q_near)) < SAME_RAD:
+            return same
+        T_world_6 = self.pose_at(np.zeros(1))[0] @ self._T_tool_6
+        within = puma_solutions(self.arm.params, T_world_6, self.arm.q_min, self.arm.q_max)
+        return min(within, key=lambda q: float(np.linalg.norm(q - q_near))) if within else None
 
     def follow(self, q_start_rad) -> BranchPath:
         """The branch through `q_start_rad` (a solution of the start pose) along the whole path, or up to where it leaves reach."""

@@ -52,7 +52,7 @@ def test_rotz_179_in_tool_from_qdown_is_refused_with_joint_6_and_minus_179_is_no
     assert hit.other_branch is OtherBranch.WHOLE_TURN  # q6 = -94 deg holds that pose, but the path cannot get there
     assert hit.message() == (
         "the path turns joint 6 past its limit of 266 deg at 48 % of the way (86 deg into the turn, at (596, -150, 501) mm); "
-        "it would need 359 deg (the arm could hold that pose with joint 6 a whole turn back, but cannot get there along this path)"
+        "it would need 359 deg (the arm could hold that pose with joint 6 a whole turn round, but cannot get there along this path)"
     )
     assert hit.hint == (
         "turn the other way instead of rotz(179 deg) in tool: rotz(-179 deg) in tool (2 deg from this goal), "

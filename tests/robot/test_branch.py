@@ -80,6 +80,13 @@ def test_the_start_is_the_given_configuration_or_the_start_poses_solution_neares
     q_turned[5] -= 2 * np.pi
     np.testing.assert_allclose(follower.start(q_turned), q_turned, atol=1e-9)
     np.testing.assert_allclose(follower.start(q + 0.01), q, atol=1e-9)  # a seed off the pose: its nearest solution
+    # a seed off the pose takes the nearest solution within the limits, not one a whole turn beyond them:
+    # qdown's pose turned 179 deg about the tool axis has joint 6 at -1 deg (359 deg is past 266 deg)
+    turned = ARM.tool_pose(q)
+    c, s = np.cos(np.radians(179.0)), np.sin(np.radians(179.0))
+    turned[:3, :3] = ARM.tool_pose(q)[:3, :3] @ np.array([[c, -s, 0], [s, c, 0], [0, 0, 1]])
+    q_turned = PathFollower(ARM, lambda s_: np.repeat(turned[None], len(s_), axis=0)).start(q)
+    assert np.degrees(q_turned[5]) == pytest.approx(-1.0, abs=1e-6)
 
 
 def test_a_path_through_the_wrist_singularity_is_marked_where_it_passes():
