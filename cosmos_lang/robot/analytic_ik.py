@@ -34,6 +34,14 @@ def _rz(angle: np.ndarray) -> np.ndarray:
     return R
 
 
+def _ry(angle: np.ndarray) -> np.ndarray:
+    """(n, 3, 3) rotations about y by each angle."""
+    c, s = np.cos(angle), np.sin(angle)
+    R = np.zeros(np.shape(angle) + (3, 3))
+    R[..., 0, 0], R[..., 0, 2], R[..., 2, 0], R[..., 2, 2], R[..., 1, 1] = c, s, -s, c, 1.0
+    return R
+
+
 def _rx(angle: float) -> np.ndarray:
     c, s = np.cos(angle), np.sin(angle)
     return np.array([[1.0, 0.0, 0.0], [0.0, c, -s], [0.0, s, c]])
@@ -75,9 +83,12 @@ def _wrist_table(R_3_6: np.ndarray) -> np.ndarray:
     solutions = []
     for sign in (1.0, -1.0):
         theta = np.arctan2(sign * sin_theta, r[..., 2, 2])
+        # singular: q4 and q6 turn about the same axis, only their sum is fixed: q4 = 0
         q4 = np.where(regular, np.arctan2(sign * r[..., 1, 2], sign * r[..., 0, 2]), 0.0)
-        # singular: q4 and q6 turn about the same axis, so split their sum (Rz(q6) or Ry(pi) Rz(q6): the same two entries)
-        q6 = np.where(regular, np.arctan2(sign * r[..., 2, 1], -sign * r[..., 2, 0]), np.arctan2(r[..., 1, 0], r[..., 1, 1]))
+        # q6 from what is left, Rz(q6) = Ry(-theta) Rz(-q4) R_3_6: consistent with q4 even where sin(theta) is so
+        # small that q4 is known only roughly (taking q6 from the third row instead loses the pose, 7e-9 at 1e-8)
+        rest = _ry(-theta) @ _rz(-q4) @ r
+        q6 = np.arctan2(rest[..., 1, 0], rest[..., 0, 0])
         solutions.append(np.stack([q4, -theta, q6], axis=-1))
     return np.stack(solutions, axis=-2)
 
