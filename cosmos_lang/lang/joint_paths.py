@@ -143,12 +143,13 @@ class PathLimits:
     def follow(self, start: Pose, goal: Pose, q_near_rad) -> tuple[np.ndarray, _Followed] | None:
         """(the start configuration, what the branch does); None if the goal has no configuration at all."""
         follower = PathFollower(self.arm, straight_path(start, goal))
-        if not np.isfinite(follower.solutions(np.ones(1))[0, :, 0]).any():
+        initial = follower.initial()
+        if not np.isfinite(initial[1][-1, :, 0]).any():
             return None  # the goal is out of reach: the reach check says why
-        q0 = follower.start(q_near_rad)
+        q0 = follower.start(q_near_rad, initial[1][0])
         if q0 is None:
             return None  # the start pose itself is out of reach (not a pose the arm is at)
-        path = follower.follow(q0)
+        path = follower.follow(q0, initial)
         if not path.complete:
             return q0, _Followed(path, follower, None, PathProblem.OUT_OF_REACH)
         crossing = follower.first_exit(path, self.arm.q_min, self.arm.q_max)

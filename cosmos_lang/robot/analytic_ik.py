@@ -15,6 +15,7 @@ pose, which is what following a path on one branch needs (`robot.branch`).
 
 from __future__ import annotations
 
+import functools
 import itertools
 
 import numpy as np
@@ -93,6 +94,12 @@ def _wrist_table(R_3_6: np.ndarray) -> np.ndarray:
     return np.stack(solutions, axis=-2)
 
 
+@functools.lru_cache(maxsize=8)
+def _spherical_wrist(alphas_rad: tuple[float, float, float]) -> bool:
+    R_3_6_at_zero = _rx(alphas_rad[0]) @ _rx(alphas_rad[1]) @ _rx(alphas_rad[2])
+    return bool(np.allclose(R_3_6_at_zero, np.eye(3), atol=1e-9))
+
+
 def puma_branch_table(params: ArmParams, T_world_6: np.ndarray) -> np.ndarray:
     """(n, 8, 6) the closed-form solution [rad] of each branch for each pose of `T_world_6` (n, 4, 4), every
     angle in (-pi, pi], whatever the joint limits; a branch the pose does not have (out of reach) is NaN.
@@ -100,8 +107,7 @@ def puma_branch_table(params: ArmParams, T_world_6: np.ndarray) -> np.ndarray:
     Slot 2 k + w is arm solution k (`_arm_table`'s order) with wrist solution w (0: the first, 1: flipped).
     """
     T = np.asarray(T_world_6, dtype=float)
-    R_3_6_at_zero = _rx(params.links[3].alpha_rad) @ _rx(params.links[4].alpha_rad) @ _rx(params.links[5].alpha_rad)
-    if not np.allclose(R_3_6_at_zero, np.eye(3), atol=1e-9):
+    if not _spherical_wrist(tuple(link.alpha_rad for link in params.links[3:6])):
         raise ValueError("analytic IK needs the PUMA's wrist (alpha4 = -alpha5, alpha6 = 0)")
     n = len(T)
     arm = _arm_table(params, T[:, :3, 3])  # (n, 4, 3)

@@ -87,21 +87,27 @@ class PathFollower:
         """(n, 8, 6) every branch's solution at each path parameter of `s`."""
         return puma_branch_table(self.arm.params, self.pose_at(np.asarray(s, dtype=float)) @ self._T_tool_6)
 
-    def start(self, q_near_rad) -> np.ndarray | None:
+    def initial(self) -> tuple[np.ndarray, np.ndarray]:
+        """(s, the solutions there) of the first, uniform sampling of the path (its ends included)."""
+        s = np.linspace(0.0, 1.0, INITIAL_SAMPLES)
+        return s, self.solutions(s)
+
+    def start(self, q_near_rad, at_start: np.ndarray | None = None) -> np.ndarray | None:
         """The configuration the path starts from: `q_near_rad` if it is a solution of the start pose, else the
-        start pose's solution within the joint limits nearest it (None if it has none)."""
+        start pose's solution within the joint limits nearest it (None if it has none). `at_start`: the start
+        pose's solutions (8, 6), if known."""
         q_near = np.asarray(q_near_rad, dtype=float)
-        same = nearest(self.solutions(np.zeros(1))[0], q_near)
+        same = nearest(self.solutions(np.zeros(1))[0] if at_start is None else at_start, q_near)
         if same is not None and np.max(np.abs(same - q_near)) < SAME_RAD:
             return same
         T_world_6 = self.pose_at(np.zeros(1))[0] @ self._T_tool_6
         within = puma_solutions(self.arm.params, T_world_6, self.arm.q_min, self.arm.q_max)
         return min(within, key=lambda q: float(np.linalg.norm(q - q_near))) if within else None
 
-    def follow(self, q_start_rad) -> BranchPath:
-        """The branch through `q_start_rad` (a solution of the start pose) along the whole path, or up to where it leaves reach."""
-        s = np.linspace(0.0, 1.0, INITIAL_SAMPLES)
-        table = self.solutions(s)
+    def follow(self, q_start_rad, initial: tuple[np.ndarray, np.ndarray] | None = None) -> BranchPath:
+        """The branch through `q_start_rad` (a solution of the start pose) along the whole path, or up to where it
+        leaves reach. `initial`: the first sampling (`initial()`), if already made."""
+        s, table = self.initial() if initial is None else initial
         q, singular, first = np.empty((len(s), self.arm.dof)), set(), 0
         q[0] = q_start_rad
         while True:
