@@ -46,12 +46,24 @@ def test_the_table_holds_every_branch_in_its_slot_and_each_reproduces_the_pose(f
     np.testing.assert_array_equal(np.array(found), np.array(puma_branches(ARM.params, T6)))
 
 
+# joint paths that keep off the singularities by construction: q3 on one side of the elbow's (-87.3 deg), q5 on
+# one side of the wrist's (0), within [low, high] deg at the start and moving by at most `step` deg
+JOINT_BOX = ((-120, 120, 40), (10, 80, 20), (-195, -120, 20), (-90, 150, 40), (35, 80, 20), (-200, 200, 40))
+
+
+@st.composite
+def regular_joint_paths(draw):
+    q_a = np.array([draw(st.floats(low, high)) for low, high, _ in JOINT_BOX])
+    q_a[4] *= draw(st.sampled_from([1.0, -1.0]))
+    q_b = q_a + np.array([draw(st.floats(-step, step)) for _, _, step in JOINT_BOX])
+    return np.radians(q_a), np.radians(q_b)
+
+
 @settings(max_examples=40, deadline=None)
-@given(st.lists(st.floats(-0.8, 0.8), min_size=6, max_size=6), st.lists(st.floats(-40.0, 40.0), min_size=6, max_size=6))
-def test_the_image_of_a_joint_path_is_followed_back_onto_that_joint_path(fractions, step_deg):
-    q_a = (ARM.q_min + ARM.q_max) / 2.0 + np.asarray(fractions) * (ARM.q_max - ARM.q_min) / 2.0
-    q_b = q_a + np.asarray(step_deg) * DEG
-    assume(all(regular(q_a + t * (q_b - q_a)) for t in np.linspace(0.0, 1.0, 21)))
+@given(regular_joint_paths())
+def test_the_image_of_a_joint_path_is_followed_back_onto_that_joint_path(ends):
+    q_a, q_b = ends
+    assume(all(regular(q_a + t * (q_b - q_a)) for t in np.linspace(0.0, 1.0, 21)))  # the shoulder's, rarely near
     follower = PathFollower(ARM, joint_line(q_a, q_b))
     path = follower.follow(q_a)
     assert path.complete and not path.singular_s
