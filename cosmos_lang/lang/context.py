@@ -106,7 +106,7 @@ class CompileContext:
         self.checker = Checker(self.sources)
         self.checker.tool_pose_at = lambda q_rad: Pose.from_matrix(self.ensure_world().arm.tool_pose(np.array(q_rad)))
         self.files = [self.filename]
-        self.start_q = tuple(self.params.configuration("qn"))
+        self.start_q = tuple(self.params.configuration("qdown"))
         names = self.globals.names
         names["world"] = Binding(BindingKind.BUILTIN, Frame(Pose()), BUILTIN_SPAN)
         for name, q in self.params.configurations_rad.items():

@@ -203,6 +203,9 @@ def _check_physical(ctx, kind, target, span, s=None) -> None:
     else:
         ctx.pose = None
         return
+    # before the reach: an accepted path leaves the world's seed at its end, on the branch the arm follows
+    if kind == "line" and start is not None and (hit := world.path_joint_limits(start, goal)) is not None:
+        raise ctx.error(hit.message(), span, hit.hint)
     _check_goal(ctx, goal, span)
     if kind == "line" and start is not None and ctx.compliance is None:
         near = world.path_influence(start, goal)

@@ -90,7 +90,8 @@ def test_rotation_builtins_agree_with_each_other(compile_ok):
     R = rotation("rpy(10 deg, -20 deg, 40 deg)")
     np.testing.assert_allclose(R, rotation("rotz(40 deg) * roty(-20 deg) * rotx(10 deg)"), atol=1e-12)
     np.testing.assert_allclose(rotation("rotz(30 deg)"), rotation("rot((0, 0, 2), 30 deg)"), atol=1e-12)
-    np.testing.assert_allclose(rotation("rotz(180 deg)"), rotation("quat(0, 0, 0, 1)"), atol=1e-12)
+    half = float(np.sqrt(0.5))  # (a half turn, rotz(180 deg) = quat(0, 0, 0, 1), is refused from qdown: joint 6 would pass its limit)
+    np.testing.assert_allclose(rotation("rotz(-90 deg)"), rotation(f"quat({half!r}, 0, 0, {-half!r})"), atol=1e-12)
     np.testing.assert_allclose(rotation("rotx(30 deg) * inverse(rotx(10 deg))"), rotation("rotx(20 deg)"), atol=1e-12)
 
 

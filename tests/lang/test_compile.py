@@ -18,7 +18,7 @@ def kinds(p) -> list[str]:
 
 
 def test_motion_verbs_compile_to_their_segment_kinds(compile_ok):
-    p = compile_ok(f"move to {A}\ngo to {B}\nmove joints to qn\nwait 1 s\napproach {A} by 20 mm\ndepart 20 mm\nmove by trans(0 mm, 10 mm, 0 mm) in world")
+    p = compile_ok(f"move to {A}\ngo to {B}\nmove joints to qdown\nwait 1 s\napproach {A} by 20 mm\ndepart 20 mm\nmove by trans(0 mm, 10 mm, 0 mm) in world")
     assert kinds(p) == ["line", "goal", "joints", "dwell", "line", "line", "line"]
     approach = p.instructions[4]
     np.testing.assert_allclose(approach.target.pose.position_m, (0.55, -0.15, 0.32), atol=1e-12)  # 20 mm back along the tool z (down)

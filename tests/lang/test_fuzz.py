@@ -260,7 +260,7 @@ print "done", n, t, base
     "procedures_and_arithmetic": """\
 # procedures and arithmetic
 tool peg(length 100 mm, radius 6 mm, mass 0.2 kg)
-start at joints(0 deg, 45 deg, -180 deg, 0 deg, 45 deg, 0 deg)
+start at qdown
 rates servo 500 Hz parameters 100 Hz
 gains bandwidth 2 Hz ratio 0.8 rotation bandwidth 8 rad/s
 const up = trans(0 mm, 0 mm, -30 mm)

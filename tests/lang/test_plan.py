@@ -117,7 +117,7 @@ def test_the_listing_shows_turn_accel_and_profile_when_given(compile_ok):
         "frame p = trans(600 mm, 0 mm, 300 mm) * rotx(180 deg)\n"
         "move to p speed 100 mm/s accel 500 mm/s^2 turn 45 deg/s profile smooth\n"
         "go to p turn 30 deg/s\n"
-        "move joints to qn speed 30 deg/s accel 90 deg/s^2 profile smooth\n"
+        "move joints to qdown speed 30 deg/s accel 90 deg/s^2 profile smooth\n"
         "move to p\n"
     )
     line, goal, joints, plain = [row.split("  t.cos:")[0] for row in listing(p).splitlines()[1:]]
