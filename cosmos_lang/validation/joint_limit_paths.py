@@ -195,7 +195,7 @@ def run_on_the_arm(arm: Puma560, limits: PathLimits, motion: Motion) -> Run:
     result, recording = run_plan(unchecked_line_plan(motion.q_start_rad, motion.goal))
     [segment] = result.segments
     q = recording.channels["q_rad"][recording.channels["instruction"] == 0]
-    at_limit = segment.outcome == O.NOT_REACHED and "at its limit" in segment.detail
+    at_limit = segment.outcome == O.SegmentOutcome.NOT_REACHED and "at its limit" in segment.detail
     error = recording.channels["error"][recording.channels["instruction"] == 0]
     return Run(segment.outcome, at_limit, *_gaps(arm, limits, motion.q_start_rad, q),
                float(np.max(np.linalg.norm(error[:, :3], axis=1))), float(np.max(np.linalg.norm(error[:, 3:], axis=1))))
@@ -247,15 +247,15 @@ def figures(cases: list[Case]) -> Figures:
         max_tracking_error_m=max((c.kinematic.tracking_error_m for c in cases if not c.kinematic.singular), default=0.0),
         accepted_run=len(ran_a),
         accepted_run_at_limit=sum(r.at_limit for r in ran_a),
-        accepted_run_not_reached=sum(r.outcome != O.REACHED for r in ran_a),
+        accepted_run_not_reached=sum(r.outcome != O.SegmentOutcome.REACHED for r in ran_a),
         accepted_run_min_limit_gap_deg=float(np.degrees(min((r.limit_gap_rad for r in ran_a), default=np.inf))),
         accepted_run_max_deviation_mm=1e3 * max((r.deviation_m for r in ran_a), default=0.0),
         accepted_run_max_deviation_deg=float(np.degrees(max((r.deviation_rad for r in ran_a), default=0.0))),
         refused_run=len(ran_r),
         refused_run_at_limit=sum(r.at_limit for r in ran_r),
-        refused_run_reached=sum(r.outcome == O.REACHED for r in ran_r),
-        refused_run_reached_min_deviation_mm=1e3 * min((r.deviation_m for r in ran_r if r.outcome == O.REACHED), default=np.nan),
-        refused_run_reached_min_deviation_deg=float(np.degrees(min((r.deviation_rad for r in ran_r if r.outcome == O.REACHED), default=np.nan))),
+        refused_run_reached=sum(r.outcome == O.SegmentOutcome.REACHED for r in ran_r),
+        refused_run_reached_min_deviation_mm=1e3 * min((r.deviation_m for r in ran_r if r.outcome == O.SegmentOutcome.REACHED), default=np.nan),
+        refused_run_reached_min_deviation_deg=float(np.degrees(min((r.deviation_rad for r in ran_r if r.outcome == O.SegmentOutcome.REACHED), default=np.nan))),
     )
 
 

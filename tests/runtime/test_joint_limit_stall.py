@@ -49,7 +49,7 @@ def test_the_note_names_each_joint_within_the_margin_of_a_limit():
 def test_a_turn_past_joint_6s_limit_is_not_reached_and_says_joint_6_is_at_its_limit():
     result, recording = run_plan(unchecked_turn(179.0))
     [segment] = result.segments
-    assert segment.outcome == O.NOT_REACHED
+    assert segment.outcome == O.SegmentOutcome.NOT_REACHED
     q6_deg = np.degrees(recording.channels["q_rad"][-1, 5])
     assert 266.0 - 4.3 < q6_deg < 266.0  # the potential holds it a little off the limit
     assert segment.detail.endswith(f"; joint 6 at its limit ({q6_deg:.1f} deg, the limit is 266 deg)")
@@ -61,6 +61,6 @@ def test_the_compile_time_margin_separates_turns_that_arrive_from_turns_that_sta
     """The check's margin (half the potential's zone, 4.3 deg) against the arm: a turn that keeps
     5 deg from joint 6's limit arrives, one that asks for 2 deg from it stalls (with the note)."""
     reached, _ = run_plan(unchecked_turn(81.0))  # joint 6 to 261 deg: the check accepts it
-    assert reached.segments[0].outcome == O.REACHED
+    assert reached.segments[0].outcome == O.SegmentOutcome.REACHED
     stalled, _ = run_plan(unchecked_turn(84.0))  # to 264 deg: the check refuses it (LIMIT_ZONE)
-    assert stalled.segments[0].outcome == O.NOT_REACHED and "; joint 6 at its limit (" in stalled.segments[0].detail
+    assert stalled.segments[0].outcome == O.SegmentOutcome.NOT_REACHED and "; joint 6 at its limit (" in stalled.segments[0].detail
