@@ -9,6 +9,7 @@ import numpy as np
 
 from cosmos_lang.setpoints import TaskSpace
 from cosmos_lang.validation import avoidance as AV
+from cosmos_lang.validation import continuous_motion as CM
 from cosmos_lang.validation import decoupling as D
 from cosmos_lang.validation import distances as DIST
 from cosmos_lang.validation import force as F
@@ -26,6 +27,10 @@ SLIDE_RMS_N, SLIDE_LATERAL_M = 1.0, 0.002
 COMPLIANCE_YIELD_M, COMPLIANCE_HOLD_M, COMPLIANCE_HOLD_RAD = 0.05, 0.001, float(np.radians(0.5))
 SWITCH_STEP_RATIO = 0.05
 GOAL_M = 0.002
+# Issue #12: continuous motion.
+CONTOUR_FORCE_N, CONTOUR_RADIUS_MM, MIN_SPEED_SHARE = 0.5, 0.5, 0.5
+SMOOTH_STEP_RATIO = 0.01  # torque step per tick, fraction of each joint's limit
+STOP_DISTANCE_MM = 0.1  # the reported stopping distance against the setpoint's own travel
 
 
 def _step_row(section: str, claim: str, steps: D.StepSet, limits: tuple[float, float] | None, note: str = "") -> Row:
@@ -222,6 +227,70 @@ def distance_rows(quick: bool) -> list[Row]:
     return rows
 
 
+def contour_rows(quick: bool) -> list[Row]:
+    rows = []
+    for pieces, name in ((2, "two blended arcs"),) if quick else ((2, "two blended arcs"), (16, "16 moves, no blend")):
+        c = CM.contour(pieces)
+        rows.append(
+            Row(
+                "contour",
+                f"circle r 40 mm pressed 8 N at 20 mm/s, {name} (probe)",
+                (
+                    Measure("min contact force", c.force_min_N, "N", at_least=CM.PRESS_N - CONTOUR_FORCE_N),
+                    Measure("max contact force", c.force_max_N, "N", CM.PRESS_N + CONTOUR_FORCE_N),
+                    Measure("max radius error", c.radius_error_mm, "mm", CONTOUR_RADIUS_MM),
+                    Measure("min speed/V off the ends", 100 * c.min_speed_ratio, "%", at_least=100 * MIN_SPEED_SHARE),
+                    Measure("max torque step/limit", 100 * c.torque_step_ratio, "%", None),
+                ),
+                f"simulator's contact force on the table, from 0.2 s after the circle starts; measured tool point; "
+                f"{c.duration_s:.1f} s; run {c.status}",
+            )
+        )
+    return rows
+
+
+def corner_rows(quick: bool) -> list[Row]:
+    rows = []
+    for blend_mm in (5.0, 0.0):
+        q = CM.square(blend_mm)
+        required = blend_mm > 0
+        rows.append(
+            Row(
+                "corners",
+                f"100 mm square at 100 mm/s in free space, {'5 mm blends' if required else 'no blend'} (move through)",
+                (
+                    Measure("min corner speed/V", 100 * q.min_corner_speed_ratio, "%", at_least=100 * MIN_SPEED_SHARE if required else None),
+                    Measure("corner deviation", q.corner_deviation_mm, "mm", blend_mm if required else None),
+                    Measure("max torque step/limit", 100 * q.torque_step_ratio, "%", 100 * SMOOTH_STEP_RATIO if required else None),
+                ),
+                f"measured tool point within 10 mm of each corner; torque step on joint {q.torque_step_joint}; run {q.status}",
+            )
+        )
+    return rows
+
+
+def stop_rows(quick: bool) -> list[Row]:
+    rows = []
+    for kind, name in (("until", "an `until` fires"), ("guard", "a guard trips")):
+        s = CM.smooth_stop(kind)
+        rows.append(
+            Row(
+                "stops",
+                f"200 mm line at 100 mm/s, {name} half-way",
+                (
+                    Measure("setpoint accel", s.peak_accel_m_s2, "m/s^2", CM.ACCEL_M_S2 * (1 + 1e-6)),
+                    Measure("setpoint jerk", s.peak_jerk_m_s3, "m/s^3", CM.JERK_M_S3 * (1 + 1e-6)),
+                    Measure("reported stop", s.reported_stop_mm, "mm", None),
+                    Measure("|reported - setpoint travel|", abs(s.reported_stop_mm - s.setpoint_after_stop_mm), "mm", STOP_DISTANCE_MM),
+                    Measure("max torque step/limit", 100 * s.torque_step_ratio, "%", 100 * SMOOTH_STEP_RATIO),
+                ),
+                f"finite differences of desired_position_m at 1 kHz (limits 1 m/s^2, 40 m/s^3, +1e-6 for rounding); "
+                f"the setpoint went {s.setpoint_after_stop_mm:.3f} mm after the brake began; outcome {s.outcome}",
+            )
+        )
+    return rows
+
+
 def run_validation(quick: bool = False, progress: Callable[[str], None] | None = None) -> Report:
     """Every experiment; `quick` uses 2 of the 8 configurations and one case per singularity."""
     start = time.perf_counter()
@@ -243,6 +312,9 @@ def run_validation(quick: bool = False, progress: Callable[[str], None] | None =
         ("force", lambda: force_rows(quick)),
         ("obstacles", lambda: avoidance_rows(quick)),
         ("distances", lambda: distance_rows(quick)),
+        ("contour", lambda: contour_rows(quick)),
+        ("corners", lambda: corner_rows(quick)),
+        ("stops", lambda: stop_rows(quick)),
     )
     rows: list[Row] = []
     for name, make in sections:

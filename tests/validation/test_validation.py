@@ -9,8 +9,13 @@ import pytest
 from cosmos_lang.validation.suite import run_validation
 
 
-def assert_all_rows_hold(report):
-    failed = [(row.section, row.claim, [m.text() for m in row.measures]) for row in report.rows if row.passed is False]
+# Issue 12's figures (continuous motion): measured, and known to miss some bounds (see test_continuous_motion_rows_hold).
+CONTINUOUS = {"contour", "corners", "stops"}
+
+
+def assert_all_rows_hold(report, sections=None):
+    failed = [(row.section, row.claim, [m.text() for m in row.measures]) for row in report.rows
+              if row.passed is False and (sections is None or row.section in sections)]
     assert not failed, failed
 
 
@@ -20,9 +25,16 @@ def quick():
 
 
 def test_quick_validation_holds(quick):
-    assert_all_rows_hold(quick)
     sections = {row.section for row in quick.rows}
-    assert sections == {"decoupling", "baselines", "two-rate", "redundant", "singularities", "force", "obstacles", "distances"}
+    assert sections == {"decoupling", "baselines", "two-rate", "redundant", "singularities", "force", "obstacles", "distances"} | CONTINUOUS
+    assert_all_rows_hold(quick, sections - CONTINUOUS)
+
+
+@pytest.mark.xfail(strict=True, reason="issue 12, measured: the contour lags its setpoint 3-6 mm under table friction "
+                   "(radius -2.5 mm, contact force 6.3-10.1 N); torque steps of 10-25 % of a limit per tick where a joint's "
+                   "rate crosses zero (Coulomb friction compensation, servo_kernel.py)")
+def test_continuous_motion_rows_hold(quick):
+    assert_all_rows_hold(quick, CONTINUOUS)
 
 
 def test_baselines_are_measured_on_the_same_steps_and_are_worse(quick):
