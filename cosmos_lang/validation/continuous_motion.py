@@ -9,12 +9,15 @@ by an observer, because the recording holds only the wrist sensor's wrench.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
 from cosmos_lang.lang.api import compile_source
 from cosmos_lang.robot.puma560 import Puma560
+from cosmos_lang.control.osc import OperationalSpaceController
+from cosmos_lang.plant.plant import Plant
+from cosmos_lang.runtime.build import build
 from cosmos_lang.runtime.executor import Executor
 
 TABLE = """tool probe
@@ -62,10 +65,22 @@ class Run:
     contact_N: np.ndarray | None  # (n, 3) simulator contact force on the fixture, aligned with the channels
 
 
-def run_program(text: str, fixture: str | None = None) -> Run:
+def without_joint_friction(plan) -> object:
+    """The plan's world with the joints' friction off in the simulator and in the controller's compensation."""
+    setup = build(plan)
+    scene = replace(setup.scene, friction=False)
+    plant = Plant(scene)
+    plant.reset(q=np.array(plan.start_q_rad))
+    controller = OperationalSpaceController(setup.arm, replace(plan.controller, friction_compensation=False))
+    return replace(setup, scene=scene, plant=plant, controller=controller)
+
+
+def run_program(text: str, fixture: str | None = None, joint_friction: bool = True) -> Run:
+    """Compile and run `text` as `cosmos run` does (`joint_friction=False`: frictionless joints, no compensation)."""
     plan = compile_source(text, "validation.cos")
     log = ContactLog(fixture) if fixture else None
-    executor = Executor(plan, observers=(log,) if log else ())
+    setup = None if joint_friction else without_joint_friction(plan)
+    executor = Executor(plan, observers=(log,) if log else (), setup=setup)
     if log:
         log.plant = executor.setup.plant
     result, rec = executor.run()
@@ -152,8 +167,8 @@ class SquareFigures:
     status: str
 
 
-def square(blend_mm: float) -> SquareFigures:
-    run = run_program(square_program(blend_mm))
+def square(blend_mm: float, joint_friction: bool = True) -> SquareFigures:
+    run = run_program(square_program(blend_mm), joint_friction=joint_friction)
     rec = run.rec
     mask = rec.line == 5
     dt = float(rec.time_s[1] - rec.time_s[0])
@@ -191,10 +206,10 @@ class StopFigures:
     outcome: str
 
 
-def smooth_stop(kind: str) -> StopFigures:
+def smooth_stop(kind: str, joint_friction: bool = True) -> StopFigures:
     """A 200 mm line at 100 mm/s stopped half-way by an `until` ("until") or a guard trip ("guard")."""
     text = stop_program(kind)
-    run = run_program(text)
+    run = run_program(text, joint_friction=joint_friction)
     rec = run.rec
     line = text.count("\n")  # the stopped motion is the last line
     mask = rec.line == line

@@ -254,6 +254,10 @@ def corner_rows(quick: bool) -> list[Row]:
     for blend_mm in (5.0, 0.0):
         q = CM.square(blend_mm)
         required = blend_mm > 0
+        # the same run with frictionless joints and no compensation: what the setpoint alone asks of the motors
+        free = () if quick or not required else (
+            Measure("joint friction off: max torque step/limit", 100 * CM.square(blend_mm, joint_friction=False).torque_step_ratio, "%", None),
+        )
         rows.append(
             Row(
                 "corners",
@@ -262,7 +266,7 @@ def corner_rows(quick: bool) -> list[Row]:
                     Measure("min corner speed/V", 100 * q.min_corner_speed_ratio, "%", at_least=100 * MIN_SPEED_SHARE if required else None),
                     Measure("corner deviation", q.corner_deviation_mm, "mm", blend_mm if required else None),
                     Measure("max torque step/limit", 100 * q.torque_step_ratio, "%", 100 * SMOOTH_STEP_RATIO if required else None),
-                ),
+                ) + free,
                 f"measured tool point within 10 mm of each corner; torque step on joint {q.torque_step_joint}; run {q.status}",
             )
         )
@@ -273,6 +277,9 @@ def stop_rows(quick: bool) -> list[Row]:
     rows = []
     for kind, name in (("until", "an `until` fires"), ("guard", "a guard trips")):
         s = CM.smooth_stop(kind)
+        free = () if quick else (
+            Measure("joint friction off: max torque step/limit", 100 * CM.smooth_stop(kind, joint_friction=False).torque_step_ratio, "%", None),
+        )
         rows.append(
             Row(
                 "stops",
@@ -281,9 +288,9 @@ def stop_rows(quick: bool) -> list[Row]:
                     Measure("setpoint accel", s.peak_accel_m_s2, "m/s^2", CM.ACCEL_M_S2 * (1 + 1e-6)),
                     Measure("setpoint jerk", s.peak_jerk_m_s3, "m/s^3", CM.JERK_M_S3 * (1 + 1e-6)),
                     Measure("reported stop", s.reported_stop_mm, "mm", None),
-                    Measure("|reported - setpoint travel|", abs(s.reported_stop_mm - s.setpoint_after_stop_mm), "mm", STOP_DISTANCE_MM),
+                    Measure("stop distance: reported vs setpoint travel", abs(s.reported_stop_mm - s.setpoint_after_stop_mm), "mm", STOP_DISTANCE_MM),
                     Measure("max torque step/limit", 100 * s.torque_step_ratio, "%", 100 * SMOOTH_STEP_RATIO),
-                ),
+                ) + free,
                 f"finite differences of desired_position_m at 1 kHz (limits 1 m/s^2, 40 m/s^3, +1e-6 for rounding); "
                 f"the setpoint went {s.setpoint_after_stop_mm:.3f} mm after the brake began; outcome {s.outcome}",
             )

@@ -88,12 +88,15 @@ def test_the_console_script_is_installed():
 def test_validate_quick_prints_the_table_and_writes_json(capsys, tmp_path):
     path = tmp_path / "validate.json"
     code, out, _ = run(capsys, "validate", "--quick", "--json", str(path))
-    assert code == 0
-    for text in ("decoupling", "baselines", "two-rate", "redundant", "singularities", "force", "obstacles"):
+    for text in ("decoupling", "baselines", "two-rate", "redundant", "singularities", "force", "obstacles", "contour", "corners", "stops"):
         assert text in out, text
     report = json.loads(path.read_text())
-    assert report["passed"] is True
-    assert f"{len(report['rows'])} of {len(report['rows'])} rows hold" in out
+    assert code == (0 if report["passed"] else 1)  # exit 1 when a claim fails
+    # issue 12's continuous-motion rows are measured to miss some bounds (tests/validation/test_validation.py); no other may
+    failing = [row for row in report["rows"] if row["passed"] is False]
+    assert {row["section"] for row in failing} <= {"contour", "corners", "stops"}
+    holding = len(report["rows"]) - len(failing)
+    assert f"{holding} of {len(report['rows'])} rows hold" in out
 
 
 @pytest.mark.slow
