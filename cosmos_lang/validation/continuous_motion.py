@@ -115,10 +115,10 @@ class ContourFigures:
     status: str
 
 
-def contour(pieces: int) -> ContourFigures:
+def contour(pieces: int, joint_friction: bool = True) -> ContourFigures:
     """The 40 mm circle pressed at 8 N: two blended arcs, or `pieces` stopping moves."""
     text = circle_program(pieces)
-    run = run_program(text, "table")
+    run = run_program(text, "table", joint_friction)
     rec = run.rec
     first = text.count("\n", 0, text.index("    move", text.index("comply"))) + 1
     last = text.count("\n") - 1

@@ -231,6 +231,14 @@ def contour_rows(quick: bool) -> list[Row]:
     rows = []
     for pieces, name in ((2, "two blended arcs"),) if quick else ((2, "two blended arcs"), (16, "16 moves, no blend")):
         c = CM.contour(pieces)
+        free = ()
+        if not quick and pieces == 2:  # frictionless joints, no compensation: the table's friction alone
+            f = CM.contour(pieces, joint_friction=False)
+            free = (
+                Measure("joint friction off: contact force min", f.force_min_N, "N", None),
+                Measure("max", f.force_max_N, "N", None),
+                Measure("radius error", f.radius_error_mm, "mm", None),
+            )
         rows.append(
             Row(
                 "contour",
@@ -241,7 +249,7 @@ def contour_rows(quick: bool) -> list[Row]:
                     Measure("max radius error", c.radius_error_mm, "mm", CONTOUR_RADIUS_MM),
                     Measure("min speed/V off the ends", 100 * c.min_speed_ratio, "%", at_least=100 * MIN_SPEED_SHARE),
                     Measure("max torque step/limit", 100 * c.torque_step_ratio, "%", None),
-                ),
+                ) + free,
                 f"simulator's contact force on the table, from 0.2 s after the circle starts; measured tool point; "
                 f"{c.duration_s:.1f} s; run {c.status}",
             )
