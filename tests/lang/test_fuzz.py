@@ -519,7 +519,9 @@ motion_option = st.one_of(
     st.builds(lambda e: f"speed {e}", st.one_of(_quantity("mm/s"), _quantity("deg/s"), expr)),
     st.builds(lambda e: f"accel {e}", st.one_of(_quantity("mm/s^2"), _quantity("deg/s^2"), expr)),
     st.builds(lambda e: f"turn {e}", st.one_of(_quantity("deg/s"), expr)),
-    st.builds(lambda n: f"profile {n}", st.sampled_from(["trapezoidal", "smooth", "minimum_jerk", "jerky"])),
+    st.builds(lambda n: f"profile {n}", st.sampled_from(["trapezoidal", "smooth", "jerk_limited", "minimum_jerk", "jerky"])),
+    st.builds(lambda e: f"jerk {e}", st.one_of(_quantity("m/s^3"), _quantity("deg/s^3"), expr)),
+    st.builds(lambda e: f"blend {e}", st.one_of(length_text, expr)),
 )
 until_item = st.one_of(
     st.builds(lambda c, lab: c + (f" as {lab}" if lab else ""), st.one_of(st.builds(lambda r, op, q: f"{r} {op} {q}", reading, st.sampled_from(["<", ">"]), _quantity()), expr), st.none() | names),
@@ -581,6 +583,9 @@ simple_statement = st.one_of(
     st.builds(lambda t, o, u: f"go to {t}{o}{u}", frame_expr, _options(motion_option), until_clause),
     st.builds(lambda t, d, o, u: f"approach {t} by {d}{o}{u}", frame_expr, length_text, _options(motion_option), until_clause),
     st.builds(lambda d, o, u: f"depart {d}{o}{u}", length_text, _options(motion_option), until_clause),
+    st.builds(lambda fs, o, u: f"move through ({', '.join(fs)}){o}{u}", st.lists(frame_expr, min_size=1, max_size=4), _options(motion_option), until_clause),
+    st.builds(lambda a, b, o, u: f"move arc via {a} to {b}{o}{u}", frame_expr, frame_expr, _options(motion_option), until_clause),
+    st.builds(lambda o: "defaults " + " ".join(o), st.lists(motion_option, min_size=1, max_size=3)),
     st.builds(lambda e: f"wait {e}", st.one_of(_quantity("s"), _quantity("ms"), expr)),
     st.builds(lambda u: f"wait{u}", until_clause.filter(bool)),
     st.builds(lambda n: f"here {n}", names),
