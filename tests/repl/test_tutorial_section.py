@@ -45,5 +45,7 @@ def test_the_transcript_is_what_the_repl_prints(monkeypatch, capsys, tmp_path):
     # servo state from one input to the next, so leaving the comply block does not snap back)
     session, program = load_recording("demo.npz"), load_recording("run.npz")
     np.testing.assert_allclose(session.position_m[-1], program.position_m[-1], atol=1e-3)
+    # the touch brakes within its own limits once it feels 3 N (5 m/s^2, 1000 m/s^3 from 20 mm/s: 0.04 mm further on),
+    # so it presses only a little past the threshold; the comply block then holds about 10 N
     for rec in (session, program):
-        assert rec.wrench_frame[:, 2].min() > -4.0 and 10.0 < rec.wrench_frame[:, 2].max() < 12.0
+        assert rec.wrench_frame[:, 2].min() > -5.0 and 10.0 < rec.wrench_frame[:, 2].max() < 12.0
