@@ -20,6 +20,14 @@ def run(text: str, tmp_path):
     return run_plan(compile_source(text, "t.cos"))
 
 
+def _rates(rec, x):
+    """Velocity, acceleration and jerk of a sampled position, by finite differences at the servo period."""
+    dt = float(np.diff(rec.time_s[:2])[0])
+    v = np.diff(x, axis=0) / dt
+    a = np.diff(v, axis=0) / dt
+    return v, a, np.diff(a, axis=0) / dt
+
+
 def test_an_until_brakes_the_setpoint_within_the_limits_and_reports_how_far(tmp_path):
     result, rec = run(HEAD + "move by trans(0 mm, 100 mm, 0 mm) speed 100 mm/s until position y in c < -40 mm as far\n", tmp_path)
     assert result.ok, result.message
@@ -31,10 +39,7 @@ def test_an_until_brakes_the_setpoint_within_the_limits_and_reports_how_far(tmp_
     k = int(np.searchsorted(rec.time_s[mine], fired))
     travelled_mm = np.linalg.norm(x_d[-1] - x_d[k]) * 1e3
     assert travelled_mm == pytest.approx(stopped.stop_distance_mm, abs=0.15)  # the setpoint's own travel, one tick's worth
-    dt = float(np.diff(rec.time_s[:2])[0])
-    v = np.diff(x_d, axis=0) / dt
-    a = np.diff(v, axis=0) / dt
-    jerk = np.diff(a, axis=0) / dt
+    v, a, jerk = _rates(rec, x_d)
     assert np.linalg.norm(a, axis=1).max() <= LIMITS.a_max_m_s2 * 1.01  # 1 %: finite differences of a sampled setpoint
     assert np.linalg.norm(jerk, axis=1).max() <= LIMITS.j_max_m_s3 * 1.05
 
@@ -49,11 +54,11 @@ def test_a_blended_square_is_one_motion_with_a_result_per_statement(tmp_path):
     assert [s.line for s in sides] == [6, 7, 8, 9] and all(s.outcome == "reached" for s in sides)
     chain = np.isin(rec.instruction, [1, 2, 3, 4])
     dt = float(np.diff(rec.time_s[:2])[0])
-    setpoint_speed = np.linalg.norm(np.diff(rec.desired_position_m[chain], axis=0), axis=1) / dt
+    setpoint_speed = np.linalg.norm(_rates(rec, rec.desired_position_m[chain])[0], axis=1)
     travelled = np.concatenate([[0.0], np.cumsum(setpoint_speed * dt)])
     middle = (travelled[1:] > 0.010) & (travelled[1:] < travelled[-1] - 0.010)
     assert setpoint_speed[middle].min() > 0.5 * 0.100  # no stop at a corner: the setpoint keeps over half of V
-    assert all(s.min_speed_mm_s > 0.4 * 100.0 for s in sides)  # the arm too (measured: 49-58 mm/s; cosmos validate states it)
+    # (the arm's own speed through the corners, >= 50 % of V by the issue, is `cosmos validate`'s corners row)
     assert sum(s.path_length_mm for s in sides) == pytest.approx(400.0 - 4 * (10.0 - 7.0), abs=8.0)  # rounded corners cut it
     corners = [np.array([0.55, 0.0, 0.25]) + d for d in (np.array([0.1, 0.0, 0]), np.array([0.1, -0.1, 0]), np.array([0.0, -0.1, 0]))]
     for corner in corners:
