@@ -12,7 +12,7 @@ Python code builds the buffers with the offsets and the kernels read them.
   (3 x n x n), and Lambda (task rows, padded to 6x6; for the position task in
   world translation axes).
 - params (PARAMS_SIZE), constant for a controller: gains, null space,
-  friction model, limits, task mode, servo period, the tool's inertial data
+  friction model (with the Coulomb term's slew per tick), limits, task mode, servo period, the tool's inertial data
   for weight compensation.
 - row (ROW_SIZE), the motion setpoint of one tick: x_d (3), R_d (3x3),
   [v_d; w_d] (6), [a_d; alpha_d] (6), kind (track or attract), v_max, w_max.
@@ -25,7 +25,9 @@ Python code builds the buffers with the offsets and the kernels read them.
   the selection blend, the force integrator, the setpoint offset and the
   desired wrench in effect (it fades with the blend when an axis returns to
   position control); the sensor bias (sensor frame); how long the force axes
-  have sensed no contact [s].
+  have sensed no contact [s]; per joint the Coulomb compensation in effect
+  and the last tick's torque before friction compensation (the Coulomb term's
+  change per tick is limited by both) [N m].
 - out (OUT_SIZE), one complete log line of a tick: tau, tau before
   saturation, error, F* (task coordinates), q, qd, tool position and
   rotation, sensed wrench (compliance frame), selection weights, obstacle
@@ -70,6 +72,7 @@ P_B = PARAMS.add("viscous", N_JOINTS)
 P_TC = PARAMS.add("coulomb", N_JOINTS)
 P_VS = PARAMS.add("coulomb_smoothing")
 P_H = PARAMS.add("coulomb_horizon")
+P_SLEW = PARAMS.add("coulomb_slew", N_JOINTS)  # [N m per tick]
 P_TAULIM = PARAMS.add("torque_limit", N_JOINTS)
 P_QDLIM = PARAMS.add("joint_rate_limit")
 P_QDDAMP = PARAMS.add("joint_rate_damping")
@@ -121,6 +124,8 @@ S_OFF = STATE.add("setpoint_offset", TWIST)
 S_BIAS = STATE.add("sensor_bias", TWIST)
 S_FD = STATE.add("wrench_d_in_effect", TWIST)
 S_FREE = STATE.add("free_for_s")
+S_TC = STATE.add("coulomb_in_effect", N_JOINTS)  # [N m]
+S_TAUPREV = STATE.add("tau_before_friction", N_JOINTS)  # [N m], the last tick's
 STATE_SIZE = STATE.size
 
 OUT = Layout("out")

@@ -106,6 +106,8 @@ class OperationalSpaceController:
         p[K.P_B : K.P_B + 6] = [link.viscous_Nms for link in links]
         p[K.P_TC : K.P_TC + 6] = [link.coulomb_Nm for link in links]
         p[K.P_VS], p[K.P_H] = cfg.coulomb_smoothing_rad_s, cfg.coulomb_horizon_s
+        slew_1_s = np.inf if cfg.coulomb_slew_1_s is None else cfg.coulomb_slew_1_s
+        p[K.P_SLEW : K.P_SLEW + 6] = slew_1_s * np.asarray(arm.torque_limit) / cfg.servo_rate_hz
         p[K.P_TAULIM : K.P_TAULIM + 6] = arm.torque_limit
         p[K.P_QDLIM], p[K.P_QDDAMP] = cfg.joint_velocity_limit_rad_s, cfg.joint_velocity_damping_1_s
         p[K.P_FRICTION] = 1.0 if cfg.friction_compensation else 0.0
@@ -218,6 +220,8 @@ class OperationalSpaceController:
             for start in (K.S_SEL, K.S_INT, K.S_BIAS, K.S_FD):
                 state[start : start + 6] = previous[start : start + 6]
             state[K.S_FREE] = previous[K.S_FREE]
+            for start in (K.S_TC, K.S_TAUPREV):
+                state[start : start + 6] = previous[start : start + 6]
         else:
             axes = (False,) * 6 if compliance is None else compliance.force_axes
             state[K.S_SEL : K.S_SEL + 6] = [0.0 if force else 1.0 for force in axes]

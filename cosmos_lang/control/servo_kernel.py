@@ -64,6 +64,7 @@ from cosmos_lang.control.kernel_layout import (
     P_QDDAMP,
     P_QDLIM,
     P_QPOST,
+    P_SLEW,
     P_TASK,
     P_TAULIM,
     P_TC,
@@ -77,6 +78,8 @@ from cosmos_lang.control.kernel_layout import (
     R_WMAX,
     S_OFF,
     S_SEL,
+    S_TAUPREV,
+    S_TC,
     SPACE,
     T_ADIAG,
     T_AINV,
@@ -336,7 +339,14 @@ def servo_kernel(q, qd, wrench_raw, row, compliance, state, obstacle_torque, ter
         vs = params[P_VS]
         for i in range(6):
             u = qd[i] + params[P_H] * qdd_intended[i]
-            tau_raw[i] += params[P_B + i] * qd[i] + params[P_TC + i] * math.tanh(u / vs)
+            # The term moves towards Tc tanh(u / v_s) by at most the slew per tick, or by as much as
+            # the rest of the command moved in this tick: a smooth command stays smooth, and a
+            # command that steps anyway (a setpoint step) is not held back by stiction.
+            change = params[P_TC + i] * math.tanh(u / vs) - state[S_TC + i]
+            slew = max(params[P_SLEW + i], abs(tau_raw[i] - state[S_TAUPREV + i]))
+            state[S_TAUPREV + i] = tau_raw[i]
+            state[S_TC + i] += min(slew, max(-slew, change))
+            tau_raw[i] += params[P_B + i] * qd[i] + state[S_TC + i]
     limit, damping = params[P_QDLIM], params[P_QDDAMP]
     for i in range(6):
         excess = abs(qd[i]) - limit

@@ -171,7 +171,13 @@ def servo_tick(q, qd, wrench_raw, row, compliance, state, obstacle_torque, terms
     if P["friction_compensation"] != 0.0:  # viscous + Coulomb along the motion expected a horizon ahead
         qdd_expected = T.A_inv @ (tau_motion + obstacle_torque + T.J.T @ expected)
         u = qd + P["coulomb_horizon"] * qdd_expected
-        tau = tau + P["viscous"] * qd + P["coulomb"] * np.tanh(u / P["coulomb_smoothing"])
+        # slew-limited, or as fast as the rest of the command moves (kernel's comment)
+        change = P["coulomb"] * np.tanh(u / P["coulomb_smoothing"]) - S["coulomb_in_effect"]
+        slew = np.maximum(P["coulomb_slew"], np.abs(tau - S["tau_before_friction"]))
+        coulomb, tau_before_friction = S["coulomb_in_effect"] + np.clip(change, -slew, slew), tau
+        tau = tau + P["viscous"] * qd + coulomb
+    else:
+        coulomb, tau_before_friction = S["coulomb_in_effect"], S["tau_before_friction"]
     excess = np.abs(qd) - P["joint_rate_limit"]
     tau = tau - np.where(excess > 0.0, P["joint_rate_damping"] * T.A_diag * excess * np.sign(qd), 0.0)
     limit = P["torque_limit"]
@@ -185,5 +191,6 @@ def servo_tick(q, qd, wrench_raw, row, compliance, state, obstacle_torque, terms
     new_state = {
         "selection_blend": blend, "force_integral": integral, "setpoint_offset": offset,
         "sensor_bias": S["sensor_bias"], "wrench_d_in_effect": wrench_d, "free_for_s": free_for_s,
+        "coulomb_in_effect": coulomb, "tau_before_friction": tau_before_friction,
     }  # fmt: skip
     return Tick(out, new_state, bool(np.any(np.abs(tau) > limit)))

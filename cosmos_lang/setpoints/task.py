@@ -78,6 +78,13 @@ class ControllerConfig:
     friction_compensation: bool = True
     coulomb_smoothing_rad_s: float = 0.003  # v_s: tanh(u / v_s) replaces sign(u)
     coulomb_horizon_s: float = 0.05  # h: Coulomb friction is compensated along u = qd + h qdd*
+    # Optional smoothing of the Coulomb term: it changes per tick by at most this fraction of the
+    # joint's torque limit per second (or as much as the rest of the command changed). A joint rate
+    # crossing zero flips the term by 2 Tc (over half the limit at the shoulder), a torque step of
+    # 10-25 % of a limit in one tick. Off by default: slewed, the plant's own friction, which flips
+    # at once, is uncompensated meanwhile, and the paper's step responses lose their decoupling
+    # (measured in docs/controller.md, "Friction compensation and torque steps").
+    coulomb_slew_1_s: float | None = None  # [1/s]; None: not limited
     # Singularity treatment (section 8): directions of J A^-1 J^T whose eigenvalue (an inverse
     # effective mass, rotations scaled by length_scale_m^2) falls below singular_high are
     # blended out, fully at singular_low.
@@ -100,6 +107,8 @@ class ControllerConfig:
             raise ValueError("servo and parameter rates must be > 0")
         if self.parameter_rate_hz > self.servo_rate_hz:
             raise ValueError("the parameter-evaluation rate cannot exceed the servo rate")
+        if self.coulomb_slew_1_s is not None and not self.coulomb_slew_1_s > 0:
+            raise ValueError("the Coulomb term's slew must be > 0 (None: not limited)")
         if not 0 < self.singular_low_1_kg < self.singular_high_1_kg:
             raise ValueError("need 0 < singular_low < singular_high")
         object.__setattr__(self, "task", TaskSpace(self.task))

@@ -75,9 +75,15 @@ def without_joint_friction(plan) -> object:
     return replace(setup, scene=scene, plant=plant, controller=controller)
 
 
-def run_program(text: str, fixture: str | None = None, joint_friction: bool = True) -> Run:
-    """Compile and run `text` as `cosmos run` does (`joint_friction=False`: frictionless joints, no compensation)."""
+def run_program(text: str, fixture: str | None = None, joint_friction: bool = True, coulomb_slew_1_s: float | None = None) -> Run:
+    """Compile and run `text` as `cosmos run` does.
+
+    `joint_friction=False`: frictionless joints and no compensation; `coulomb_slew_1_s`: the
+    controller's Coulomb term slew-limited (`ControllerConfig.coulomb_slew_1_s`, off by default).
+    """
     plan = compile_source(text, "validation.cos")
+    if coulomb_slew_1_s is not None:
+        plan = replace(plan, controller=replace(plan.controller, coulomb_slew_1_s=coulomb_slew_1_s))
     log = ContactLog(fixture) if fixture else None
     setup = None if joint_friction else without_joint_friction(plan)
     executor = Executor(plan, observers=(log,) if log else (), setup=setup)
@@ -115,10 +121,10 @@ class ContourFigures:
     status: str
 
 
-def contour(pieces: int, joint_friction: bool = True) -> ContourFigures:
+def contour(pieces: int, joint_friction: bool = True, coulomb_slew_1_s: float | None = None) -> ContourFigures:
     """The 40 mm circle pressed at 8 N: two blended arcs, or `pieces` stopping moves."""
     text = circle_program(pieces)
-    run = run_program(text, "table", joint_friction)
+    run = run_program(text, "table", joint_friction, coulomb_slew_1_s)
     rec = run.rec
     first = text.count("\n", 0, text.index("    move", text.index("comply"))) + 1
     last = text.count("\n") - 1
@@ -167,8 +173,8 @@ class SquareFigures:
     status: str
 
 
-def square(blend_mm: float, joint_friction: bool = True) -> SquareFigures:
-    run = run_program(square_program(blend_mm), joint_friction=joint_friction)
+def square(blend_mm: float, joint_friction: bool = True, coulomb_slew_1_s: float | None = None) -> SquareFigures:
+    run = run_program(square_program(blend_mm), joint_friction=joint_friction, coulomb_slew_1_s=coulomb_slew_1_s)
     rec = run.rec
     mask = rec.line == 5
     dt = float(rec.time_s[1] - rec.time_s[0])
@@ -206,10 +212,10 @@ class StopFigures:
     outcome: str
 
 
-def smooth_stop(kind: str, joint_friction: bool = True) -> StopFigures:
+def smooth_stop(kind: str, joint_friction: bool = True, coulomb_slew_1_s: float | None = None) -> StopFigures:
     """A 200 mm line at 100 mm/s stopped half-way by an `until` ("until") or a guard trip ("guard")."""
     text = stop_program(kind)
-    run = run_program(text, joint_friction=joint_friction)
+    run = run_program(text, joint_friction=joint_friction, coulomb_slew_1_s=coulomb_slew_1_s)
     rec = run.rec
     line = text.count("\n")  # the stopped motion is the last line
     mask = rec.line == line

@@ -38,6 +38,7 @@ class Choices:
     mid_blend: bool = False  # the selection blend between its old and new value (a switch under way)
     contact: str = "free"  # "free" (nothing but noise sensed), "pushed" (a wrench of some 10 N)
     friction: bool = True
+    slew: bool = False  # the Coulomb term slew-limited (ControllerConfig.coulomb_slew_1_s)
     decouple: bool = True  # the controller's external_force_decoupling
     decouple_here: bool = True  # the compliance's decouple_external
     fast: bool = False  # joint rates up to 4 rad/s, beyond the 3 rad/s limit
@@ -55,6 +56,7 @@ choices = st.builds(
     mid_blend=st.booleans(),
     contact=st.sampled_from(["free", "pushed"]),
     friction=st.booleans(),
+    slew=st.booleans(),
     decouple=st.booleans(),
     decouple_here=st.booleans(),
     fast=st.booleans(),
@@ -64,9 +66,12 @@ seeds = st.integers(0, 2**32 - 1)
 
 
 @functools.lru_cache(maxsize=None)
-def controller(task: TaskSpace, friction: bool, decouple: bool) -> OperationalSpaceController:
+def controller(task: TaskSpace, friction: bool, decouple: bool, slew: bool = False) -> OperationalSpaceController:
     posture = NullSpaceGains(kv_1_s=10.0, kp_1_s2=20.0, q_posture_rad=tuple(np.radians([10, 40, -150, 5, 30, 0])))
-    config = ControllerConfig(task=task, friction_compensation=friction, external_force_decoupling=decouple, null_space=posture)
+    config = ControllerConfig(
+        task=task, friction_compensation=friction, external_force_decoupling=decouple, null_space=posture,
+        coulomb_slew_1_s=5.0 if slew else None,
+    )  # fmt: skip
     return OperationalSpaceController(ARM, config)
 
 
@@ -93,7 +98,7 @@ def _rotation(rng, angle_max: float) -> np.ndarray:
 def make_tick(c: Choices, seed: int) -> TickInputs:
     """One tick's inputs; q_c anywhere within the joint limits (singular blends included)."""
     rng = np.random.default_rng(seed)
-    ctl = controller(c.task, c.friction, c.decouple)
+    ctl = controller(c.task, c.friction, c.decouple, c.slew)
     q_c = rng.uniform(ARM.q_min, ARM.q_max)
     terms = ctl.evaluate_parameters(q_c)
     q = q_c + rng.uniform(-0.03, 0.03, 6)  # the estimator between two parameter evaluations
@@ -131,6 +136,9 @@ def make_tick(c: Choices, seed: int) -> TickInputs:
     state[K.S_BIAS : K.S_BIAS + 6] = rng.uniform(-0.5, 0.5, 6)
     state[K.S_FD : K.S_FD + 6] = rng.uniform(-10.0, 10.0, 6)
     state[K.S_FREE] = rng.uniform(0.0, 0.3)  # across both of the free-space ramps (0.1 s each)
+    coulomb_Nm = np.array([link.coulomb_Nm for link in ctl.arm.params.links])
+    state[K.S_TC : K.S_TC + 6] = rng.uniform(-1.2, 1.2, 6) * coulomb_Nm  # settled, on its way, or beyond a new target
+    state[K.S_TAUPREV : K.S_TAUPREV + 6] = rng.uniform(-30.0, 30.0, 6)  # the command moved a little or a lot since
     noise = np.concatenate([rng.uniform(-0.2, 0.2, 3), rng.uniform(-0.02, 0.02, 3)])
     if c.contact == "pushed":
         noise = np.concatenate([rng.uniform(-20.0, 20.0, 3), rng.uniform(-2.0, 2.0, 3)])

@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from cosmos_lang.control import kernel_layout as K
 from cosmos_lang.control.osc import OperationalSpaceController
 from cosmos_lang.control.so3_kernel import log3
 from cosmos_lang.geometry import Pose
@@ -126,11 +127,39 @@ def test_torques_saturate_at_the_actuator_limits_and_say_so(arm):
     assert np.any(np.abs(out.tau_unsaturated) > arm.torque_limit)
 
 
-def friction_torque(arm, q, qd, sp, gains):
-    on = OperationalSpaceController(arm, ControllerConfig(gains=gains, null_space=NullSpaceGains(0.0)))
+def friction_torque(arm, q, qd, sp, gains, ticks: int = 300, stepped: bool = False, slew_1_s: float | None = None):
+    """The compensation's torque after `ticks` ticks of the same input (with `slew_1_s` [1/s], the Coulomb term is slew-limited).
+
+    `stepped`: the command before compensation has just stepped from zero to its value.
+    """
+    on = OperationalSpaceController(arm, ControllerConfig(gains=gains, null_space=NullSpaceGains(0.0), coulomb_slew_1_s=slew_1_s))
     off = OperationalSpaceController(arm, ControllerConfig(gains=gains, null_space=NullSpaceGains(0.0), friction_compensation=False))
-    terms = on.evaluate_parameters(q)
-    return on.servo(terms, q, qd, sp).tau_unsaturated - off.servo(terms, q, qd, sp).tau_unsaturated
+    terms, state = on.evaluate_parameters(q), on.new_state()
+    without = off.servo(terms, q, qd, sp).tau_unsaturated
+    if not stepped:  # the command before friction compensation has been this for a while
+        state[K.S_TAUPREV : K.S_TAUPREV + 6] = without
+    for _ in range(ticks):
+        with_friction = on.servo(terms, q, qd, sp, state=state).tau_unsaturated
+    return with_friction - without
+
+
+def test_a_slewed_coulomb_term_changes_by_at_most_its_slew_per_tick(arm):
+    q, qd = GOOD[0], np.array([0.5, -0.5, 0.2, 0.1, -0.1, 0.3])
+    T = arm.tool_pose(q)
+    cruising = CartesianSample(T[:3, 3], T[:3, :3], arm.tool_jacobian(q) @ qd, np.zeros(6))
+    gains = TaskGains(kp_1_s2=(0.0,) * 6, kv_1_s=(20.0,) * 6)
+    links, cfg = arm.params.links, ControllerConfig(coulomb_slew_1_s=5.0)
+    viscous = np.array([l.viscous_Nms for l in links]) * qd
+    target = np.array([l.coulomb_Nm for l in links]) * np.sign(qd)
+    slew_per_tick = cfg.coulomb_slew_1_s * np.asarray(arm.torque_limit) / cfg.servo_rate_hz  # [N m]
+    for ticks in (1, 2, 5):
+        coulomb = friction_torque(arm, q, qd, cruising, gains, ticks, slew_1_s=5.0) - viscous
+        np.testing.assert_allclose(coulomb, np.clip(target, -ticks * slew_per_tick, ticks * slew_per_tick), rtol=1e-6, atol=1e-9)
+    # A command that steps anyway takes the Coulomb term along: within the step it may move as far.
+    coulomb = friction_torque(arm, q, qd, cruising, gains, 1, stepped=True, slew_1_s=5.0) - viscous
+    off = OperationalSpaceController(arm, ControllerConfig(gains=gains, null_space=NullSpaceGains(0.0), friction_compensation=False))
+    step = np.abs(off.servo(off.evaluate_parameters(q), q, qd, cruising).tau_unsaturated)  # from zero
+    np.testing.assert_allclose(coulomb, np.clip(target, -np.maximum(step, slew_per_tick), np.maximum(step, slew_per_tick)), rtol=1e-6, atol=1e-9)
 
 
 def test_friction_compensation_is_viscous_plus_coulomb_along_the_steady_motion(arm):

@@ -63,6 +63,8 @@ def assert_agrees(t: TickInputs) -> None:
 @example(c=Choices(force_axes=FORCE_Z, compliant=(True, True, False, False, False, False), contact="pushed"), seed=7)
 @example(c=Choices(task=TaskSpace.POSITION, compliant=(True,) * 6, contact="pushed", fast=True), seed=8)
 @example(c=Choices(force_axes=FORCE_Z, friction=False, decouple=False, fast=True), seed=9)
+@example(c=Choices(slew=True), seed=10)
+@example(c=Choices(attract=True, slew=True, fast=True), seed=11)
 @settings(max_examples=300, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(choices, seeds)
 def test_the_kernel_tick_agrees_with_the_reference(c, seed):
