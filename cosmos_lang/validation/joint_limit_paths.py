@@ -24,6 +24,7 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
+from cosmos_lang.errors import CosmosError
 from cosmos_lang.geometry.pose import Pose
 from cosmos_lang.geometry.rotations import exp_so3
 from cosmos_lang.lang import plan as P
@@ -260,11 +261,16 @@ def figures(cases: list[Case]) -> Figures:
 
 
 def rows(quick: bool, motions: int | None = None, sims: int | None = None) -> list[Row]:
-    """`cosmos validate`'s rows: 1000 motions, 100 + 100 of them on the arm (quick: 100, 5 + 5)."""
-    n = motions if motions is not None else (100 if quick else 1000)
-    sims = sims if sims is not None else (5 if quick else 100)
+    """`cosmos validate`'s rows: 1000 motions, 10 + 10 of them on the arm (quick: 50, 2 + 2).
+
+    A motion on the arm costs some 4 s; `python -m cosmos_lang.validation.joint_limit_paths` runs
+    100 + 100 (about 10 minutes).
+    """
+    n = motions if motions is not None else (50 if quick else 1000)
+    sims = sims if sims is not None else (2 if quick else 10)
     f, _ = experiment(n, sim_accepted=sims, sim_refused=sims)
     return [
+        turn_row(),
         Row(
             "joint limits",
             f"{f.motions} random straight-line motions: the check against resolved-rate tracking of the same path",
@@ -295,6 +301,31 @@ def rows(quick: bool, motions: int | None = None, sims: int | None = None) -> li
             f"accepted ones left the line by up to {f.accepted_run_max_deviation_mm:.0f} mm",
         ),
     ]
+
+
+TURN_PROGRAM = "tool peg\nstart at qdown\nmove by rotz({angle} deg) in tool speed 100 mm/s\n"
+
+
+def turn_verdict(angle_deg: float) -> str:
+    """`cosmos check`'s word on the issue's case, `move by rotz(angle) in tool` from qdown: "" when accepted."""
+    try:
+        compile_source(TURN_PROGRAM.format(angle=angle_deg), "turn.cos")
+    except CosmosError as error:
+        return str(error).splitlines()[0]
+    return ""
+
+
+def turn_row() -> Row:
+    refused, accepted = turn_verdict(179.0), turn_verdict(-179.0)
+    return Row(
+        "joint limits",
+        "`move by rotz(179 deg) in tool` from qdown (joint 6 would need 359 deg, its limit is 266 deg)",
+        (
+            Measure("refused naming joint 6", int("joint 6" in refused), "", at_least=1),
+            Measure("rotz(-179 deg) refused", int(bool(accepted)), "", 0),
+        ),
+        "cosmos check: " + (refused.split("error: ", 1)[-1].split(";")[0] or "accepted"),
+    )
 
 
 def main(argv=None) -> int:

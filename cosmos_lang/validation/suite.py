@@ -13,6 +13,7 @@ from cosmos_lang.validation import continuous_motion as CM
 from cosmos_lang.validation import decoupling as D
 from cosmos_lang.validation import distances as DIST
 from cosmos_lang.validation import force as F
+from cosmos_lang.validation import joint_limit_paths as JL
 from cosmos_lang.validation import singularities as S
 from cosmos_lang.validation.report import Measure, Report, Row
 
@@ -330,6 +331,7 @@ def run_validation(quick: bool = False, progress: Callable[[str], None] | None =
         ("contour", lambda: contour_rows(quick)),
         ("corners", lambda: corner_rows(quick)),
         ("stops", lambda: stop_rows(quick)),
+        ("joint limits", lambda: JL.rows(quick)),
     )
     rows: list[Row] = []
     for name, make in sections:

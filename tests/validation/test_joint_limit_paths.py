@@ -51,6 +51,11 @@ def test_on_a_small_sample_the_check_agrees_with_resolved_rate_and_with_the_arm(
 
 
 def test_the_rows_for_cosmos_validate_hold_their_requirements():
-    figures_row, arm_row = JL.rows(quick=True, motions=20, sims=1)
-    assert figures_row.section == arm_row.section == "joint limits"
-    assert figures_row.passed and arm_row.passed
+    turn_row, figures_row, arm_row = JL.rows(quick=True, motions=20, sims=1)
+    assert turn_row.section == figures_row.section == arm_row.section == "joint limits"
+    assert turn_row.passed and figures_row.passed and arm_row.passed
+
+
+def test_the_issues_turn_is_refused_naming_joint_6_and_the_other_way_round_is_not():
+    assert "joint 6" in JL.turn_verdict(179.0) and "past its limit of 266 deg" in JL.turn_verdict(179.0)
+    assert JL.turn_verdict(-179.0) == ""
