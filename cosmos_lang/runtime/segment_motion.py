@@ -148,9 +148,14 @@ def _legs(segment: plan.Segment, start: Pose, captured: dict[str, Pose], blend_a
 
 
 def chain_limits(segments) -> MotionLimits:
-    """The limits a chain of blended motions moves within: the strictest of each."""
+    """The limits a chain of blended motions moves within: the strictest of each, but the speed.
+
+    The speed is the highest of the chain's: each motion keeps its own as a limit on its legs
+    (`PathMotion.plan(leg_speeds_m_s=...)`).
+    """
     limits = [s.limits for s in segments]
-    return MotionLimits(**{f.name: min(getattr(m, f.name) for m in limits) for f in fields(MotionLimits)})
+    strictest = {f.name: min(getattr(m, f.name) for m in limits) for f in fields(MotionLimits)}
+    return MotionLimits(**{**strictest, "v_max_m_s": max(m.v_max_m_s for m in limits)})
 
 
 def path_motion(segments, start: Pose, captured: dict[str, Pose], period_s: float) -> SegmentMotion:
@@ -171,7 +176,8 @@ def path_motion(segments, start: Pose, captured: dict[str, Pose], period_s: floa
         path = build_path(start, legs, limits)
     except ValueError as why:  # a degenerate arc, or a zero-length path through captured frames
         raise SimulationError(f"the path cannot be followed: {why}") from None
-    motion = PathMotion.plan(path, limits)
+    leg_speeds = [s.limits.v_max_m_s for s, n in zip(segments, counts) for _ in range(n)]
+    motion = PathMotion.plan(path, limits, leg_speeds_m_s=leg_speeds)
     times = np.arange(0.0, motion.duration_s + period_s, period_s)
     s_m = motion.timing.evaluate(times)[0]
     knots = path.orientation.knots_m  # at each leg's end (the middle of its rounded corner)

@@ -13,6 +13,7 @@ a = X'' s_dot^2 + X' s_ddot, linear and angular alike.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -52,9 +53,16 @@ class PathMotion:
     terms: PathTerms = field(repr=False)
 
     @classmethod
-    def plan(cls, path: Path, limits: MotionLimits = MotionLimits(), start_speed_m_s: float = 0.0, start_accel_m_s2: float = 0.0) -> PathMotion:
-        """The fastest motion along `path` within `limits`, from the given speed along the path (default rest) to rest."""
-        terms = PathTerms.of(path)
+    def plan(
+        cls, path: Path, limits: MotionLimits = MotionLimits(), start_speed_m_s: float = 0.0, start_accel_m_s2: float = 0.0,
+        leg_speeds_m_s: Sequence[float] | None = None,
+    ) -> PathMotion:
+        """The fastest motion along `path` within `limits`, from the given speed along the path (default rest) to rest.
+
+        `leg_speeds_m_s`: a speed limit per leg (at most `limits.v_max_m_s`), for a chain of motions
+        at different speeds; the speed changes before a slower leg's corner and after a faster one's.
+        """
+        terms = PathTerms.of(path, leg_speeds_m_s)
         return cls(path, limits, plan_timing(path, limits, AxisState(0.0, start_speed_m_s, start_accel_m_s2), terms), terms)
 
     @property

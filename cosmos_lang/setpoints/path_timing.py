@@ -24,6 +24,7 @@ controllers) runs in three steps:
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -55,17 +56,21 @@ class PathTerms:
     w1: np.ndarray  # |w per unit speed| [rad/m]
     w2: np.ndarray  # its rate [rad/m^2]
     w3: np.ndarray  # the rate of that [rad/m^3]
+    v_cap_m_s: np.ndarray  # the speed of the leg each sample is on (inf: only the limits' speed)
 
     @classmethod
-    def of(cls, path: Path) -> PathTerms:
+    def of(cls, path: Path, leg_speeds_m_s: Sequence[float] | None = None) -> PathTerms:
         """The terms on a grid of each piece (0.25 mm on curves, 1 mm on lines, both ends included).
 
         Each value is raised to a bound of the function between its grid
         neighbours (their largest value plus a quarter of the largest second
         difference: the most a smooth function can rise between samples h apart
         is h^2 |f''| / 8), so that the limits hold between the samples too.
+        `leg_speeds_m_s` (one per leg: the orientation's knots bound them) caps
+        each leg's speed; a rounded corner takes the lower of its two legs'.
         """
         norm = lambda v: np.linalg.norm(v, axis=1)  # noqa: E731
+        leg_cap = _leg_caps(path, leg_speeds_m_s)
         columns = []
         for start, piece in zip(path.starts_m, path.pieces):
             if isinstance(piece, Blend):  # its table's nodes: equal steps of its parameter, dense where it turns most
@@ -76,7 +81,8 @@ class PathTerms:
             _, _, curvature, curvature_rate = piece.geometry(u)
             _, omega, omega_rate = path.orientation.evaluate(start + u)
             values = [norm(curvature), norm(curvature_rate), norm(omega), norm(omega_rate), norm(np.gradient(omega_rate, u, axis=0))]
-            columns.append([start + u, *(_bound(v) for v in values)])
+            cap = min(leg_cap(start), leg_cap(start + piece.length_m)) if isinstance(piece, Blend) else leg_cap(start + 0.5 * piece.length_m)
+            columns.append([start + u, *(_bound(v) for v in values), np.full(len(u), cap)])
         return cls(*(np.concatenate(parts) for parts in zip(*columns)))
 
     def speed_limit(self, limits: MotionLimits, share: float) -> np.ndarray:
@@ -85,7 +91,7 @@ class PathTerms:
         jerk_share = min(share, CURVE_JERK_SHARE)
         return np.minimum.reduce(
             [
-                np.full(len(self.s_m), limits.v_max_m_s),
+                np.minimum(limits.v_max_m_s, self.v_cap_m_s),
                 limits.w_max_rad_s * inv(self.w1),
                 np.sqrt(share * limits.a_max_m_s2 * inv(self.k2)),
                 np.sqrt(share * limits.alpha_max_rad_s2 * inv(self.w2)),
@@ -113,6 +119,17 @@ class PathTerms:
         if not (a > 0.0 and j > 0.0):
             raise ValueError("the path leaves no acceleration to change speed with: lower the speed or the turn rate")
         return float(a), float(j)
+
+
+def _leg_caps(path: Path, leg_speeds_m_s: Sequence[float] | None):
+    """s -> the speed of the leg at arclength s (the legs end at the orientation's knots)."""
+    if leg_speeds_m_s is None:
+        return lambda s: np.inf
+    knots = path.orientation.knots_m
+    if len(leg_speeds_m_s) != len(knots) - 1:
+        raise ValueError(f"{len(leg_speeds_m_s)} leg speeds for a path of {len(knots) - 1} legs")
+    speeds = [float(v) for v in leg_speeds_m_s]
+    return lambda s: speeds[int(np.clip(np.searchsorted(knots, s, side="right") - 1, 0, len(speeds) - 1))]
 
 
 @dataclass

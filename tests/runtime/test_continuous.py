@@ -81,3 +81,21 @@ def test_two_arcs_of_one_circle_run_at_constant_speed_on_the_circle(tmp_path):
     assert np.abs(radius_mm[t >= t[0] + 0.2] - 40.0).max() < 0.5
     assert halves[1].max_deviation_mm < 0.5
     assert halves[0].min_speed_mm_s > 19.0 and halves[1].min_speed_mm_s > 19.0  # 20 mm/s, no stop between the halves
+
+
+def test_each_motion_of_a_blended_chain_runs_at_its_own_speed(tmp_path):
+    text = HEAD + ("move to c * trans(100 mm, 0 mm, 0 mm) speed 100 mm/s blend 5 mm\n"
+                   "move to c * trans(100 mm, 100 mm, 0 mm) speed 20 mm/s blend 5 mm\n"
+                   "move to c * trans(0 mm, 100 mm, 0 mm) speed 100 mm/s\n")
+    result, rec = run(text, tmp_path)
+    assert result.ok, result.message
+    dt = float(np.diff(rec.time_s[:2])[0])
+    for instruction, speed in ((1, 0.100), (2, 0.020), (3, 0.100)):
+        mine = rec.instruction == instruction
+        setpoint_speed = np.linalg.norm(_rates(rec, rec.desired_position_m[mine])[0], axis=1)
+        assert setpoint_speed.max() <= speed * (1 + 1e-6)  # each within its own speed, the corners at the lower one's
+        assert np.sum(np.abs(setpoint_speed - speed) < 1e-6) * dt > 0.3  # and cruising at it
+    assert all(s.outcome == "reached" for s in result.segments[-3:])
+    # The arm itself dips where the first motion brakes to 20 mm/s (friction compensation, docs/controller.md,
+    # "Limits and friction"); past that it follows: no stop in the slow motion or the fast one after it.
+    assert [s.min_speed_mm_s > 15.0 for s in result.segments[-2:]] == [True, True]

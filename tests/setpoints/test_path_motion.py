@@ -19,6 +19,7 @@ from cosmos_lang.geometry.transforms import quat_from_matrix
 from cosmos_lang.setpoints.motion import MotionLimits
 from cosmos_lang.setpoints.path import ArcTo, LineTo, build_path, path_through
 from cosmos_lang.setpoints.path_motion import PathMotion
+from cosmos_lang.setpoints.path_pieces import Blend
 
 DT = 1e-3  # [s] the servo period
 DOWN = (0.0, 1.0, 0.0, 0.0)
@@ -235,3 +236,53 @@ def test_any_path_of_lines_and_arcs_is_smooth_and_within_its_limits(legs, blend_
     motion = PathMotion.plan(build_path(_pose((0.5, 0.0, 0.3)), spec), MotionLimits(v_max_m_s=speed))
     _assert_smooth_and_within(motion)
     assert motion.peaks().within(motion.limits)
+
+
+def _leg_of(motion: PathMotion, s_m: np.ndarray) -> np.ndarray:
+    knots = motion.path.orientation.knots_m
+    return np.clip(np.searchsorted(knots, s_m, side="right") - 1, 0, len(knots) - 2)
+
+
+def _assert_leg_speeds_hold(motion: PathMotion, speeds) -> None:
+    """Along each leg the speed stays within the leg's, and within the lower of two legs' on their rounded corner."""
+    t = np.arange(0.0, motion.duration_s + DT / 2, DT)
+    s, s_dot = motion.timing.evaluate(t)[:2]
+    leg = _leg_of(motion, s)
+    cap = np.array(speeds)[leg]
+    path = motion.path
+    for piece, start, end in zip(path.pieces, path.starts_m, path.starts_m[1:]):
+        if isinstance(piece, Blend):  # a rounded corner, around the knot between two legs
+            k = int(_leg_of(motion, np.array([0.5 * (start + end)]))[0])  # its middle is the knot: the later leg
+            on = (s >= start - 1e-9) & (s <= end + 1e-9)
+            cap = np.where(on, min(speeds[k - 1], speeds[k]), cap)
+    assert np.all(s_dot <= cap * (1 + REL) + 1e-12), float((s_dot - cap).max())
+
+
+def test_each_motion_of_a_chain_keeps_its_own_speed():
+    c = np.array([0.5, 0.0, 0.3])
+    targets = [c + (0.1, 0, 0), c + (0.1, 0.1, 0), c + (0, 0.1, 0)]
+    speeds = (0.1, 0.02, 0.1)
+    path = path_through(_pose(c), [_pose(p) for p in targets], 0.005)
+    motion = PathMotion.plan(path, MotionLimits(v_max_m_s=0.1), leg_speeds_m_s=speeds)
+    _assert_smooth_and_within(motion)
+    _assert_leg_speeds_hold(motion, speeds)
+    t = np.arange(0.0, motion.duration_s, DT)
+    s, s_dot = motion.timing.evaluate(t)[:2]
+    middle = [np.argmin(np.abs(s - (motion.path.orientation.knots_m[k] + motion.path.orientation.knots_m[k + 1]) / 2)) for k in range(3)]
+    np.testing.assert_allclose(s_dot[middle], speeds, rtol=1e-9)  # each leg cruises at its own speed
+    # slower overall than at 100 mm/s throughout, faster than at 20 mm/s throughout
+    assert PathMotion.plan(path, MotionLimits(v_max_m_s=0.1)).duration_s < motion.duration_s < PathMotion.plan(path, MotionLimits(v_max_m_s=0.02)).duration_s
+    with pytest.raises(ValueError, match="2 leg speeds for a path of 3 legs"):
+        PathMotion.plan(path, MotionLimits(v_max_m_s=0.1), leg_speeds_m_s=(0.1, 0.02))
+
+
+@settings(max_examples=10, deadline=None)
+@given(st.lists(st.floats(0.01, 0.2), min_size=3, max_size=3), st.floats(0.0, 0.01))
+def test_any_leg_speeds_keep_the_limits_and_each_leg_its_speed(speeds, blend_m):
+    c = np.array([0.5, 0.0, 0.3])
+    targets = [c + (0.08, 0.01, 0), c + (0.09, 0.09, 0.02), c + (0, 0.1, 0)]
+    path = path_through(_pose(c), [_pose(p) for p in targets], blend_m)
+    motion = PathMotion.plan(path, MotionLimits(v_max_m_s=max(speeds)), leg_speeds_m_s=speeds)
+    _assert_smooth_and_within(motion)
+    assert motion.peaks().within(motion.limits)
+    _assert_leg_speeds_hold(motion, speeds)
