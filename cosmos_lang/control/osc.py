@@ -212,8 +212,9 @@ class OperationalSpaceController:
         From `previous` (the last segment's state) the selection blends on from where it was, a
         force axis returning to position fades its last desired wrench, and the sensor bias is
         kept; setpoint offsets restart at zero (the new segment's setpoints start from the
-        actual pose). The blend is per axis of the compliance frame: a selection change keeps
-        the frame (end a compliance block with all axes position in the same frame).
+        actual pose); the Coulomb compensation in effect (slew-limited) carries on too. The
+        blend is per axis of the compliance frame: a selection change keeps the frame (end a
+        compliance block with all axes position in the same frame).
         """
         state = np.zeros(K.STATE_SIZE)
         if previous is not None:

@@ -342,10 +342,14 @@ def servo_kernel(q, qd, wrench_raw, row, compliance, state, obstacle_torque, ter
             # The term moves towards Tc tanh(u / v_s) by at most the slew per tick, or by as much as
             # the rest of the command moved in this tick: a smooth command stays smooth, and a
             # command that steps anyway (a setpoint step) is not held back by stiction.
-            change = params[P_TC + i] * math.tanh(u / vs) - state[S_TC + i]
+            target = params[P_TC + i] * math.tanh(u / vs)
+            change = target - state[S_TC + i]
             slew = max(params[P_SLEW + i], abs(tau_raw[i] - state[S_TAUPREV + i]))
             state[S_TAUPREV + i] = tau_raw[i]
-            state[S_TC + i] += min(slew, max(-slew, change))
+            if abs(change) > slew:
+                state[S_TC + i] += slew if change > 0.0 else -slew
+            else:  # within reach (always, unslewed); also what a state that is not finite comes back to
+                state[S_TC + i] = target
             tau_raw[i] += params[P_B + i] * qd[i] + state[S_TC + i]
     limit, damping = params[P_QDLIM], params[P_QDDAMP]
     for i in range(6):

@@ -172,9 +172,11 @@ def servo_tick(q, qd, wrench_raw, row, compliance, state, obstacle_torque, terms
         qdd_expected = T.A_inv @ (tau_motion + obstacle_torque + T.J.T @ expected)
         u = qd + P["coulomb_horizon"] * qdd_expected
         # slew-limited, or as fast as the rest of the command moves (kernel's comment)
-        change = P["coulomb"] * np.tanh(u / P["coulomb_smoothing"]) - S["coulomb_in_effect"]
+        target = P["coulomb"] * np.tanh(u / P["coulomb_smoothing"])
+        change = target - S["coulomb_in_effect"]
         slew = np.maximum(P["coulomb_slew"], np.abs(tau - S["tau_before_friction"]))
-        coulomb, tau_before_friction = S["coulomb_in_effect"] + np.clip(change, -slew, slew), tau
+        coulomb = np.where(np.abs(change) > slew, S["coulomb_in_effect"] + np.sign(change) * slew, target)
+        tau_before_friction = tau
         tau = tau + P["viscous"] * qd + coulomb
     else:
         coulomb, tau_before_friction = S["coulomb_in_effect"], S["tau_before_friction"]

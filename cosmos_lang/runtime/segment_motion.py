@@ -176,12 +176,15 @@ def path_motion(segments, start: Pose, captured: dict[str, Pose], period_s: floa
         path = build_path(start, legs, limits)
     except ValueError as why:  # a degenerate arc, or a zero-length path through captured frames
         raise SimulationError(f"the path cannot be followed: {why}") from None
-    leg_speeds = [s.limits.v_max_m_s for s, n in zip(segments, counts) for _ in range(n)]
+    owner = [k for k, n in enumerate(counts) for _ in range(n)]  # the segment of each leg
+    leg_speeds = [segments[owner[leg]].limits.v_max_m_s for leg in path.legs]  # the legs that go somewhere
     motion = PathMotion.plan(path, limits, leg_speeds_m_s=leg_speeds)
     times = np.arange(0.0, motion.duration_s + period_s, period_s)
     s_m = motion.timing.evaluate(times)[0]
     knots = path.orientation.knots_m  # at each leg's end (the middle of its rounded corner)
-    ends = [float(times[min(int(np.searchsorted(s_m, knots[i] - 1e-9)), len(times) - 1)]) for i in np.cumsum(counts)]
+    # a segment ends at the knot after its last leg that goes somewhere (where it starts, if none does)
+    last = np.cumsum(counts) - 1
+    ends = [float(times[min(int(np.searchsorted(s_m, knots[sum(leg <= i for leg in path.legs)] - 1e-9)), len(times) - 1)]) for i in last]
 
     def brake(t_s: float) -> Brake | None:
         stop = motion.stop_at(t_s)

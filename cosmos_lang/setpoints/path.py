@@ -73,6 +73,7 @@ class Path:
     orientation: OrientationSpline
     stops_m: tuple[float, ...]  # arclengths of the corners that are not rounded: the motion stops there
     corners_m: tuple[tuple[float, float, float], ...]  # the via points between legs (rounded or not)
+    legs: tuple[int, ...] = ()  # the input leg of each interval between orientation knots (a leg that goes nowhere has none)
     _starts: list = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
@@ -151,7 +152,7 @@ def _round(end_in, start_out, cut_in: float, cut_out: float, limits: MotionLimit
 
 
 def _legs_to_pieces(start: Pose, legs: Sequence[LineTo | ArcTo]):
-    """The raw pieces (no blends) with their leg's target rotation and blend radius."""
+    """The raw pieces (no blends) with their leg's target rotation, blend radius and index (a leg that goes nowhere is left out)."""
     pieces, here = [], start.position
     for n, leg in enumerate(legs, 1):
         if not leg.blend_m >= 0.0:
@@ -166,7 +167,7 @@ def _legs_to_pieces(start: Pose, legs: Sequence[LineTo | ArcTo]):
             continue
         else:
             piece = Line(here, to)
-        pieces.append((piece, leg.target.rotation, float(leg.blend_m)))
+        pieces.append((piece, leg.target.rotation, float(leg.blend_m), n - 1))
         here = to
     if not pieces:
         raise ValueError("the path has no length: every via point is where it starts")
@@ -183,7 +184,7 @@ def build_path(start: Pose, legs: Sequence[LineTo | ArcTo], limits: MotionLimits
     cut_in, cut_out = [0.0] * n, [0.0] * n  # how much of each piece its start and end blends take
     blends, stops = [False] * n, [False] * n  # after each piece: a blend, or a stop
     for i in range(n - 1):
-        (piece, _, radius), (nxt, _, _) = raw[i], raw[i + 1]
+        (piece, _, radius, _), (nxt, _, _, _) = raw[i], raw[i + 1]
         (_, t0, k0), ((_, t1, k1), _) = _ends(piece)[1], _ends(nxt)
         turn = float(np.arccos(np.clip(t0 @ t1, -1.0, 1.0)))
         g2 = turn < _G1_RAD and np.linalg.norm(k1 - k0) <= _G2_REL * max(np.linalg.norm(k0), np.linalg.norm(k1)) + 1e-9
@@ -197,7 +198,7 @@ def build_path(start: Pose, legs: Sequence[LineTo | ArcTo], limits: MotionLimits
         blends[i] = True
     pieces, knots, rotations, stops_m, corners = [], [0.0], [start.rotation], [], []
     s = 0.0
-    for i, (piece, rotation, _) in enumerate(raw):
+    for i, (piece, rotation, _, _) in enumerate(raw):
         part = None
         if piece.length_m - cut_out[i] - cut_in[i] > MIN_LENGTH_M * 1e-3:  # two blends may take all of a short leg
             part = _cut(piece, cut_in[i], piece.length_m - cut_out[i])
@@ -222,7 +223,8 @@ def build_path(start: Pose, legs: Sequence[LineTo | ArcTo], limits: MotionLimits
                 stops_m.append(s)
         rotations.append(rotation)
     starts = np.concatenate([[0.0], np.cumsum([p.length_m for p in pieces])])
-    return Path(tuple(pieces), starts, OrientationSpline(np.array(knots), np.array(rotations)), tuple(stops_m), tuple(corners))
+    spline = OrientationSpline(np.array(knots), np.array(rotations))
+    return Path(tuple(pieces), starts, spline, tuple(stops_m), tuple(corners), tuple(leg for *_, leg in raw))
 
 
 def path_through(start: Pose, targets: Sequence[Pose], blend_m: float = 0.0, limits: MotionLimits = MotionLimits()) -> Path:

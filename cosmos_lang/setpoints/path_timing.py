@@ -85,13 +85,16 @@ class PathTerms:
             columns.append([start + u, *(_bound(v) for v in values), np.full(len(u), cap)])
         return cls(*(np.concatenate(parts) for parts in zip(*columns)))
 
-    def speed_limit(self, limits: MotionLimits, share: float) -> np.ndarray:
-        """The highest constant speed at each grid point with `share` of each limit (the turn limit W whole)."""
+    def speed_limit(self, limits: MotionLimits, share: float, legs: bool = True) -> np.ndarray:
+        """The highest constant speed at each grid point with `share` of each limit (the turn limit W whole).
+
+        `legs=False`: the path's terms alone, without each leg's own speed.
+        """
         inv = lambda x: 1.0 / np.maximum(x, _EPS)  # noqa: E731
         jerk_share = min(share, CURVE_JERK_SHARE)
         return np.minimum.reduce(
             [
-                np.minimum(limits.v_max_m_s, self.v_cap_m_s),
+                np.minimum(limits.v_max_m_s, self.v_cap_m_s) if legs else np.full(len(self.s_m), limits.v_max_m_s),
                 limits.w_max_rad_s * inv(self.w1),
                 np.sqrt(share * limits.a_max_m_s2 * inv(self.k2)),
                 np.sqrt(share * limits.alpha_max_rad_s2 * inv(self.w2)),
@@ -143,16 +146,28 @@ class _Station:
 
 
 def _stations(terms: PathTerms, lo: float, hi: float, limits: MotionLimits, v_start: float):
-    """The stations of the stretch [lo, hi] (from v_start to rest) and the top speed of each ramp between them."""
+    """The stations of the stretch [lo, hi] (from v_start to rest) and the top speed of each ramp between them.
+
+    Each leg's speed is its own (a chain of motions at different speeds): where the cap changes, a
+    station on the slower side or the zone of the rounded corner there, so that every ramp lies
+    within one leg speed.
+    """
     V = limits.v_max_m_s
     # from the first piece's start to the last one's end (at a stop the pieces on either side are sampled there too)
     i0 = int(np.searchsorted(terms.s_m, lo + 1e-12, side="right")) - 1
     i1 = int(np.searchsorted(terms.s_m, hi - 1e-12, side="left"))
     half, full = terms.speed_limit(limits, RAMP_SHARE), terms.speed_limit(limits, 1.0)
-    slow = half < V * (1.0 - 1e-9)
+    cap = np.minimum(V, terms.v_cap_m_s)
+    slow = terms.speed_limit(limits, RAMP_SHARE, legs=False) < V * (1.0 - 1e-9)  # the path's terms bind (not a leg's speed)
+    changes = set((np.flatnonzero(cap[i0 + 1 : i1 + 1] != cap[i0:i1]) + i0 + 1).tolist())  # first sample of a new speed
     stations, caps = [_Station(i0, i0, v_start, fixed=True)], {}
     i = i0
     while i <= i1:
+        # a change of leg speed away from any zone: a station on the slower side (a zone next to it,
+        # a rounded corner, is crossed at the lower speed already: a corner's samples take the lower cap)
+        if i in changes and not (slow[i] or slow[i - 1]):
+            k = i if cap[i] < cap[i - 1] else i - 1
+            stations.append(_Station(k, k, float(min(cap[k], full[k]))))
         if not slow[i]:
             i += 1
             continue
@@ -173,7 +188,11 @@ def _stations(terms: PathTerms, lo: float, hi: float, limits: MotionLimits, v_st
             stations.append(_Station(a, b, float(full[a : b + 1].min())))
         i = j + 1
     stations.append(_Station(i1, i1, 0.0, fixed=True))
-    return stations, [caps.get(k, V) for k in range(len(stations) - 1)]
+    tops = []
+    for k, (z, nxt) in enumerate(zip(stations, stations[1:])):
+        inner = cap[z.end + 1 : nxt.begin]  # the samples a ramp crosses lie within one leg speed
+        tops.append(caps.get(k, float(inner.max()) if inner.size else max(cap[z.end], cap[nxt.begin])))
+    return stations, tops
 
 
 def _reach(v_other: float, distance: float, a: float, j: float, v_max: float) -> float:
@@ -196,8 +215,8 @@ def _plan_stretch(terms: PathTerms, lo: float, hi: float, limits: MotionLimits, 
     stations, caps = _stations(terms, lo, hi, limits, start.velocity)
     s = terms.s_m
     ramps = []  # (v_top, a, j, distance) of the ramp after each station
-    if caps[0] < limits.v_max_m_s and start.velocity > caps[0] * (1.0 + 1e-9):  # in a curve faster than it allows
-        raise ValueError(f"the motion starts too fast ({start.velocity:.4g} m/s) for the curve it starts on (at most {caps[0]:.4g} m/s)")
+    if start.velocity > caps[0] * (1.0 + 1e-9):  # in a curve (or on a leg) faster than it allows
+        raise ValueError(f"the motion starts too fast ({start.velocity:.4g} m/s) for the path it starts on (at most {caps[0]:.4g} m/s)")
     for k, (z, nxt) in enumerate(zip(stations, stations[1:])):
         v_top = max(caps[k], z.speed, nxt.speed)
         ramps.append((v_top, *terms.ramp_limits(z.end, nxt.begin, v_top, limits), float(s[nxt.begin] - s[z.end])))

@@ -81,7 +81,7 @@ class ControllerConfig:
     # Optional smoothing of the Coulomb term: it changes per tick by at most this fraction of the
     # joint's torque limit per second (or as much as the rest of the command changed). A joint rate
     # crossing zero flips the term by 2 Tc (over half the limit at the shoulder), a torque step of
-    # 10-25 % of a limit in one tick. Off by default: slewed, the plant's own friction, which flips
+    # 10-35 % of a limit in one tick. Off by default: slewed, the plant's own friction, which flips
     # at once, is uncompensated meanwhile, and the paper's step responses lose their decoupling
     # (measured in docs/controller.md, "Friction compensation and torque steps").
     coulomb_slew_1_s: float | None = None  # [1/s]; None: not limited

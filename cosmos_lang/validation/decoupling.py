@@ -70,8 +70,12 @@ def osc_steps(
     servo_rate_hz: float = 1000.0,
     parameter_rate_hz: float = 250.0,
     task: TaskSpace = TaskSpace.POSE,
+    coulomb_slew_1_s: float | None = None,
 ) -> StepSet:
-    """Steps with the operational-space controller (friction compensation on iff the plant has friction)."""
+    """Steps with the operational-space controller (friction compensation on iff the plant has friction).
+
+    `coulomb_slew_1_s`: the Coulomb term slew-limited (`ControllerConfig`, off by default), for docs/controller.md.
+    """
     arm = Puma560(TOOL)
     plant = Plant(Scene(tool=TOOL, friction=friction))
     config = ControllerConfig(
@@ -80,6 +84,7 @@ def osc_steps(
         servo_rate_hz=servo_rate_hz,
         parameter_rate_hz=parameter_rate_hz,
         friction_compensation=friction,
+        coulomb_slew_1_s=coulomb_slew_1_s,
     )
     controller = OperationalSpaceController(arm, config)
     controlled = (0, 1, 2) if task is TaskSpace.POSITION else (0, 1, 2, 3, 4, 5)

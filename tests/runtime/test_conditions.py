@@ -122,8 +122,12 @@ def test_a_function_of_readings_is_the_function_of_their_values(name, a, b):
         a = abs(a)
     force_x, force_y = plan.WrenchValue("force", 0, plan.FrameSpec("world")), plan.WrenchValue("force", 1, plan.FrameSpec("world"))
     args = (force_x, force_y)[:arity]
-    value = reader(plan.Apply(name, args, ""))(sensed(force=(a, b, 0.0)))
-    assert value == function(*(a, b)[:arity])
+    now = sensed(force=(a, b, 0.0))
+    value = reader(plan.Apply(name, args, ""))(now)
+    # the readings as read (the frame change may turn -0.0 into 0.0, which atan2 tells apart), then the function
+    readings = [reader(arg)(now) for arg in args]
+    assert readings == pytest.approx([a, b][:arity], abs=1e-12)
+    assert value == function(*readings)
 
 
 def test_arithmetic_and_run_time_variables_read_their_values():

@@ -99,3 +99,17 @@ def test_each_motion_of_a_blended_chain_runs_at_its_own_speed(tmp_path):
     # The arm itself dips where the first motion brakes to 20 mm/s (friction compensation, docs/controller.md,
     # "Limits and friction"); past that it follows: no stop in the slow motion or the fast one after it.
     assert [s.min_speed_mm_s > 15.0 for s in result.segments[-2:]] == [True, True]
+
+
+def test_a_motion_that_goes_nowhere_in_a_chain_is_passed_over(tmp_path):
+    """`move to` where the chain already is: the path has no leg for it; the motions after it keep their own speed."""
+    text = HEAD + ("move to c * trans(50 mm, 0 mm, 0 mm) speed 100 mm/s blend 5 mm\n"
+                   "move to c * trans(50 mm, 0 mm, 0 mm) speed 50 mm/s blend 5 mm\n"
+                   "move to c * trans(50 mm, 50 mm, 0 mm) speed 20 mm/s\n")
+    result, rec = run(text, tmp_path)
+    assert result.ok, result.message
+    assert [s.outcome for s in result.segments[-3:]] == ["reached"] * 3
+    dt = float(np.diff(rec.time_s[:2])[0])
+    last = rec.instruction == 3
+    setpoint_speed = np.linalg.norm(_rates(rec, rec.desired_position_m[last])[0], axis=1)
+    assert setpoint_speed.max() <= 0.020 * (1 + 1e-6) and np.sum(np.abs(setpoint_speed - 0.020) < 1e-6) * dt > 1.0

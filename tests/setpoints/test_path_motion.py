@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 from cosmos_lang.geometry import Pose
@@ -252,10 +252,17 @@ def _assert_leg_speeds_hold(motion: PathMotion, speeds) -> None:
     path = motion.path
     for piece, start, end in zip(path.pieces, path.starts_m, path.starts_m[1:]):
         if isinstance(piece, Blend):  # a rounded corner, around the knot between two legs
-            k = int(_leg_of(motion, np.array([0.5 * (start + end)]))[0])  # its middle is the knot: the later leg
+            k = int(_leg_of(motion, np.array([start]))[0]) + 1  # the corner from leg k - 1 into leg k
             on = (s >= start - 1e-9) & (s <= end + 1e-9)
             cap = np.where(on, min(speeds[k - 1], speeds[k]), cap)
     assert np.all(s_dot <= cap * (1 + REL) + 1e-12), float((s_dot - cap).max())
+
+
+def _mid_leg_speeds(motion: PathMotion) -> np.ndarray:
+    t = np.arange(0.0, motion.duration_s + DT / 2, DT)
+    s, s_dot = motion.timing.evaluate(t)[:2]
+    knots = motion.path.orientation.knots_m
+    return np.array([s_dot[np.argmin(np.abs(s - 0.5 * (a + b)))] for a, b in zip(knots, knots[1:])])
 
 
 def test_each_motion_of_a_chain_keeps_its_own_speed():
@@ -268,14 +275,21 @@ def test_each_motion_of_a_chain_keeps_its_own_speed():
     _assert_leg_speeds_hold(motion, speeds)
     t = np.arange(0.0, motion.duration_s, DT)
     s, s_dot = motion.timing.evaluate(t)[:2]
-    middle = [np.argmin(np.abs(s - (motion.path.orientation.knots_m[k] + motion.path.orientation.knots_m[k + 1]) / 2)) for k in range(3)]
-    np.testing.assert_allclose(s_dot[middle], speeds, rtol=1e-9)  # each leg cruises at its own speed
+    np.testing.assert_allclose(_mid_leg_speeds(motion), speeds, rtol=1e-9)  # each leg cruises at its own speed
     # slower overall than at 100 mm/s throughout, faster than at 20 mm/s throughout
     assert PathMotion.plan(path, MotionLimits(v_max_m_s=0.1)).duration_s < motion.duration_s < PathMotion.plan(path, MotionLimits(v_max_m_s=0.02)).duration_s
+    # a faster motion after a slower one does not slow the slower one down (each zone keeps to one leg speed)
+    two = path_through(_pose(c), [_pose(p) for p in targets[:2]], 0.005)
+    slow_then_fast = PathMotion.plan(two, MotionLimits(v_max_m_s=0.1), leg_speeds_m_s=(0.08, 0.1))
+    np.testing.assert_allclose(_mid_leg_speeds(slow_then_fast), (0.08, 0.1), rtol=1e-9)
+    assert slow_then_fast.duration_s < PathMotion.plan(two, MotionLimits(v_max_m_s=0.08)).duration_s
     with pytest.raises(ValueError, match="2 leg speeds for a path of 3 legs"):
         PathMotion.plan(path, MotionLimits(v_max_m_s=0.1), leg_speeds_m_s=(0.1, 0.02))
 
 
+@example(speeds=[0.01, 0.2, 0.2], blend_m=0.0012)  # a corner whose middle rounds below its knot
+@example(speeds=[0.125, 0.125, 0.0625], blend_m=0.0078125)
+@example(speeds=[0.08, 0.2, 0.02], blend_m=0.005)
 @settings(max_examples=10, deadline=None)
 @given(st.lists(st.floats(0.01, 0.2), min_size=3, max_size=3), st.floats(0.0, 0.01))
 def test_any_leg_speeds_keep_the_limits_and_each_leg_its_speed(speeds, blend_m):
@@ -286,3 +300,5 @@ def test_any_leg_speeds_keep_the_limits_and_each_leg_its_speed(speeds, blend_m):
     _assert_smooth_and_within(motion)
     assert motion.peaks().within(motion.limits)
     _assert_leg_speeds_hold(motion, speeds)
+    # each leg (80-90 mm long) reaches its own speed in its middle: 40 mm is enough to get there from any corner
+    assert np.all(_mid_leg_speeds(motion) >= np.array(speeds) * (1 - 1e-6))

@@ -32,7 +32,7 @@ def test_quick_validation_holds(quick):
 
 @pytest.mark.xfail(strict=True, reason="issue 12, measured: the contour lags its setpoint 3-6 mm under table friction "
                    "(radius -2.5 mm) and the joints' stick-slip moves the contact force over 6.3-10.1 N; torque steps of "
-                   "10-25 % of a limit per tick where a joint's rate crosses zero (Coulomb friction compensation; slewing "
+                   "10-35 % of a limit per tick where a joint's rate crosses zero (Coulomb friction compensation; slewing "
                    "it trades them for the paper's decoupling, docs/controller.md)")
 def test_continuous_motion_rows_hold(quick):
     assert_all_rows_hold(quick, CONTINUOUS)
