@@ -28,6 +28,11 @@ def _rates(rec, x):
     return v, a, np.diff(a, axis=0) / dt
 
 
+def _setpoint_speed(rec, mask) -> tuple[np.ndarray, float]:
+    """The setpoint's speed over the ticks of `mask` [m/s], and the servo period [s]."""
+    return np.linalg.norm(_rates(rec, rec.desired_position_m[mask])[0], axis=1), float(np.diff(rec.time_s[:2])[0])
+
+
 def test_an_until_brakes_the_setpoint_within_the_limits_and_reports_how_far(tmp_path):
     result, rec = run(HEAD + "move by trans(0 mm, 100 mm, 0 mm) speed 100 mm/s until position y in c < -40 mm as far\n", tmp_path)
     assert result.ok, result.message
@@ -52,9 +57,7 @@ def test_a_blended_square_is_one_motion_with_a_result_per_statement(tmp_path):
     assert result.ok, result.message
     sides = result.segments[1:]
     assert [s.line for s in sides] == [6, 7, 8, 9] and all(s.outcome == "reached" for s in sides)
-    chain = np.isin(rec.instruction, [1, 2, 3, 4])
-    dt = float(np.diff(rec.time_s[:2])[0])
-    setpoint_speed = np.linalg.norm(_rates(rec, rec.desired_position_m[chain])[0], axis=1)
+    setpoint_speed, dt = _setpoint_speed(rec, np.isin(rec.instruction, [1, 2, 3, 4]))
     travelled = np.concatenate([[0.0], np.cumsum(setpoint_speed * dt)])
     middle = (travelled[1:] > 0.010) & (travelled[1:] < travelled[-1] - 0.010)
     assert setpoint_speed[middle].min() > 0.5 * 0.100  # no stop at a corner: the setpoint keeps over half of V
@@ -89,10 +92,8 @@ def test_each_motion_of_a_blended_chain_runs_at_its_own_speed(tmp_path):
                    "move to c * trans(0 mm, 100 mm, 0 mm) speed 100 mm/s\n")
     result, rec = run(text, tmp_path)
     assert result.ok, result.message
-    dt = float(np.diff(rec.time_s[:2])[0])
     for instruction, speed in ((1, 0.100), (2, 0.020), (3, 0.100)):
-        mine = rec.instruction == instruction
-        setpoint_speed = np.linalg.norm(_rates(rec, rec.desired_position_m[mine])[0], axis=1)
+        setpoint_speed, dt = _setpoint_speed(rec, rec.instruction == instruction)
         assert setpoint_speed.max() <= speed * (1 + 1e-6)  # each within its own speed, the corners at the lower one's
         assert np.sum(np.abs(setpoint_speed - speed) < 1e-6) * dt > 0.3  # and cruising at it
     assert all(s.outcome == "reached" for s in result.segments[-3:])
@@ -109,7 +110,5 @@ def test_a_motion_that_goes_nowhere_in_a_chain_is_passed_over(tmp_path):
     result, rec = run(text, tmp_path)
     assert result.ok, result.message
     assert [s.outcome for s in result.segments[-3:]] == ["reached"] * 3
-    dt = float(np.diff(rec.time_s[:2])[0])
-    last = rec.instruction == 3
-    setpoint_speed = np.linalg.norm(_rates(rec, rec.desired_position_m[last])[0], axis=1)
+    setpoint_speed, dt = _setpoint_speed(rec, rec.instruction == 3)
     assert setpoint_speed.max() <= 0.020 * (1 + 1e-6) and np.sum(np.abs(setpoint_speed - 0.020) < 1e-6) * dt > 1.0
