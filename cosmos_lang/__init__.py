@@ -32,13 +32,19 @@ def run_file(path, **options):
     """Compile and run a `.cos` file on the simulated PUMA; returns its `Recording`.
 
     Options: `record` (a path: the recording is also written there), `duration_limit_s`,
-    `realtime`. The run's outcome is in `recording.meta["status"]` ("success", "failed",
+    `realtime`, `plant` ("ideal", "realistic", a plant file's path, or a `PlantSpec`; docs/plant.md)
+    and `seed` (of the plant's random effects). The run's outcome is in `recording.meta["status"]` ("success", "failed",
     "interrupted") and `recording.meta["summary"]`. A program that does not compile raises
     `CompileError`; what happens on the robot never raises.
     """
     from cosmos_lang.lang.api import compile_file as compile_
     from cosmos_lang.runtime.api import run_plan
 
+    plant = options.pop("plant", None)
+    if plant is not None:
+        from cosmos_lang.plant.plant_spec import PlantSpec, load_plant_spec
+
+        options["plant_spec"] = plant if isinstance(plant, PlantSpec) else load_plant_spec(plant)
     return run_plan(compile_(path), **options)[1]
 
 

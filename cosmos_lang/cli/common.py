@@ -8,6 +8,7 @@ from pathlib import Path
 
 from rich.console import Console
 
+from cosmos_lang.errors import ModelError
 from cosmos_lang.robot.params import ArmParams, load_arm_params
 
 
@@ -16,6 +17,26 @@ def add_model_options(parser: argparse.ArgumentParser) -> None:
         "--params", metavar="FILE", help="arm parameter file (default: the shipped sim/puma560.toml)"
     )
     parser.add_argument("--tool", default="none", help="tool on the flange: none, peg, probe (default: none)")
+
+
+def add_plant_options(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "--plant", metavar="PLANT", default="ideal",
+        help="the simulated arm: ideal (the controller's own model, sensed exactly; the default), realistic "
+        "(model errors, encoder resolution, F/T noise, bias and drift, one tick of delay, a tracked obstacle), "
+        "or a plant file (.toml, docs/plant.md)",
+    )
+    parser.add_argument("--seed", metavar="N", type=int, default=0,
+                        help="the seed of the plant's random effects (default: 0); the same seed gives the same run, bit for bit")
+
+
+def plant_from_args(args: argparse.Namespace):
+    """(PlantSpec, seed) of --plant and --seed; a bad plant is a `ModelError` (file, key, hint)."""
+    from cosmos_lang.plant.plant_spec import load_plant_spec
+
+    if args.seed < 0:
+        raise ModelError(f"--seed must be >= 0, got {args.seed}")
+    return load_plant_spec(args.plant), args.seed
 
 
 def load_params(args: argparse.Namespace) -> ArmParams:

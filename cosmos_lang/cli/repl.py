@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from cosmos_lang.cli.common import say_if_compiling
+from cosmos_lang.cli.common import add_plant_options, plant_from_args, say_if_compiling
 from cosmos_lang.cli.debug import debug_requested
 from cosmos_lang.errors import CosmosError
 
@@ -52,6 +52,7 @@ def add_parser(commands) -> None:
                         help="simulated seconds per wall-clock second (default: as fast as it goes; 1 with --viz)")
     parser.add_argument("--keep-going", action="store_true",
                         help="when stdin is not a terminal: run every input even after an error (the exit code still says)")
+    add_plant_options(parser)
     parser.set_defaults(run=run)
 
 
@@ -82,9 +83,14 @@ def run(args) -> int:
     if speed is not None and not speed > 0:
         print(f"cosmos repl: error: the speed must be > 0, got {speed}", file=sys.stderr)
         return 2
+    try:
+        plant_spec, seed = plant_from_args(args)
+    except CosmosError as error:
+        print(f"cosmos repl: error: {error}", file=sys.stderr)
+        return 2
     say_if_compiling("repl")
     try:
-        session = ReplSession(args.file, speed=speed)
+        session = ReplSession(args.file, speed=speed, plant_spec=plant_spec, seed=seed)
     except CompileError as error:
         print(error.format(), file=sys.stderr)
         return 2

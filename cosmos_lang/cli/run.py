@@ -8,7 +8,7 @@ import sys
 import time
 from pathlib import Path
 
-from cosmos_lang.cli.common import console, input_problem, say_if_compiling
+from cosmos_lang.cli.common import add_plant_options, console, input_problem, plant_from_args, say_if_compiling
 from cosmos_lang.errors import CosmosError
 from cosmos_lang.recording.files import Existing, check_destination, write_atomically
 
@@ -54,6 +54,7 @@ def add_parser(commands) -> None:
                         "(default: 30 on a terminal, 0 otherwise)")
     parser.add_argument("--duration-limit", metavar="S", type=float, default=600.0,
                         help="stop a run that has not ended after S seconds of simulated time (default: 600)")
+    add_plant_options(parser)
     parser.add_argument("-q", "--quiet", action="store_true", help="print only the outcome line (and errors)")
     parser.set_defaults(run=run)
 
@@ -78,6 +79,11 @@ def run(args: argparse.Namespace) -> int:
         return EXIT_USAGE
     if not args.duration_limit > 0:
         print(f"cosmos run: error: --duration-limit must be > 0, got {args.duration_limit}", file=sys.stderr)
+        return EXIT_USAGE
+    try:
+        plant_spec, seed = plant_from_args(args)
+    except CosmosError as error:
+        print(f"cosmos run: error: {error}", file=sys.stderr)
         return EXIT_USAGE
     try:
         plan = compile_file(program)
@@ -105,7 +111,7 @@ def run(args: argparse.Namespace) -> int:
                 plan, record=record, existing=Existing.REPLACE if args.overwrite else Existing.NEXT_FREE,
                 duration_limit_s=args.duration_limit,
                 realtime=args.realtime, speed=speed, on_tick=progress.tick, on_print=progress.printed,
-                observers=() if view is None else (view,),
+                observers=() if view is None else (view,), plant_spec=plant_spec, seed=seed,
             )
     finally:
         if view is not None:
@@ -143,6 +149,9 @@ def _report(args, program: Path, result, record: Path | None, view, out) -> None
     if not args.quiet:
         out.print(render_summary(result))
     status = {RunStatus.SUCCESS: "ok", RunStatus.FAILED: "FAILED", RunStatus.INTERRUPTED: "INTERRUPTED"}[result.status]
+    if args.plant != "ideal" and not args.quiet:
+        out.print(f"plant: {args.plant}, seed {args.seed} (cosmos run --plant {args.plant} --seed {args.seed} runs it again, bit for bit)",
+                  soft_wrap=True)
     message = outcome_line(result, debug_requested(args), lambda text: print(text, file=sys.stderr))
     out.print(f"{program}: {status}: {message}", soft_wrap=True)
     if result.recording_path:

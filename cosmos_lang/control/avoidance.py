@@ -16,13 +16,14 @@ and safe without a path planner; near an obstacle the repulsion grows as
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Sequence
+from typing import Callable, Sequence
 
 import numpy as np
 
 from cosmos_lang.control import avoidance_kernel as A
 from cosmos_lang.control.velocity_products import tree_arrays
 from cosmos_lang.geometry.distance_shapes import kind_and_dims
+from cosmos_lang.geometry.pose import Pose
 from cosmos_lang.geometry.shapes import Box, Capsule, Cylinder, PlacedShape, Sphere
 from cosmos_lang.robot.kinematic_tree import T_last_body_flange, distal_in_body
 from cosmos_lang.robot.puma560 import Puma560
@@ -30,6 +31,7 @@ from cosmos_lang.setpoints.obstacles import Obstacle, eta_for
 from cosmos_lang.setpoints.task import ControllerConfig
 
 MAX_PAIRS = 256
+PoseSource = Callable[[Obstacle, float], tuple[Pose, np.ndarray]]  # (obstacle, t) -> (pose, twist [v; w])
 
 
 def _capsule_rows(link_index: int, T_body_shape: np.ndarray, placed: PlacedShape) -> list[float]:
@@ -86,11 +88,15 @@ class Avoidance:
         self.limit_eta = np.array([eta_for(config.joint_limit_torque_fraction * t, zone / 5.0, zone) for t in arm.torque_limit])
         self.enabled_limits = config.joint_limit_avoidance
 
-    def primitives_at(self, t_s: float) -> tuple[np.ndarray, np.ndarray]:
-        """(primitive rows, obstacle rows) at time `t_s`: every primitive posed in the world."""
+    def primitives_at(self, t_s: float, pose_of: PoseSource | None = None) -> tuple[np.ndarray, np.ndarray]:
+        """(primitive rows, obstacle rows) at time `t_s`: every primitive posed in the world.
+
+        `pose_of(obstacle, t_s)` gives a moving obstacle's (pose, twist) as the controller knows it
+        (a tracker's estimate); None: its scripted trajectory.
+        """
         prims = np.zeros((len(self._local), A.PR_SIZE))
         obst = np.zeros((len(self.obstacles), A.OB_SIZE))
-        poses = [o.pose_at(t_s) for o in self.obstacles]
+        poses = [pose_of(o, t_s) if pose_of is not None and o.moving else o.pose_at(t_s) for o in self.obstacles]
         for k, (obstacle, (pose, twist)) in enumerate(zip(self.obstacles, poses)):
             obst[k, A.OB_ETA], obst[k, A.OB_RHO0] = obstacle.eta, obstacle.rho0_m
             obst[k, A.OB_V : A.OB_V + 3], obst[k, A.OB_W : A.OB_W + 3] = twist[:3], twist[3:]
@@ -102,9 +108,9 @@ class Avoidance:
             row[A.PR_BOUND] = bound
         return prims, obst
 
-    def evaluate(self, q_rad: np.ndarray, t_s: float) -> AvoidanceTerms:
+    def evaluate(self, q_rad: np.ndarray, t_s: float, pose_of: PoseSource | None = None) -> AvoidanceTerms:
         """The parameter level: distances, closest points, normals and J_p^T n of the pairs in reach."""
-        prims, obst = self._static if self._static is not None else self.primitives_at(t_s)
+        prims, obst = self._static if self._static is not None else self.primitives_at(t_s, pose_of)
         q = np.array(q_rad, dtype=float)
         pairs, clearance = np.empty((MAX_PAIRS, A.PAIR_SIZE)), np.empty(len(self.obstacles))
         count = A.firas_pairs(q, self.placements, self.capsules, prims, obst, self.margin_m, pairs, clearance)

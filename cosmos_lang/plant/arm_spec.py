@@ -26,6 +26,8 @@ SENSOR_SITE = "ft_sensor"
 TOOL_POINT_SITE = "tool_point"
 FORCE_SENSOR = "ft_force"
 TORQUE_SENSOR = "ft_torque"
+PAYLOAD_BODY = "payload"
+PAYLOAD_RADIUS_M = 0.01
 
 
 def _place(T: np.ndarray) -> dict:
@@ -43,8 +45,12 @@ def _set_inertial(body: mujoco.MjsBody, mass_kg: float, com_m: np.ndarray, inert
     body.fullinertia = [I[0, 0], I[1, 1], I[2, 2], I[0, 1], I[0, 2], I[1, 2]]
 
 
-def add_arm(spec: mujoco.MjSpec, params: ArmParams, tool: Tool, *, friction: bool = True) -> None:
-    """Add the arm carrying `tool` to `spec`'s world body; `friction` gives joints damping and Coulomb loss."""
+def add_arm(spec: mujoco.MjSpec, params: ArmParams, tool: Tool, *, friction: bool = True, payload=None) -> None:
+    """Add the arm carrying `tool` to `spec`'s world body; `friction` gives joints damping and Coulomb loss.
+
+    `payload` (a `plant_draw.Payload`): a point mass welded to the tool, with no shape (MuJoCo needs an
+    inertia: that of a solid 1 cm sphere).
+    """
     spec.compiler.degree = False
     spec.compiler.inertiafromgeom = mujoco.mjtInertiaFromGeom.mjINERTIAFROMGEOM_FALSE
     for k, placed in enumerate(params.base_shapes):
@@ -82,5 +88,8 @@ def add_arm(spec: mujoco.MjSpec, params: ArmParams, tool: Tool, *, friction: boo
     tool_body.add_site(name=TOOL_POINT_SITE, **_place(tool.T_flange_tool_point.matrix()))
     for k, placed in enumerate(tool.parts):
         add_geom(spec, tool_body, f"tool_{k}", placed, placed.pose.matrix(), arm=True, rgba=TOOL_RGBA)
+    if payload is not None and payload.mass_kg > 0:
+        load = tool_body.add_body(name=PAYLOAD_BODY, pos=list(payload.position_m))
+        _set_inertial(load, payload.mass_kg, np.zeros(3), np.eye(3) * 0.4 * payload.mass_kg * PAYLOAD_RADIUS_M**2)
     for name, kind in ((FORCE_SENSOR, mujoco.mjtSensor.mjSENS_FORCE), (TORQUE_SENSOR, mujoco.mjtSensor.mjSENS_TORQUE)):
         spec.add_sensor(name=name, type=kind, objtype=mujoco.mjtObj.mjOBJ_SITE, objname=SENSOR_SITE)

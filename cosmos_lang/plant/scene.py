@@ -20,6 +20,7 @@ from cosmos_lang.geometry.pose import Pose
 from cosmos_lang.geometry.shapes import PlacedShape
 from cosmos_lang.plant.arm_spec import add_arm
 from cosmos_lang.plant.geoms import ARM_BIT, ENVIRONMENT_BIT, add_geom
+from cosmos_lang.plant.plant_draw import Payload
 from cosmos_lang.resources import sim_file
 from cosmos_lang.robot.params import INTEGRATORS, ArmParams, Tool, load_arm_params
 
@@ -63,6 +64,7 @@ class Scene:
     timestep_s: float | None = None
     integrator: str | None = None
     world_file: Path | None = None
+    payload: Payload | None = None  # an unmodelled mass on the tool (a realistic plant's, plant_draw.py)
 
     def with_objects(self, *objects: SceneObject) -> Scene:
         """This scene with `objects` added."""
@@ -94,7 +96,7 @@ def compile_scene(scene: Scene) -> mujoco.MjModel:
     if not params.collision_midphase:
         spec.option.disableflags |= mujoco.mjtDisableBit.mjDSBL_MIDPHASE
 
-    add_arm(spec, params, tool, friction=scene.friction)
+    add_arm(spec, params, tool, friction=scene.friction, payload=scene.payload)
     seen: set[str] = set()
     for obj in scene.objects:
         if obj.name in seen:

@@ -41,11 +41,13 @@ class RecordingMeta:
     traceback: str | None  # the Python traceback of the bug in COSMOS that ended the run, if one did
     summary: dict  # `RunResult.to_dict()`: what `cosmos run --json` writes
     run: RunStamp | None = None  # set by `runtime.api.run_plan`; None for a REPL session's recording
+    plant: dict | None = None  # which plant ran: {"name", "seed", "spec", "draw"} (docs/plant.md); None: older files
 
     @classmethod
     def of(cls, plan: Plan, *, cosmos_version: str, status: str, message: str, traceback: str | None, summary: dict,
            program: str | None = None, source: str | None = None,
-           include_sources: tuple[tuple[str, str], ...] | None = None, run: RunStamp | None = None) -> RecordingMeta:
+           include_sources: tuple[tuple[str, str], ...] | None = None, run: RunStamp | None = None,
+           plant: dict | None = None) -> RecordingMeta:
         """The meta of a run of `plan`: its program, source and includes unless given, the scene and rates from it."""
         return cls(
             cosmos_version=cosmos_version,
@@ -62,6 +64,7 @@ class RecordingMeta:
             traceback=traceback,
             summary=summary,
             run=run,
+            plant=plant,
         )
 
     def to_dict(self) -> dict:
@@ -83,6 +86,8 @@ class RecordingMeta:
         }
         if self.run is not None:
             data["run"] = {"started_utc": self.run.started_utc, "pid": self.run.pid, "host": self.run.host}
+        if self.plant is not None:
+            data["plant"] = self.plant
         return data
 
     @classmethod
@@ -111,6 +116,7 @@ class RecordingMeta:
             traceback=data.get("traceback"),
             summary=data["summary"],
             run=None if run is None else RunStamp(run["started_utc"], run["pid"], run["host"]),
+            plant=data.get("plant"),
         )
 
 

@@ -33,6 +33,7 @@ from cosmos_lang.lang.session import (
     slice_text,
 )
 from cosmos_lang.lang.source import Sources
+from cosmos_lang.plant.plant_spec import IDEAL, PlantSpec
 from cosmos_lang.recording.recording import Recording
 from cosmos_lang.repl.lines import LineMap, Origin, line_map, origins_of
 from cosmos_lang.runtime.outcome import RunResult, RunStatus
@@ -71,7 +72,8 @@ class Outcome:
 class ReplSession:
     """The session: `execute(text)` compiles and runs an input; the monitor commands act on it."""
 
-    def __init__(self, file: str | Path | None = None, *, observers=(), speed: float | None = None):
+    def __init__(self, file: str | Path | None = None, *, observers=(), speed: float | None = None,
+                 plant_spec: PlantSpec = IDEAL, seed: int = 0):
         self.program = SessionProgram()
         self.started = time.strftime("%Y-%m-%d %H:%M:%S")  # names the session in what it saves
         self.entries: list[Entry] = []
@@ -90,7 +92,7 @@ class ReplSession:
         q = start_q if start_q is not None else _default_start()
         compiled = self.program.compile("", q)
         self._keep(compiled, None)
-        self.arm = ArmSession(compiled.plan)
+        self.arm = ArmSession(compiled.plan, plant_spec=plant_spec, seed=seed)
         self._plan = compiled.plan
 
     def refresh_view(self, plan=None) -> None:

@@ -10,6 +10,8 @@ from cosmos_lang.control.avoidance import Avoidance
 from cosmos_lang.control.osc import OperationalSpaceController
 from cosmos_lang.lang.plan import Plan
 from cosmos_lang.plant.plant import Plant
+from cosmos_lang.plant.plant_draw import PlantDraw, draw_plant, plant_params
+from cosmos_lang.plant.plant_spec import IDEAL, PlantSpec
 from cosmos_lang.plant.scene import FIXTURE_RGBA, Scene, SceneObject
 from cosmos_lang.robot.params import ArmParams, load_arm_params
 from cosmos_lang.robot.puma560 import Puma560
@@ -26,18 +28,29 @@ class Setup:
     arm: Puma560
     controller: OperationalSpaceController
     avoidance: Avoidance
+    plant_spec: PlantSpec = IDEAL
+    seed: int = 0
+    draw: PlantDraw | None = None  # the plant's drawn parameters (None: the ideal plant, the model's own)
+    interface: object | None = None  # the run's PlantInterface, once a servo loop has made it (carried across executors)
 
 
-def build(plan: Plan, params: ArmParams | None = None) -> Setup:
-    """The simulated PUMA with the program's tool, obstacles (repulsive) and fixtures (touchable), at its start."""
+def build(plan: Plan, params: ArmParams | None = None, plant_spec: PlantSpec = IDEAL, seed: int = 0) -> Setup:
+    """The simulated PUMA with the program's tool, obstacles (repulsive) and fixtures (touchable), at its start.
+
+    The controller's model is `params` (default: the parameter file); the simulated arm is `plant_spec`'s
+    plant drawn from `seed` (default: the ideal plant, the model itself).
+    """
     params = params if params is not None else load_arm_params()
     tool = sized_tool(params, plan.tool.name, **dict(plan.tool.options))
     fixtures = tuple(SceneObject(f.name, f.parts, f.pose, rgba=FIXTURE_RGBA) for f in plan.fixtures)
-    scene = Scene(params=params, tool=tool, objects=scene_objects(plan.obstacles) + fixtures)
+    draw = None if plant_spec.is_ideal else draw_plant(plant_spec, params, tool, seed)
+    physical = params if draw is None else plant_params(params, plant_spec, draw)
+    scene = Scene(params=physical, tool=tool, objects=scene_objects(plan.obstacles) + fixtures,
+                  payload=None if draw is None else draw.payload)
     plant = Plant(scene)
     plant.reset(q=np.array(plan.start_q_rad))
     move_obstacles(plant, plan.obstacles, 0.0)  # where the moving ones are at the start
     arm = Puma560(tool, params)
     controller = OperationalSpaceController(arm, plan.controller)
     avoidance = Avoidance(arm, plan.obstacles, plan.controller)
-    return Setup(plan, params, scene, plant, arm, controller, avoidance)
+    return Setup(plan, params, scene, plant, arm, controller, avoidance, plant_spec, int(seed), draw)

@@ -31,6 +31,7 @@ from cosmos_lang.runtime.conditions import Sensed, observed, predicate, reader, 
 from cosmos_lang.runtime.recorder import EventKind, Recorder
 from cosmos_lang.runtime.segment_runner import SegmentRunner
 from cosmos_lang.runtime.servo_loop import ServoLoop
+from cosmos_lang.plant.plant_spec import IDEAL, PlantSpec
 from cosmos_lang.runtime.targets import resolve_pose
 from cosmos_lang.wording import counted
 
@@ -75,6 +76,8 @@ class Executor:
         resume: tuple | None = None,
         flags: dict[str, bool] | None = None,
         stamp: RunStamp | None = None,
+        plant_spec: PlantSpec = IDEAL,
+        seed: int = 0,
     ):
         if not duration_limit_s > 0:
             raise CosmosError(f"the duration limit must be > 0 s, got {duration_limit_s}")
@@ -83,8 +86,10 @@ class Executor:
         if speed is not None and not speed > 0:
             raise CosmosError(f"the speed must be > 0, got {speed}")
         self.plan = plan
-        self.setup = setup if setup is not None else build(plan, params)
-        self.loop = ServoLoop(self.setup.plant, self.setup.controller, self.setup.avoidance, plan.obstacles)
+        self.setup = setup if setup is not None else build(plan, params, plant_spec, seed)
+        self.loop = ServoLoop(self.setup.plant, self.setup.controller, self.setup.avoidance, plan.obstacles,
+                              plant_spec=self.setup.plant_spec, seed=self.setup.seed, interface=self.setup.interface)
+        self.setup.interface = self.loop.interface
         self.recorder = Recorder(plan.obstacles)
         self.on_print = on_print
         self.on_result = on_result  # each SegmentResult and ExpectationResult as it comes (the REPL's report)
@@ -250,7 +255,18 @@ class Executor:
     def _meta(self) -> RecordingMeta:
         r = self.result
         return RecordingMeta.of(self.plan, cosmos_version=__version__, status=r.status, message=r.message,
-                                traceback=r.traceback, summary=r.to_dict(), run=self.stamp)
+                                traceback=r.traceback, summary=r.to_dict(), run=self.stamp, plant=self._plant_meta())
+
+    def _plant_meta(self) -> dict:
+        setup = self.setup
+        meta = {"name": setup.plant_spec.name, "seed": setup.seed}
+        if not setup.plant_spec.is_ideal:
+            meta["spec"] = setup.plant_spec.to_dict()
+            meta["draw"] = None if setup.draw is None else setup.draw.to_dict()
+            wrist = setup.interface.wrist if setup.interface is not None else None
+            if wrist is not None:
+                meta["wrist_sensor_bias"] = [float(b) for b in wrist.bias]
+        return meta
 
 
 def sensed_from(out: np.ndarray, sensed: Sensed) -> None:

@@ -66,7 +66,7 @@ class SegmentRunner:
         self.period_s = self.loop.period_s
         self.t = start_time_s  # [s] task time
         self.instruction = 0
-        q = self.plant.q
+        q = self.loop.interface.angles()
         self.state = self.controller.new_state(None)
         T = self.arm.tool_pose(q)
         self.sensed = Sensed(np.zeros(6), T[:3, 3].copy(), T[:3, :3].copy(), time_s=self.t,
@@ -98,13 +98,19 @@ class SegmentRunner:
                     f"at t = {self.t:.3f} s): the gains are unstable at this servo rate",
                     hint="kp dt^2 and kv dt must stay well below 1: e.g. gains bandwidth 10 rad/s at 1000 Hz",
                 )
-        if np.max(np.abs(self.plant.qd)) > STATIC_RATE_RAD_S:
+        reading = self.loop.interface.reading  # the sensors, as the last tick read them
+        if np.max(np.abs(reading.qd_rad_s)) > STATIC_RATE_RAD_S:
             raise SimulationError(
                 f"the arm is still moving after holding its start configuration for {SETTLE_S * 1e3:.0f} ms "
-                f"(joint rates up to {np.max(np.abs(self.plant.qd)):.3g} rad/s): the gains may be unstable"
+                f"(joint rates up to {np.max(np.abs(reading.qd_rad_s)):.3g} rad/s): the gains may be unstable"
             )
-        terms = self.controller.evaluate_parameters(self.plant.q)
-        self.controller.tare(terms, self.plant.q, self.plant.qd, self.plant.wrench_on_tool(), self.state)
+        terms = self.controller.evaluate_parameters(reading.q_rad)
+        self.controller.tare(terms, reading.q_rad, reading.qd_rad_s, reading.wrench, self.state)
+
+    def _q_sensed(self):
+        """The joint angles as the controller last read them (before any tick: the plant's, at rest at the start)."""
+        reading = self.loop.interface.reading
+        return reading.q_rad if reading is not None else self.loop.interface.angles()
 
     def measured_pose(self) -> Pose:
         T = np.eye(4)
@@ -139,7 +145,7 @@ class SegmentRunner:
             if following:
                 motion = path_motion([s for _, s in chain], start, self.sensed.captured, self.period_s)
             else:
-                motion = segment_motion(segment, self.arm, start, self.plant.q, self.hold, self.sensed.captured, self.period_s)
+                motion = segment_motion(segment, self.arm, start, self._q_sensed(), self.hold, self.sensed.captured, self.period_s)
         except SimulationError as error:  # a path that cannot be built from where the arm is
             result = results[0]
             result.outcome, result.detail, result.end_s = SegmentOutcome.FAULT, error.message, self.t

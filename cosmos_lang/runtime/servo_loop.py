@@ -19,6 +19,8 @@ from cosmos_lang.control.osc import OperationalSpaceController
 from cosmos_lang.errors import CosmosError
 from cosmos_lang.plant.plant import Plant
 from cosmos_lang.runtime.obstacle_scene import move_obstacles
+from cosmos_lang.plant.plant_spec import IDEAL, PlantSpec
+from cosmos_lang.runtime.plant_interface import PlantInterface
 from cosmos_lang.setpoints.obstacles import Obstacle
 
 
@@ -47,6 +49,9 @@ class ServoLoop:
         controller: OperationalSpaceController,
         avoidance: Avoidance | None = None,
         scene_obstacles: Sequence[Obstacle] | None = None,
+        plant_spec: PlantSpec = IDEAL,
+        seed: int = 0,
+        interface: PlantInterface | None = None,
     ):
         self.plant, self.controller, self.avoidance = plant, controller, avoidance
         config = controller.config
@@ -56,6 +61,13 @@ class ServoLoop:
         if scene_obstacles is None:
             scene_obstacles = avoidance.obstacles if avoidance is not None else ()
         self.moving = [o for o in scene_obstacles if o.moving]
+        if interface is None:
+            interface = PlantInterface(
+                plant, plant_spec, seed, period_s=self.period_s, rate_filter_hz=config.joint_rate_filter_hz,
+                gear_ratios=[link.gear_ratio for link in plant.scene.params.links], obstacles=scene_obstacles,
+            )
+        self.interface = interface
+        self._pose_of = self.interface.obstacle_pose if self.interface.tracked else None  # None: the scripted trajectories
         self.obstacle_torque = np.zeros(6)
         self.clearance_m = np.full(len(avoidance.obstacles) if avoidance is not None else 0, np.inf)
         self.terms = None  # the parameter level's latest evaluation
@@ -72,15 +84,15 @@ class ServoLoop:
         before_step: Callable[[], None] | None = None,
     ) -> tuple[bool, bool]:
         """One tick at task time `t_s`: `out` gets the tick's log line; returns (saturated, parameters evaluated)."""
-        plant = self.plant
-        q, qd = plant.q, plant.qd
+        reading = self.interface.read(t_s)
+        q, qd = reading.q_rad, reading.qd_rad_s
         # Parameters are due when their period has come round; ticks come only on the servo grid,
         # so at 125/40 Hz they are evaluated at the first tick at or after each 25 ms mark.
         evaluated = t_s >= self._next_parameters_s - 1e-9
         if evaluated:
             self.terms = self.controller.evaluate_parameters(q)
             if self.avoidance is not None:
-                self._avoid_terms = self.avoidance.evaluate(q, t_s)
+                self._avoid_terms = self.avoidance.evaluate(q, t_s, self._pose_of)
                 self.clearance_m = self._avoid_terms.clearance_m
             if not np.isfinite(self._next_parameters_s):
                 self._next_parameters_s = t_s
@@ -89,11 +101,11 @@ class ServoLoop:
         if self.avoidance is not None:
             self.avoidance.torque(q, t_s, self._avoid_terms, self.obstacle_torque)
         saturated = self.controller.servo_row(
-            self.terms, q, qd, plant.wrench_on_tool(), row, compliance_row, state, self.obstacle_torque, out
+            self.terms, q, qd, reading.wrench, row, compliance_row, state, self.obstacle_torque, out
         )
         if before_step is not None:
             before_step()
-        plant.step(out[:6], self.steps)  # K.O_TAU == 0
+        self.interface.command(out[:6], self.steps)  # K.O_TAU == 0
         if self.moving:  # the simulation's obstacles, where they are at the end of this step
-            move_obstacles(plant, self.moving, t_s + self.period_s)
+            move_obstacles(self.plant, self.moving, t_s + self.period_s)
         return saturated, evaluated

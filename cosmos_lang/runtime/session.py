@@ -17,6 +17,7 @@ import numpy as np
 
 from cosmos_lang import __version__
 from cosmos_lang.lang.plan import Plan
+from cosmos_lang.plant.plant_spec import IDEAL, PlantSpec
 from cosmos_lang.recording.meta import RecordingMeta
 from cosmos_lang.recording.recording import CHANNELS, Recording
 from cosmos_lang.robot.params import ArmParams
@@ -52,8 +53,8 @@ class Piece:
 class ArmSession:
     """The arm of an interactive session, starting at `plan.start_q_rad` in `plan`'s scene."""
 
-    def __init__(self, plan: Plan, params: ArmParams | None = None):
-        self.params = params
+    def __init__(self, plan: Plan, params: ArmParams | None = None, plant_spec: PlantSpec = IDEAL, seed: int = 0):
+        self.params, self.plant_spec, self.seed = params, plant_spec, seed
         self.start_q_rad = tuple(plan.start_q_rad)
         self.t_s = 0.0  # [s] the session's task time: where the next run's clock starts
         self.settled = False  # the first run holds the start and zeroes the wrist sensor
@@ -64,7 +65,7 @@ class ArmSession:
         self.flags: dict[str, bool] = {}  # the labels of `until ... as NAME` that runs have set (or cleared)
 
     def _build(self, plan: Plan, q_rad) -> Setup:
-        setup = build(plan, self.params)
+        setup = build(plan, self.params, self.plant_spec, self.seed)
         setup.plant.reset(q=np.array(q_rad))
         return setup
 
@@ -176,5 +177,6 @@ def concatenate(pieces: list[Piece], *, program: str, source: str, start_q_rad, 
         # the bugs in COSMOS that ended inputs of the session (each piece keeps its own), or None
         traceback="\n".join(t for m in metas if (t := m.traceback)) or None,
         summary={"segments": [s for m in metas for s in m.summary.get("segments", [])], "expectations": expectations},
+        plant=metas[-1].plant if metas else None,  # one session, one plant (the last run's meta has it whole)
     )
     return Recording(joined, events, expectations, meta.to_dict())

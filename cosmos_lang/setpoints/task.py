@@ -91,6 +91,9 @@ class ControllerConfig:
     singular_low_1_kg: float = 0.0005
     singular_high_1_kg: float = 0.002
     length_scale_m: float = 0.3
+    # On a plant without tachometers (docs/plant.md) the joint rates are estimated from the
+    # encoder angles: a backward difference through a first-order low-pass at this cutoff.
+    joint_rate_filter_hz: float = 100.0
     joint_velocity_limit_rad_s: float = 3.0  # above this, extra damping pulls the joint rate back
     # With the wrist sensor, external wrenches on position axes are made to act on each axis alone
     # (a push along x does not move z through the arm's inertia coupling); see docs/controller.md.
