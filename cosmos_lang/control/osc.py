@@ -38,7 +38,10 @@ from cosmos_lang.setpoints.motion import CartesianSample, CartesianTable, GoalAt
 from cosmos_lang.setpoints.task import ControllerConfig
 
 VELOCITY_LIMIT_GAIN_1_S = 400.0  # damping per unit mass beyond a force axis's velocity limit [1/s]
-STATIC_RATE_RAD_S = 1e-3  # the arm counts as static (for taring the sensor) below this joint rate
+STATIC_RATE_RAD_S = 1e-3  # the arm counts as still below this joint rate
+# A tare takes the sensor's reading at rest for its bias: an arm still creeping (a plant that is not its
+# model, against its joints' stiction) is accepted up to this rate, where the tool's inertial force is nil.
+CREEP_RATE_RAD_S = 1e-2
 
 
 class ServoOutput(NamedTuple):
@@ -231,10 +234,10 @@ class OperationalSpaceController:
     def tare(self, terms: ModelTerms, q_rad, qd_rad_s, wrench_raw, state: np.ndarray) -> None:
         """Zero the wrist sensor: its bias is what it reads beyond the tool's weight, measured at rest.
 
-        Only when the arm is static (every joint rate below STATIC_RATE_RAD_S) and out of contact;
+        Only when the arm is at rest (every joint rate below CREEP_RATE_RAD_S) and out of contact;
         otherwise the arm's own motion would be taken for a bias. Updates `state` in place.
         """
-        if np.max(np.abs(qd_rad_s)) > STATIC_RATE_RAD_S:
+        if np.max(np.abs(qd_rad_s)) > CREEP_RATE_RAD_S:
             raise ValueError("the sensor is zeroed only when the arm is static")
         out = np.empty(K.OUT_SIZE)
         zero_state = state.copy()

@@ -139,3 +139,17 @@ def _varied(link: Link, draw: PlantDraw, i: int) -> Link:
         viscous_motor_Nms=link.viscous_motor_Nms * draw.viscous_factor[i],
         coulomb_motor_Nm=(tc_pos * draw.coulomb_factor[i], tc_neg * draw.coulomb_factor[i]),
     )
+
+
+def realise(scene, spec: PlantSpec, seed: int):
+    """(`scene` as the plant `spec` draws it for `seed`, the draw): its params varied, a payload, the sensing.
+
+    The ideal plant gives the scene itself (and no draw). `scene` is a `plant.scene.Scene` of the model's
+    parameters and tool.
+    """
+    if spec.is_ideal:
+        return replace(scene, plant_spec=spec, seed=int(seed)), None
+    tool = scene.params.tool(scene.tool)
+    draw = draw_plant(spec, scene.params, tool, seed)
+    varied = replace(scene, params=plant_params(scene.params, spec, draw), payload=draw.payload, plant_spec=spec, seed=int(seed))
+    return varied, draw

@@ -21,6 +21,7 @@ from cosmos_lang.geometry.shapes import PlacedShape
 from cosmos_lang.plant.arm_spec import add_arm
 from cosmos_lang.plant.geoms import ARM_BIT, ENVIRONMENT_BIT, add_geom
 from cosmos_lang.plant.plant_draw import Payload
+from cosmos_lang.plant.plant_spec import IDEAL, PlantSpec
 from cosmos_lang.resources import sim_file
 from cosmos_lang.robot.params import INTEGRATORS, ArmParams, Tool, load_arm_params
 
@@ -65,6 +66,10 @@ class Scene:
     integrator: str | None = None
     world_file: Path | None = None
     payload: Payload | None = None  # an unmodelled mass on the tool (a realistic plant's, plant_draw.py)
+    # How the controller senses and drives this arm (docs/plant.md), and the seed of those effects.
+    # `params` are already the plant's own (plant_draw.realise makes a scene of a plant description).
+    plant_spec: PlantSpec = IDEAL
+    seed: int = 0
 
     def with_objects(self, *objects: SceneObject) -> Scene:
         """This scene with `objects` added."""

@@ -10,7 +10,7 @@ from cosmos_lang.control.avoidance import Avoidance
 from cosmos_lang.control.osc import OperationalSpaceController
 from cosmos_lang.lang.plan import Plan
 from cosmos_lang.plant.plant import Plant
-from cosmos_lang.plant.plant_draw import PlantDraw, draw_plant, plant_params
+from cosmos_lang.plant.plant_draw import PlantDraw, realise
 from cosmos_lang.plant.plant_spec import IDEAL, PlantSpec
 from cosmos_lang.plant.scene import FIXTURE_RGBA, Scene, SceneObject
 from cosmos_lang.robot.params import ArmParams, load_arm_params
@@ -32,6 +32,7 @@ class Setup:
     seed: int = 0
     draw: PlantDraw | None = None  # the plant's drawn parameters (None: the ideal plant, the model's own)
     interface: object | None = None  # the run's PlantInterface, once a servo loop has made it (carried across executors)
+    observer: object | None = None  # and its MomentumObserver, if the controller has one
 
 
 def build(plan: Plan, params: ArmParams | None = None, plant_spec: PlantSpec = IDEAL, seed: int = 0) -> Setup:
@@ -43,10 +44,7 @@ def build(plan: Plan, params: ArmParams | None = None, plant_spec: PlantSpec = I
     params = params if params is not None else load_arm_params()
     tool = sized_tool(params, plan.tool.name, **dict(plan.tool.options))
     fixtures = tuple(SceneObject(f.name, f.parts, f.pose, rgba=FIXTURE_RGBA) for f in plan.fixtures)
-    draw = None if plant_spec.is_ideal else draw_plant(plant_spec, params, tool, seed)
-    physical = params if draw is None else plant_params(params, plant_spec, draw)
-    scene = Scene(params=physical, tool=tool, objects=scene_objects(plan.obstacles) + fixtures,
-                  payload=None if draw is None else draw.payload)
+    scene, draw = realise(Scene(params=params, tool=tool, objects=scene_objects(plan.obstacles) + fixtures), plant_spec, seed)
     plant = Plant(scene)
     plant.reset(q=np.array(plan.start_q_rad))
     move_obstacles(plant, plan.obstacles, 0.0)  # where the moving ones are at the start

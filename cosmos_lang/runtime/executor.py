@@ -88,8 +88,8 @@ class Executor:
         self.plan = plan
         self.setup = setup if setup is not None else build(plan, params, plant_spec, seed)
         self.loop = ServoLoop(self.setup.plant, self.setup.controller, self.setup.avoidance, plan.obstacles,
-                              plant_spec=self.setup.plant_spec, seed=self.setup.seed, interface=self.setup.interface)
-        self.setup.interface = self.loop.interface
+                              interface=self.setup.interface, observer=self.setup.observer)
+        self.setup.interface, self.setup.observer = self.loop.interface, self.loop.observer
         self.recorder = Recorder(plan.obstacles)
         self.on_print = on_print
         self.on_result = on_result  # each SegmentResult and ExpectationResult as it comes (the REPL's report)

@@ -11,6 +11,7 @@ random effects come from the run's seed (`plant_draw.streams`).
 
 from __future__ import annotations
 
+from collections import deque
 from dataclasses import dataclass
 from typing import Sequence
 
@@ -23,6 +24,9 @@ from cosmos_lang.plant.plant_draw import streams
 from cosmos_lang.plant.plant_spec import IDEAL, ActuationSpec, PlantSpec, RateSource, SensorSpec
 from cosmos_lang.plant.sensors import Actuators, Tracker, WristSensor, quantised
 from cosmos_lang.setpoints.obstacles import Obstacle
+
+
+STILL_WINDOW_TICKS = 20  # the window of `PlantInterface.resting_rate` on encoder angles
 
 
 @dataclass(frozen=True)
@@ -53,6 +57,8 @@ class PlantInterface:
         self.tracker = Tracker(spec.tracker, rng["tracker"], len(moving)) if self.tracked else None
         self._moving = moving
         self.reading: Reading | None = None  # the last tick's
+        self._angles: deque[np.ndarray] = deque(maxlen=STILL_WINDOW_TICKS + 1)  # the last ticks' encoder angles
+        self.period_s = period_s
 
     def read(self, t_s: float) -> Reading:
         """This tick's readings (call once per tick: the rate estimate and the sensor's filter advance)."""
@@ -68,7 +74,18 @@ class PlantInterface:
         if self.tracker is not None:
             self._track(t_s)
         self.reading = Reading(q, qd, wrench)
+        self._angles.append(q)
         return self.reading
+
+    def resting_rate(self) -> float:
+        """The largest joint rate by which to judge whether the arm is still [rad/s].
+
+        Exactly the last reading's on the ideal plant; from encoder counts, their mean rate over the
+        last STILL_WINDOW_TICKS ticks: one count's step is a spike of the rate estimate, not motion.
+        """
+        if self.exact or self.rates is None or len(self._angles) <= STILL_WINDOW_TICKS:
+            return float(np.max(np.abs(self.reading.qd_rad_s)))
+        return float(np.max(np.abs(self._angles[-1] - self._angles[0]))) / (STILL_WINDOW_TICKS * self.period_s)
 
     def angles(self) -> np.ndarray:
         """The encoders' angles now, without a tick's reading (nothing else advances)."""

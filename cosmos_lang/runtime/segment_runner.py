@@ -15,7 +15,7 @@ import time
 import numpy as np
 
 from cosmos_lang.control import kernel_layout as K
-from cosmos_lang.control.osc import STATIC_RATE_RAD_S
+from cosmos_lang.control.osc import CREEP_RATE_RAD_S, STATIC_RATE_RAD_S
 from cosmos_lang.errors import SimulationError
 from cosmos_lang.geometry.pose import Pose
 from cosmos_lang.lang import plan as P
@@ -38,6 +38,7 @@ PENETRATION_CHECK_TICKS = 10
 SATURATION_FAULT_S = 1.0  # [s] motor torques at their limits this long, without a break, is a fault
 SATURATION_EVENT_S = 0.02  # [s] a stretch of saturation this long is an event of the recording
 SETTLE_S = 0.05  # [s] the start configuration is held this long before the program's first instruction
+SETTLE_MAX_S = 1.0  # [s] ...and longer, up to this, until the arm is still (a plant that is not its model sags at first)
 
 
 def joint_limit_note(q_rad, q_min, q_max, margin_rad: float) -> str:
@@ -81,15 +82,19 @@ class SegmentRunner:
         self._saturated_since_s: float | None = None
 
     def start(self) -> None:
-        """Hold the start configuration for SETTLE_S, then zero the wrist sensor (at rest, out of contact).
+        """Hold the start configuration for SETTLE_S (longer, up to SETTLE_MAX_S, until the arm is still),
+        then zero the wrist sensor (at rest, out of contact).
 
         At the very first instant the motors give no torque yet: the arm is released
-        under gravity and the sensor feels the tool falling, not its weight at rest.
+        under gravity and the sensor feels the tool falling, not its weight at rest. On a
+        plant that is not its model the arm sags a little at first and comes to rest later.
         """
         crow = self.controller.compliance_row(Compliance.position())
         row = dwell_motion(self.hold).rows[0]
         self.ex.recorder.event(self.t, EventKind.SETTLE, -1, 0, f"holding the start configuration for {SETTLE_S * 1e3:.0f} ms, zeroing the wrist sensor")
-        for _ in range(max(1, int(round(SETTLE_S / self.period_s)))):
+        ticks = max(1, int(round(SETTLE_S / self.period_s)))
+        most = max(ticks, int(round(SETTLE_MAX_S / self.period_s)))
+        for k in range(most):
             self._tick(-1, 0, row, crow)
             qd = self.out[K.O_QD : K.O_QD + 6]
             if not np.all(np.isfinite(self.out[: K.O_WRENCH_WORLD + 6])) or np.max(np.abs(qd)) > self.rate_limit:
@@ -98,14 +103,25 @@ class SegmentRunner:
                     f"at t = {self.t:.3f} s): the gains are unstable at this servo rate",
                     hint="kp dt^2 and kv dt must stay well below 1: e.g. gains bandwidth 10 rad/s at 1000 Hz",
                 )
-        reading = self.loop.interface.reading  # the sensors, as the last tick read them
-        if np.max(np.abs(reading.qd_rad_s)) > STATIC_RATE_RAD_S:
+            if k + 1 >= ticks and self.loop.interface.resting_rate() <= STATIC_RATE_RAD_S:
+                break
+        interface = self.loop.interface
+        reading = interface.reading  # the sensors, as the last tick read them
+        resting = interface.resting_rate()
+        if resting > CREEP_RATE_RAD_S:
             raise SimulationError(
-                f"the arm is still moving after holding its start configuration for {SETTLE_S * 1e3:.0f} ms "
-                f"(joint rates up to {np.max(np.abs(reading.qd_rad_s)):.3g} rad/s): the gains may be unstable"
+                f"the arm is still moving after holding its start configuration for {SETTLE_MAX_S:g} s "
+                f"(joint rates up to {resting:.3g} rad/s): the gains may be unstable"
             )
         terms = self.controller.evaluate_parameters(reading.q_rad)
-        self.controller.tare(terms, reading.q_rad, reading.qd_rad_s, reading.wrench, self.state)
+        # at rest: an encoder count's step in the rate estimate is not motion
+        qd = reading.qd_rad_s if interface.exact else np.zeros_like(reading.qd_rad_s)
+        self.controller.tare(terms, reading.q_rad, qd, reading.wrench, self.state)
+        if self.loop.observer is not None:  # it sees an unmodelled payload only now: hold until still again
+            for k in range(max(1, int(round(SETTLE_MAX_S / self.period_s)))):
+                self._tick(-1, 0, row, crow)
+                if k + 1 >= ticks and interface.resting_rate() <= STATIC_RATE_RAD_S:
+                    break
 
     def _q_sensed(self):
         """The joint angles as the controller last read them (before any tick: the plant's, at rest at the start)."""

@@ -15,11 +15,12 @@ from typing import Callable, Sequence
 import numpy as np
 
 from cosmos_lang.control.avoidance import Avoidance
+from cosmos_lang.control import kernel_layout as K
+from cosmos_lang.control.disturbance_observer import DisturbanceObserver
 from cosmos_lang.control.osc import OperationalSpaceController
 from cosmos_lang.errors import CosmosError
 from cosmos_lang.plant.plant import Plant
 from cosmos_lang.runtime.obstacle_scene import move_obstacles
-from cosmos_lang.plant.plant_spec import IDEAL, PlantSpec
 from cosmos_lang.runtime.plant_interface import PlantInterface
 from cosmos_lang.setpoints.obstacles import Obstacle
 
@@ -49,9 +50,8 @@ class ServoLoop:
         controller: OperationalSpaceController,
         avoidance: Avoidance | None = None,
         scene_obstacles: Sequence[Obstacle] | None = None,
-        plant_spec: PlantSpec = IDEAL,
-        seed: int = 0,
         interface: PlantInterface | None = None,
+        observer: DisturbanceObserver | None = None,
     ):
         self.plant, self.controller, self.avoidance = plant, controller, avoidance
         config = controller.config
@@ -63,10 +63,18 @@ class ServoLoop:
         self.moving = [o for o in scene_obstacles if o.moving]
         if interface is None:
             interface = PlantInterface(
-                plant, plant_spec, seed, period_s=self.period_s, rate_filter_hz=config.joint_rate_filter_hz,
+                plant, plant.scene.plant_spec, plant.scene.seed, period_s=self.period_s, rate_filter_hz=config.joint_rate_filter_hz,
                 gear_ratios=[link.gear_ratio for link in plant.scene.params.links], obstacles=scene_obstacles,
             )
         self.interface = interface
+        if observer is None and config.disturbance_observer_rad_s is not None:
+            observer = DisturbanceObserver(controller.arm, config.disturbance_observer_rad_s, self.period_s,
+                                           config.disturbance_limit_fraction)
+        self.observer = observer  # None: the model's errors go uncompensated
+        params = controller.kernel_params
+        self._friction_on = params[K.P_FRICTION] != 0.0
+        self._viscous = params[K.P_B : K.P_B + 6].copy()
+        self._torque_limit = params[K.P_TAULIM : K.P_TAULIM + 6].copy()
         self._pose_of = self.interface.obstacle_pose if self.interface.tracked else None  # None: the scripted trajectories
         self.obstacle_torque = np.zeros(6)
         self.clearance_m = np.full(len(avoidance.obstacles) if avoidance is not None else 0, np.inf)
@@ -100,12 +108,27 @@ class ServoLoop:
                 self._next_parameters_s += self.parameter_period_s
         if self.avoidance is not None:
             self.avoidance.torque(q, t_s, self._avoid_terms, self.obstacle_torque)
+        observer = self.observer
+        if observer is not None:
+            observer.update(q)
         saturated = self.controller.servo_row(
             self.terms, q, qd, reading.wrench, row, compliance_row, state, self.obstacle_torque, out
         )
+        if observer is not None:
+            saturated = self._compensate(observer, q, qd, reading.wrench - state[K.S_BIAS : K.S_BIAS + 6], state, out)
         if before_step is not None:
             before_step()
         self.interface.command(out[:6], self.steps)  # K.O_TAU == 0
         if self.moving:  # the simulation's obstacles, where they are at the end of this step
             move_obstacles(self.plant, self.moving, t_s + self.period_s)
         return saturated, evaluated
+
+    def _compensate(self, observer: DisturbanceObserver, q, qd, wrench_sensor, state: np.ndarray, out: np.ndarray) -> bool:
+        """Add the observer's cancellation of the unmodelled torque to the tick's command; saturation anew."""
+        raw = out[K.O_RAW : K.O_RAW + 6]
+        raw += observer.compensation(q)
+        limit = self._torque_limit
+        out[K.O_TAU : K.O_TAU + 6] = np.clip(raw, -limit, limit)
+        friction = self._viscous * qd + state[K.S_TC : K.S_TC + 6] if self._friction_on else np.zeros(6)
+        observer.sent(q, out[K.O_TAU : K.O_TAU + 6], friction, wrench_sensor)
+        return bool(np.any(np.abs(raw) > limit))

@@ -15,7 +15,8 @@ import numpy as np
 
 from cosmos_lang.control import kernel_layout as K
 from cosmos_lang.control.avoidance import Avoidance
-from cosmos_lang.control.osc import OperationalSpaceController, setpoint_row, table_rows
+from cosmos_lang.control.osc import CREEP_RATE_RAD_S, STATIC_RATE_RAD_S, OperationalSpaceController, setpoint_row, table_rows
+from cosmos_lang.geometry.pose import Pose
 from cosmos_lang.plant.plant import Plant
 from cosmos_lang.runtime.servo_loop import ServoLoop
 from cosmos_lang.setpoints.compliance import Compliance
@@ -64,6 +65,32 @@ def _tick_rows(setpoint: SetpointSource, tick_times_s: np.ndarray) -> Callable[[
     return lambda k, t: setpoint_row(setpoint(t))
 
 
+def _settle(loop: ServoLoop, controller, plant: Plant, settle_s: float, compliance, state, task_time_s: float):
+    """Hold where the arm is, tare, and (with a disturbance observer, which sees an unmodelled payload
+    only once the sensor is zeroed) hold again until still: (the servo state, the task time after it)."""
+    hold = setpoint_row(CartesianSample.at_rest(Pose.from_matrix(controller.arm.tool_pose(loop.interface.angles()))))
+    crow = controller.compliance_row(Compliance.position())
+    state = controller.new_state(compliance) if state is None else state
+    out = np.empty(K.OUT_SIZE)
+
+    def hold_still(at_least_s: float) -> None:
+        nonlocal task_time_s
+        ticks, most = int(round(at_least_s / loop.period_s)), int(round((at_least_s + 1.0) / loop.period_s))
+        for k in range(most):
+            loop.tick(task_time_s, hold, crow, state, out)
+            task_time_s += loop.period_s
+            if k + 1 >= ticks and loop.interface.resting_rate() <= STATIC_RATE_RAD_S:
+                return
+
+    hold_still(settle_s)
+    reading = loop.interface.reading
+    if loop.interface.resting_rate() <= CREEP_RATE_RAD_S:  # still moving after all that: no tare
+        controller.tare(controller.evaluate_parameters(reading.q_rad), reading.q_rad, np.zeros_like(reading.q_rad), reading.wrench, state)
+    if loop.observer is not None:
+        hold_still(settle_s)
+    return state, task_time_s
+
+
 def run_two_rate(
     plant: Plant,
     controller: OperationalSpaceController,
@@ -76,6 +103,7 @@ def run_two_rate(
     scene_obstacles: Sequence[Obstacle] | None = None,
     task_time_s: float = 0.0,
     before_step: Callable[[int, float], None] | None = None,
+    settle_s: float = 0.0,
 ) -> Trace:
     """Run the controller on the plant for `duration_s` from the plant's current state and time.
 
@@ -84,9 +112,13 @@ def run_two_rate(
     limits' potentials. The moving ones of `scene_obstacles` (default: the avoidance's) move in
     the simulation on the task's clock, which reads `task_time_s` at the first tick.
     `before_step(k, t)` is called before each plant step (the simulation's own doings:
-    disturbances).
+    disturbances). `settle_s` > 0: first hold the pose the arm is at for that long (longer, up to
+    1 s more, until it is still) and zero the wrist sensor, as a program's start does; the trace
+    begins after it, its clock at 0 (a plant that is not its model sags at first, docs/plant.md).
     """
     loop = ServoLoop(plant, controller, avoidance, scene_obstacles)
+    if settle_s > 0:
+        state, task_time_s = _settle(loop, controller, plant, settle_s, compliance, state, task_time_s)
     n = int(round(duration_s / loop.period_s))
     time_s = np.arange(n) * loop.period_s
     rows = _tick_rows(setpoint, time_s)

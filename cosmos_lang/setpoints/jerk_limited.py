@@ -170,7 +170,13 @@ def _solve(start: AxisState, target: AxisState, v_max: float, a_max: float, j_ma
     try:
         result = _OTG.calculate(inp, trajectory)
     except ruckig.RuckigError as error:  # e.g. a target velocity beyond v_max
-        raise ValueError(f"no jerk-limited trajectory from {start} to {target}: {str(error).strip()}") from None
+        # ruckig 0.19 fails on some exact boundary cases (found by hypothesis: 0 -> 1 at v 1, a 0.5 + 1 ulp,
+        # j the same, where the cruise phase has zero length); limits a hair lower (1e-9) solve them
+        inp.max_velocity, inp.max_acceleration, inp.max_jerk = ([x * (1.0 - 1e-9)] for x in (v_max, a_max, j_max))
+        try:
+            result = _OTG.calculate(inp, trajectory)
+        except ruckig.RuckigError:
+            raise ValueError(f"no jerk-limited trajectory from {start} to {target}: {str(error).strip()}") from None
     if result not in (ruckig.Result.Working, ruckig.Result.Finished):
         raise ValueError(f"no jerk-limited trajectory from {start} to {target} ({result})")
     profile = _from_ruckig(start, trajectory)

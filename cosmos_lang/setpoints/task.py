@@ -94,6 +94,10 @@ class ControllerConfig:
     # On a plant without tachometers (docs/plant.md) the joint rates are estimated from the
     # encoder angles: a backward difference through a first-order low-pass at this cutoff.
     joint_rate_filter_hz: float = 100.0
+    # An extended-state observer of the torque the model misses (control/disturbance_observer.py):
+    # its bandwidth [rad/s] (None: off), and its bound as a fraction of each joint's torque limit.
+    disturbance_observer_rad_s: float | None = None
+    disturbance_limit_fraction: float = 0.3
     joint_velocity_limit_rad_s: float = 3.0  # above this, extra damping pulls the joint rate back
     # With the wrist sensor, external wrenches on position axes are made to act on each axis alone
     # (a push along x does not move z through the arm's inertia coupling); see docs/controller.md.

@@ -19,6 +19,7 @@ from cosmos_lang.control.osc import OperationalSpaceController
 from cosmos_lang.plant.plant import Plant
 from cosmos_lang.runtime.build import build
 from cosmos_lang.runtime.executor import Executor
+from cosmos_lang.validation.plant_choice import current
 
 TABLE = """tool probe
 start at qdown
@@ -67,8 +68,9 @@ class Run:
 
 def without_joint_friction(plan) -> object:
     """The plan's world with the joints' friction off in the simulator and in the controller's compensation."""
-    setup = build(plan)
-    scene = replace(setup.scene, friction=False)
+    spec, seed = current()
+    setup = build(plan, plant_spec=spec, seed=seed)
+    scene = replace(setup.scene, friction=False)  # realised already: the chosen plant, without its joints' friction
     plant = Plant(scene)
     plant.reset(q=np.array(plan.start_q_rad))
     controller = OperationalSpaceController(setup.arm, replace(plan.controller, friction_compensation=False))
@@ -86,7 +88,8 @@ def run_program(text: str, fixture: str | None = None, joint_friction: bool = Tr
         plan = replace(plan, controller=replace(plan.controller, coulomb_slew_1_s=coulomb_slew_1_s))
     log = ContactLog(fixture) if fixture else None
     setup = None if joint_friction else without_joint_friction(plan)
-    executor = Executor(plan, observers=(log,) if log else (), setup=setup)
+    spec, seed = current()
+    executor = Executor(plan, observers=(log,) if log else (), setup=setup, plant_spec=spec, seed=seed)
     if log:
         log.plant = executor.setup.plant
     result, rec = executor.run()

@@ -22,11 +22,13 @@ from cosmos_lang.runtime.torque_loop import run_torque_law
 from cosmos_lang.runtime.two_rate import run_two_rate
 from cosmos_lang.setpoints import CartesianSample, ControllerConfig, TaskGains, TaskSpace
 from cosmos_lang.validation.step_response import StepDeviation, step_deviation, step_target
+from cosmos_lang.validation.plant_choice import current, plant_of
 
 TOOL = "peg"
 KP_1_S2, KV_1_S = 100.0, 20.0
 WN_RAD_S = np.sqrt(KP_1_S2)
 DURATION_S = 1.0  # the ideal response is within 0.05 % of the step by then
+SETTLE_S = 0.3  # [s] on a plant that is not its model: the start held this long before the step
 
 # Non-singular configurations spread over the workspace [deg]: every scaled eigenvalue of
 # J A^-1 J^T is above 0.007 / kg, three times the blending threshold, all around the base.
@@ -77,7 +79,7 @@ def osc_steps(
     `coulomb_slew_1_s`: the Coulomb term slew-limited (`ControllerConfig`, off by default), for docs/controller.md.
     """
     arm = Puma560(TOOL)
-    plant = Plant(Scene(tool=TOOL, friction=friction))
+    plant = plant_of(Scene(tool=TOOL, friction=friction))
     config = ControllerConfig(
         task=task,
         gains=TaskGains((KP_1_S2,) * 6, (KV_1_S,) * 6),
@@ -87,6 +89,7 @@ def osc_steps(
         coulomb_slew_1_s=coulomb_slew_1_s,
     )
     controller = OperationalSpaceController(arm, config)
+    settle_s = 0.0 if current()[0].is_ideal else SETTLE_S  # off the ideal plant: held and the sensor zeroed first
     controlled = (0, 1, 2) if task is TaskSpace.POSITION else (0, 1, 2, 3, 4, 5)
     results = []
     for q_deg in configurations_deg:
@@ -95,7 +98,7 @@ def osc_steps(
         for axis in axes:
             plant.reset(q0)
             goal = CartesianSample.at_rest(Pose.from_matrix(step_target(T0, axis)))
-            trace = run_two_rate(plant, controller, goal, DURATION_S)
+            trace = run_two_rate(plant, controller, goal, DURATION_S, settle_s=settle_s)
             results.append(
                 step_deviation(T0, axis, trace.time_s, trace.position_m, trace.rotation, WN_RAD_S, trace.saturated.any(), controlled)
             )
@@ -107,7 +110,7 @@ def baseline_steps(
 ) -> StepSet:
     """The same steps with a baseline torque law (`TransposeJacobianPD` or `JointPD`)."""
     arm = Puma560(TOOL)
-    plant = Plant(Scene(tool=TOOL, friction=friction))
+    plant = plant_of(Scene(tool=TOOL, friction=friction))
     limit = arm.torque_limit
     results = []
     for q_deg in configurations_deg:

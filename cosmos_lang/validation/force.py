@@ -21,6 +21,7 @@ from cosmos_lang.robot.puma560 import Puma560
 from cosmos_lang.runtime.two_rate import run_two_rate
 from cosmos_lang.setpoints import CartesianSample, ControllerConfig, MotionLimits, StraightLine
 from cosmos_lang.setpoints.compliance import Compliance
+from cosmos_lang.validation.plant_choice import plant_of
 
 Q_DOWN = np.radians([0, 45, -180, 0, -45, 0])  # tool axis pointing straight down
 FORCE_N = 10.0
@@ -33,7 +34,7 @@ def table_scene(tool: str, gap_m: float = 0.0) -> tuple[Puma560, Plant, np.ndarr
     arm = Puma560(tool)
     tip = arm.tool_pose(Q_DOWN)[:3, 3]
     table = SceneObject("table", (PlacedShape(Box((0.3, 0.3, 0.05))),), Pose((tip[0], tip[1], tip[2] - gap_m - 0.05)))
-    plant = Plant(Scene(tool=tool, objects=(table,)))
+    plant = plant_of(Scene(tool=tool, objects=(table,)))
     plant.reset(Q_DOWN)
     return arm, plant, tip
 
@@ -126,7 +127,7 @@ class ComplianceResult:
 def compliance_under_push(push_N: float = 5.0, damping_1_s: float = 3.0) -> ComplianceResult:
     """Zero stiffness on x and y: a 5 N push along x for 1 s moves the tool; z and orientation hold."""
     arm = Puma560("peg")
-    plant = Plant(Scene(tool="peg"))
+    plant = plant_of(Scene(tool="peg"))
     plant.reset(Q_DOWN)
     controller = OperationalSpaceController(arm, ControllerConfig())
     T0 = arm.tool_pose(Q_DOWN)

@@ -37,6 +37,7 @@ from cosmos_lang.runtime import outcome as O
 from cosmos_lang.setpoints.motion import StraightLine
 from cosmos_lang.setpoints.task import ControllerConfig
 from cosmos_lang.validation.report import Measure, Row
+from cosmos_lang.validation.plant_choice import current
 
 TOOL = "peg"
 MAX_SHIFT_M, MAX_TURN_RAD = 0.3, np.pi
@@ -193,7 +194,8 @@ def unchecked_line_plan(q_start_rad, goal: Pose) -> P.Plan:
 def run_on_the_arm(arm: Puma560, limits: PathLimits, motion: Motion) -> Run:
     from cosmos_lang.runtime.api import run_plan  # the runtime: only for the subset that runs
 
-    result, recording = run_plan(unchecked_line_plan(motion.q_start_rad, motion.goal))
+    spec, seed = current()
+    result, recording = run_plan(unchecked_line_plan(motion.q_start_rad, motion.goal), plant_spec=spec, seed=seed)
     [segment] = result.segments
     q = recording.channels["q_rad"][recording.channels["instruction"] == 0]
     at_limit = segment.outcome == O.SegmentOutcome.NOT_REACHED and "at its limit" in segment.detail

@@ -62,6 +62,7 @@ class Report:
     rows: tuple[Row, ...]
     mode: str  # "full" or "quick"
     wall_time_s: float
+    plant: str = "ideal"  # the plant the experiments ran on (docs/plant.md), with its seed when not the ideal one
     measured_at: str = field(default_factory=lambda: datetime.now(timezone.utc).strftime("%Y-%m-%d %H:%M UTC"))
     machine: str = field(default_factory=describe_machine)
 
@@ -81,7 +82,7 @@ class Report:
 
     def to_markdown(self) -> str:
         lines = [
-            f"Measured {self.measured_at} on {self.machine} ({self.mode} run, {self.wall_time_s:.0f} s).",
+            f"Measured {self.measured_at} on {self.machine} ({self.mode} run, {self.wall_time_s:.0f} s, plant: {self.plant}).",
             "",
             "| section | claim | figure | threshold | result |",
             "|---|---|---|---|---|",

@@ -3,10 +3,12 @@
 from __future__ import annotations
 
 import time
+from dataclasses import replace
 from typing import Callable
 
 import numpy as np
 
+from cosmos_lang.plant.plant_spec import IDEAL, PlantSpec
 from cosmos_lang.setpoints import TaskSpace
 from cosmos_lang.validation import avoidance as AV
 from cosmos_lang.validation import continuous_motion as CM
@@ -15,6 +17,7 @@ from cosmos_lang.validation import distances as DIST
 from cosmos_lang.validation import force as F
 from cosmos_lang.validation import joint_limit_paths as JL
 from cosmos_lang.validation import singularities as S
+from cosmos_lang.validation.plant_choice import on_plant
 from cosmos_lang.validation.report import Measure, Report, Row
 
 # Thresholds of issue #3, in percent of the step (decoupling) and metres (singularities).
@@ -307,8 +310,19 @@ def stop_rows(quick: bool) -> list[Row]:
     return rows
 
 
-def run_validation(quick: bool = False, progress: Callable[[str], None] | None = None) -> Report:
-    """Every experiment; `quick` uses 2 of the 8 configurations and one case per singularity."""
+def run_validation(quick: bool = False, progress: Callable[[str], None] | None = None,
+                   plant_spec: PlantSpec = IDEAL, seed: int = 0) -> Report:
+    """Every experiment; `quick` uses 2 of the 8 configurations and one case per singularity.
+
+    `plant_spec`, `seed`: the plant every experiment runs on (docs/plant.md; default: the ideal one).
+    """
+    with on_plant(plant_spec, seed):
+        report = _run(quick, progress)
+    plant = plant_spec.name if plant_spec.is_ideal else f"{plant_spec.name}, seed {seed}"
+    return replace(report, plant=plant)
+
+
+def _run(quick: bool, progress: Callable[[str], None] | None) -> Report:
     start = time.perf_counter()
     configurations = D.CONFIGURATIONS_DEG[:2] if quick else D.CONFIGURATIONS_DEG
     redundant = D.REDUNDANT_CONFIGURATIONS_DEG[:2] if quick else D.REDUNDANT_CONFIGURATIONS_DEG

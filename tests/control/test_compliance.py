@@ -61,8 +61,8 @@ def test_at_rest_out_of_contact_nothing_is_sensed_and_taring_removes_a_bias(arm,
     controller.tare(terms, q, np.zeros(6), raw, state)
     np.testing.assert_allclose(state[K.S_BIAS : K.S_BIAS + 6], bias, atol=1e-9)
     np.testing.assert_allclose(controller.servo(terms, q, np.zeros(6), hold, wrench_raw=raw, state=state).wrench, 0.0, atol=1e-9)
-    with pytest.raises(ValueError, match="static"):
-        controller.tare(terms, q, np.full(6, 0.01), raw, state)
+    with pytest.raises(ValueError, match="static"):  # beyond a creep (osc.CREEP_RATE_RAD_S): motion, not a bias
+        controller.tare(terms, q, np.full(6, 0.02), raw, state)
 
 
 def test_motion_commands_do_not_leak_into_force_axes(arm, controller):

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 import ruckig
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 from cosmos_lang.geometry import Pose
@@ -138,6 +138,7 @@ def test_bad_limits_are_refused_with_their_name():
 
 @settings(max_examples=60, deadline=None)
 @given(st.floats(0.05, 20.0), st.floats(0.05, 20.0), st.floats(0.5, 500.0))
+@example(1.0, 0.5000000000000001, 0.5000000000000001)  # ruckig's boundary case (jerk_limited._solve)
 def test_jerk_limited_scaling_goes_from_0_to_1_within_its_limits(sd_max, sdd_max, sddd_max):
     timing = TimeScaling.fit("jerk_limited", sd_max, sdd_max, sddd_max)
     t = np.linspace(0.0, timing.duration_s, 4001)

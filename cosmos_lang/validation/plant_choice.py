@@ -1,0 +1,40 @@
+"""Which plant the validation experiments run on: the ideal one, or a plant description and seed.
+
+`cosmos validate --plant realistic --seed N` runs every experiment on that plant: each experiment
+builds its arm with `plant_of(scene)` instead of `Plant(scene)`, and the choice is set around the
+whole suite with `on_plant(spec, seed)`. The controller is the same in both worlds; only the
+simulated arm and what its sensors give differ (docs/plant.md).
+"""
+
+from __future__ import annotations
+
+from contextlib import contextmanager
+from contextvars import ContextVar
+from typing import Iterator
+
+from cosmos_lang.plant.plant import Plant
+from cosmos_lang.plant.plant_draw import realise
+from cosmos_lang.plant.plant_spec import IDEAL, PlantSpec
+from cosmos_lang.plant.scene import Scene
+
+_CHOICE: ContextVar[tuple[PlantSpec, int]] = ContextVar("plant_choice", default=(IDEAL, 0))
+
+
+@contextmanager
+def on_plant(spec: PlantSpec, seed: int = 0) -> Iterator[None]:
+    """Within the block, experiments run on `spec`'s plant drawn from `seed`."""
+    token = _CHOICE.set((spec, int(seed)))
+    try:
+        yield
+    finally:
+        _CHOICE.reset(token)
+
+
+def current() -> tuple[PlantSpec, int]:
+    return _CHOICE.get()
+
+
+def plant_of(scene: Scene) -> Plant:
+    """The simulated arm of `scene` (the model's parameters) on the chosen plant."""
+    spec, seed = _CHOICE.get()
+    return Plant(realise(scene, spec, seed)[0])

@@ -1,0 +1,88 @@
+"""The extended-state observer of the arm's model error (control/disturbance_observer.py)."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+from cosmos_lang.control import kernel_layout as K
+from cosmos_lang.control.disturbance_observer import DisturbanceObserver
+from cosmos_lang.control.osc import OperationalSpaceController, setpoint_row
+from cosmos_lang.geometry.pose import Pose
+from cosmos_lang.plant.plant import Plant
+from cosmos_lang.plant.plant_draw import realise
+from cosmos_lang.plant.plant_spec import ModelVariation, PlantSpec
+from cosmos_lang.plant.scene import Scene
+from cosmos_lang.robot.pinocchio_model import build_pinocchio_model
+from cosmos_lang.robot.puma560 import Puma560
+from cosmos_lang.runtime.servo_loop import ServoLoop
+from cosmos_lang.setpoints import CartesianSample, ControllerConfig, TaskGains
+from cosmos_lang.setpoints.compliance import Compliance
+
+Q0 = np.radians((0, 45, -160, 0, 45, 0))
+HEAVIER = replace(PlantSpec(), variation=ModelVariation(mass_fraction=0.1, com_offset_m=0.01))
+
+
+def _hold(spec: PlantSpec, bandwidth: float | None, seconds: float = 1.5):
+    """The arm held at Q0 (frictionless joints); returns (loop, plant, the last log line)."""
+    arm = Puma560("peg")
+    plant = Plant(realise(Scene(tool="peg", friction=False), spec, 3)[0])
+    plant.reset(Q0)
+    config = ControllerConfig(gains=TaskGains((100.0,) * 6, (20.0,) * 6), friction_compensation=False,
+                              disturbance_observer_rad_s=bandwidth)
+    controller = OperationalSpaceController(arm, config)
+    loop = ServoLoop(plant, controller)
+    row = setpoint_row(CartesianSample.at_rest(Pose.from_matrix(arm.tool_pose(Q0))))
+    crow, state, out = controller.compliance_row(Compliance.position()), controller.new_state(None), np.zeros(K.OUT_SIZE)
+    for k in range(int(seconds / loop.period_s)):
+        loop.tick(k * loop.period_s, row, crow, state, out)
+    return loop, plant, out
+
+
+def test_heavier_links_sag_without_the_observer_and_not_with_it():
+    _, _, without = _hold(HEAVIER, None)
+    _, _, with_it = _hold(HEAVIER, 100.0)
+    sag = lambda out: 1e3 * np.linalg.norm(out[K.O_ERR : K.O_ERR + 3])  # noqa: E731  [mm]
+    assert sag(without) > 0.5
+    assert sag(with_it) < 0.01
+
+
+def test_the_estimate_is_the_gravity_the_model_misses():
+    """At rest the compensation -A d^ is the gravity the model misses, g_plant(q) - g_model(q) of the arms
+    without their tool (the sensor carries the tool): an independent pinocchio computation from the plant's
+    drawn parameters."""
+    loop, plant, _ = _hold(HEAVIER, 100.0)
+    q = plant.q
+    none = plant.scene.params.tool("none")
+    g_plant = pin.computeGeneralizedGravity(*_model_and_data(plant.scene.params, none), q)
+    g_model = pin.computeGeneralizedGravity(*_model_and_data(Puma560("peg").params, none), q)
+    expected = g_plant - g_model
+    observer = loop.observer
+    compensation = observer.compensation(q)
+    assert np.linalg.norm(expected) > 0.3  # a difference worth finding [N m]
+    assert np.allclose(compensation, expected, atol=1e-3 * np.abs(expected).max() + 1e-4)
+
+
+def _model_and_data(params, tool):
+    model, _ = build_pinocchio_model(params, tool)
+    return model, model.createData()
+
+
+def test_on_the_ideal_plant_the_estimate_stays_near_zero():
+    loop, _, _ = _hold(PlantSpec(), 100.0)
+    assert np.abs(loop.observer.compensation(Q0)).max() < 0.05  # [N m]: the sensed tool is no model error
+
+
+def test_a_bandwidth_beyond_the_servo_rate_is_refused():
+    with pytest.raises(ValueError, match="too high"):
+        DisturbanceObserver(Puma560("peg"), 800.0, 0.001)
+
+
+def test_the_compensation_is_bounded():
+    observer = DisturbanceObserver(Puma560("peg"), 100.0, 0.001, limit_fraction=0.1)
+    observer.update(Q0)
+    observer.d = np.full(6, 1e4)  # an absurd estimate
+    assert np.all(np.abs(observer.compensation(Q0)) <= 0.1 * Puma560("peg").torque_limit + 1e-12)
