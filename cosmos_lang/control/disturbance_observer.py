@@ -16,15 +16,15 @@ parameterization based controller tuning", ACC 2003; Han, "From PID to active di
 control", IEEE Trans. Industrial Electronics 2009). The encoder angles are never differentiated,
 so their counts do not become rate noise.
 
-A joint at rest is held by its stiction, which takes whatever the command gives it: there the
-observer reads the command itself as a disturbance and cancels it, and the arm stops short of its
-goal (measured: program 01 ends 11.8 mm from `qn` on a plant with +-10 % masses and +-30 %
-friction, 4.4 mm without the observer). `rest_band_rad_s` > 0 holds d^ on a joint whose estimated
-rate is below the band (a "frozen" estimate, as disturbance observers with friction do); but then
-a model error that shows only at rest (a heavier link's sag, slower than the band) is not learnt
-either: 0.01 rad/s still stalls program 01, 0.05 rad/s lets it finish and brings back the sag in
-the step responses (15 %). Default 0: the plain observer. Which is why the controller does not use
-it by default yet (issue 13, docs/plant.md).
+A joint at rest is held by its stiction, which takes up whatever the command gives it, up to its
+Coulomb friction: the model cannot tell there what the arm would do, and an observer that kept
+learning would read the command itself as a disturbance (measured: program 01 then ends 11.8 mm
+from `qn` on a plant with +-10 % masses and +-30 % friction). So the model sticks too: a joint
+whose estimated rate is within `rest_band_rad_s` and whose torque at rest (A_jj times its
+frictionless acceleration, the compensation included) is within the model's Coulomb friction is
+predicted not to accelerate, and its d^ holds. A model error larger than the stiction moves the
+joint, and is learnt then; with the friction compensation off (no Coulomb friction in the model)
+every joint always learns.
 
 Adding -A(q) d^ to the command makes the arm behave as the model the operational-space law was
 written for: the step responses stay those of the unit mass, a heavier link does not sag. Bounded
@@ -46,7 +46,7 @@ class DisturbanceObserver:
     """d^, the arm's unmodelled acceleration [rad/s^2], and the torque that cancels it, one servo tick at a time."""
 
     def __init__(self, arm: Puma560, bandwidth_rad_s: float, period_s: float, limit_fraction: float = 0.3,
-                 rest_band_rad_s: float = 0.0):
+                 coulomb_Nm=None, rest_band_rad_s: float = 0.01):
         if not (bandwidth_rad_s > 0 and period_s > 0 and 0 < limit_fraction <= 1):
             raise ValueError("the observer needs a bandwidth > 0 rad/s, a period > 0 s and a limit fraction in (0, 1]")
         if bandwidth_rad_s * period_s > 0.5:
@@ -58,6 +58,8 @@ class DisturbanceObserver:
         self.l1, self.l2, self.l3 = 3.0 * w, 3.0 * w * w, w**3
         self.period_s = period_s
         self.rest_band_rad_s = rest_band_rad_s
+        self.coulomb_Nm = np.zeros(arm.dof) if coulomb_Nm is None else np.asarray(coulomb_Nm, dtype=float)  # the model's
+        self._stuck = np.zeros(arm.dof, dtype=bool)
         self.limit_Nm = limit_fraction * np.asarray(arm.torque_limit)
         n = arm.dof
         self.q: np.ndarray | None = None  # q^
@@ -75,8 +77,7 @@ class DisturbanceObserver:
         e = q - self.q
         self.q = self.q + dt * (self.qd + self.l1 * e)
         self.qd = self.qd + dt * (self._accel + self.d + self.l2 * e)
-        moving = np.abs(self.qd) > self.rest_band_rad_s  # at rest stiction takes up the command: hold d^
-        self.d = np.where(moving, self.d + dt * self.l3 * e, self.d)
+        self.d = np.where(self._stuck, self.d, self.d + dt * self.l3 * e)  # a stuck joint's d^ holds
 
     def compensation(self, q_rad: np.ndarray) -> np.ndarray:
         """-A(q) d^, bounded: the torque that cancels what the arm's model misses [N m]."""
@@ -94,3 +95,12 @@ class DisturbanceObserver:
         tool_on_flange = -np.concatenate([R @ wrench_sensor[:3], R @ wrench_sensor[3:]])
         tau = np.asarray(tau_Nm) - np.asarray(friction_Nm) + J.T @ tool_on_flange
         self._accel = pin.aba(model, data, q, self.qd, tau).copy()
+        slow = np.abs(self.qd) < self.rest_band_rad_s
+        if np.any(slow & (self.coulomb_Nm > 0)):
+            # at rest nothing cancels friction: the whole torque sent meets the stiction
+            at_rest = pin.aba(model, data, q, np.zeros_like(q), np.asarray(tau_Nm) + J.T @ tool_on_flange)
+            M_diag = np.diag(pin.crba(model, data, q))
+            self._stuck = slow & (np.abs(M_diag * at_rest) <= self.coulomb_Nm)
+        else:
+            self._stuck = np.zeros_like(slow)
+        self._accel = np.where(self._stuck, 0.0, self._accel)

@@ -68,8 +68,9 @@ class ServoLoop:
             )
         self.interface = interface
         if observer is None and config.disturbance_observer_rad_s is not None:
+            coulomb = [link.coulomb_Nm for link in controller.arm.params.links] if config.friction_compensation else None
             observer = DisturbanceObserver(controller.arm, config.disturbance_observer_rad_s, self.period_s,
-                                           config.disturbance_limit_fraction)
+                                           config.disturbance_limit_fraction, coulomb_Nm=coulomb)
         self.observer = observer  # None: the model's errors go uncompensated
         params = controller.kernel_params
         self._friction_on = params[K.P_FRICTION] != 0.0

@@ -14,7 +14,7 @@ from cosmos_lang.control.osc import OperationalSpaceController, setpoint_row
 from cosmos_lang.geometry.pose import Pose
 from cosmos_lang.plant.plant import Plant
 from cosmos_lang.plant.plant_draw import realise
-from cosmos_lang.plant.plant_spec import ModelVariation, PlantSpec
+from cosmos_lang.plant.plant_spec import ModelVariation, PlantSpec, load_plant_spec
 from cosmos_lang.plant.scene import Scene
 from cosmos_lang.robot.pinocchio_model import build_pinocchio_model
 from cosmos_lang.robot.puma560 import Puma560
@@ -86,3 +86,19 @@ def test_the_compensation_is_bounded():
     observer.update(Q0)
     observer.d = np.full(6, 1e4)  # an absurd estimate
     assert np.all(np.abs(observer.compensation(Q0)) <= 0.1 * Puma560("peg").torque_limit + 1e-12)
+
+
+def test_stiction_does_not_stall_an_arm_with_the_observer():
+    """Program 01 on a plant with the realistic preset's model errors (+-10 % masses, +-30 % friction, ...):
+    with the observer it reaches every goal (a plain observer, learning at rest too, left it 11.8 mm
+    from `qn`: it read the stiction's hold as a disturbance and cancelled the command)."""
+    from pathlib import Path
+
+    from cosmos_lang.lang.api import compile_file
+    from cosmos_lang.runtime.executor import Executor
+
+    plan = compile_file(Path(__file__).parents[2] / "programs" / "01_first_move.cos")
+    plan = replace(plan, controller=replace(plan.controller, disturbance_observer_rad_s=100.0))
+    spec = replace(PlantSpec(), variation=load_plant_spec("realistic").variation)  # its model errors, exact sensors
+    result, _ = Executor(plan, plant_spec=spec, seed=1).run()
+    assert str(result.status) == "success", result.message
