@@ -13,10 +13,10 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from cosmos_lang.lang.api import compile_source
-from cosmos_lang.robot.puma560 import Puma560
 from cosmos_lang.control.osc import OperationalSpaceController
+from cosmos_lang.lang.api import compile_source
 from cosmos_lang.plant.plant import Plant
+from cosmos_lang.robot.puma560 import Puma560
 from cosmos_lang.runtime.build import build
 from cosmos_lang.runtime.executor import Executor
 from cosmos_lang.validation.plant_choice import current

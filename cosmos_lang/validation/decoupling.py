@@ -16,13 +16,13 @@ import numpy as np
 from cosmos_lang.control.baselines import JointPD, TransposeJacobianPD
 from cosmos_lang.control.osc import OperationalSpaceController
 from cosmos_lang.geometry.pose import Pose
-from cosmos_lang.plant import Plant, Scene
+from cosmos_lang.plant import Scene
 from cosmos_lang.robot.puma560 import Puma560
 from cosmos_lang.runtime.torque_loop import run_torque_law
 from cosmos_lang.runtime.two_rate import run_two_rate
 from cosmos_lang.setpoints import CartesianSample, ControllerConfig, TaskGains, TaskSpace
-from cosmos_lang.validation.step_response import StepDeviation, step_deviation, step_target
 from cosmos_lang.validation.plant_choice import current, plant_of
+from cosmos_lang.validation.step_response import StepDeviation, step_deviation, step_target
 
 TOOL = "peg"
 KP_1_S2, KV_1_S = 100.0, 20.0

@@ -36,8 +36,8 @@ from cosmos_lang.robot.puma560 import Puma560
 from cosmos_lang.runtime import outcome as O
 from cosmos_lang.setpoints.motion import StraightLine
 from cosmos_lang.setpoints.task import ControllerConfig
-from cosmos_lang.validation.report import Measure, Row
 from cosmos_lang.validation.plant_choice import current
+from cosmos_lang.validation.report import Measure, Row
 
 TOOL = "peg"
 MAX_SHIFT_M, MAX_TURN_RAD = 0.3, np.pi

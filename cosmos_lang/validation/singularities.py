@@ -19,7 +19,7 @@ import numpy as np
 import pinocchio as pin
 
 from cosmos_lang.control.osc import OperationalSpaceController
-from cosmos_lang.plant import Plant, Scene
+from cosmos_lang.plant import Scene
 from cosmos_lang.robot.puma560 import Puma560
 from cosmos_lang.runtime.two_rate import run_two_rate
 from cosmos_lang.setpoints import CartesianTable, ControllerConfig
