@@ -69,6 +69,11 @@ class SensorSpec:
     ft_rate_hz: float = 0.0  # [Hz] the sensor's sample rate (0: a sample every servo tick)
     ft_lowpass_hz: float = 0.0  # [Hz] the sensor's own first-order filter (0: none)
 
+    @property
+    def wrist_exact(self) -> bool:
+        """The wrist sensor reads the simulator's wrench as it is (no noise, bias, drift, sampling, filter)."""
+        return all(getattr(self, f.name) == 0.0 for f in fields(self) if f.name.startswith("ft_"))
+
 
 @dataclass(frozen=True)
 class ActuationSpec:

@@ -7,6 +7,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from cosmos_lang.control.avoidance import Avoidance
+from cosmos_lang.control.disturbance_observer import DisturbanceObserver
 from cosmos_lang.control.osc import OperationalSpaceController
 from cosmos_lang.lang.plan import Plan
 from cosmos_lang.plant.plant import Plant
@@ -17,6 +18,7 @@ from cosmos_lang.robot.params import ArmParams, load_arm_params
 from cosmos_lang.robot.puma560 import Puma560
 from cosmos_lang.robot.tools import sized_tool
 from cosmos_lang.runtime.obstacle_scene import move_obstacles, scene_objects
+from cosmos_lang.runtime.plant_interface import PlantInterface
 
 
 @dataclass(eq=False)
@@ -31,8 +33,8 @@ class Setup:
     plant_spec: PlantSpec = IDEAL
     seed: int = 0
     draw: PlantDraw | None = None  # the plant's drawn parameters (None: the ideal plant, the model's own)
-    interface: object | None = None  # the run's PlantInterface, once a servo loop has made it (carried across executors)
-    observer: object | None = None  # and its MomentumObserver, if the controller has one
+    interface: PlantInterface | None = None  # the run's, once a servo loop has made it (carried across executors)
+    observer: DisturbanceObserver | None = None  # and the controller's, if it has one
 
 
 def build(plan: Plan, params: ArmParams | None = None, plant_spec: PlantSpec = IDEAL, seed: int = 0) -> Setup:

@@ -21,7 +21,7 @@ from cosmos_lang.control.state_estimation import JointRateEstimator, TrackedObst
 from cosmos_lang.geometry.pose import Pose
 from cosmos_lang.plant.plant import Plant
 from cosmos_lang.plant.plant_draw import streams
-from cosmos_lang.plant.plant_spec import IDEAL, ActuationSpec, PlantSpec, RateSource, SensorSpec
+from cosmos_lang.plant.plant_spec import IDEAL, ActuationSpec, PlantSpec, RateSource
 from cosmos_lang.plant.sensors import Actuators, Tracker, WristSensor, quantised
 from cosmos_lang.setpoints.obstacles import Obstacle
 
@@ -49,8 +49,7 @@ class PlantInterface:
         sensors = spec.sensors
         self.resolution_rad = sensors.encoder_resolution_rad
         self.rates = JointRateEstimator(rate_filter_hz, period_s) if sensors.joint_rates == RateSource.ENCODERS else None
-        wrist_exact = SensorSpec(encoder_resolution_rad=sensors.encoder_resolution_rad, joint_rates=sensors.joint_rates) == sensors
-        self.wrist = None if wrist_exact else WristSensor(sensors, rng["wrist_sensor"], period_s)
+        self.wrist = None if sensors.wrist_exact else WristSensor(sensors, rng["wrist_sensor"], period_s)
         self.actuators = None if spec.actuation == ActuationSpec() else Actuators(spec.actuation, gear_ratios)
         moving = [o for o in obstacles if o.moving]
         self.tracked = {o.name: TrackedObstacle() for o in moving} if spec.tracker.rate_hz > 0 and moving else {}

@@ -69,3 +69,11 @@ def test_an_unknown_plant_name_lists_the_presets():
     with pytest.raises(ModelError, match="unknown plant 'perfect'") as caught:
         load_plant_spec("perfect")
     assert "ideal, realistic" in caught.value.hint
+
+
+def test_the_wrist_sensor_is_exact_only_without_any_of_its_effects():
+    from cosmos_lang.plant.plant_spec import SensorSpec
+
+    assert SensorSpec(encoder_resolution_rad=1e-4, joint_rates=RateSource.ENCODERS).wrist_exact
+    assert not SensorSpec(ft_drift_N_per_min=0.1).wrist_exact
+    assert not load_plant_spec("realistic").sensors.wrist_exact
