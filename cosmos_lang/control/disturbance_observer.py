@@ -60,6 +60,7 @@ class DisturbanceObserver:
         self.rest_band_rad_s = rest_band_rad_s
         self.coulomb_Nm = np.zeros(arm.dof) if coulomb_Nm is None else np.asarray(coulomb_Nm, dtype=float)  # the model's
         self._stuck = np.zeros(arm.dof, dtype=bool)
+        self._M_at: tuple[np.ndarray | None, np.ndarray | None] = (None, None)  # (q, A(q)) of the last compensation
         self.limit_Nm = limit_fraction * np.asarray(arm.torque_limit)
         n = arm.dof
         self.q: np.ndarray | None = None  # q^
@@ -81,8 +82,10 @@ class DisturbanceObserver:
 
     def compensation(self, q_rad: np.ndarray) -> np.ndarray:
         """-A(q) d^, bounded: the torque that cancels what the arm's model misses [N m]."""
-        M = pin.crba(self.model, self.data, np.asarray(q_rad, dtype=float))
+        q = np.asarray(q_rad, dtype=float)
+        M = pin.crba(self.model, self.data, q)
         M = np.triu(M) + np.triu(M, 1).T
+        self._M_at = (q.copy(), M)  # `sent` at the same angles needs its diagonal
         return -np.clip(M @ self.d, -self.limit_Nm, self.limit_Nm)
 
     def sent(self, q_rad: np.ndarray, tau_Nm: np.ndarray, friction_Nm: np.ndarray, wrench_sensor: np.ndarray) -> None:
@@ -99,7 +102,8 @@ class DisturbanceObserver:
         if np.any(slow & (self.coulomb_Nm > 0)):
             # at rest nothing cancels friction: the whole torque sent meets the stiction
             at_rest = pin.aba(model, data, q, np.zeros_like(q), np.asarray(tau_Nm) + J.T @ tool_on_flange)
-            M_diag = np.diag(pin.crba(model, data, q))
+            q_M, M = self._M_at
+            M_diag = np.diag(M) if q_M is not None and np.array_equal(q_M, q) else np.diag(pin.crba(model, data, q))
             self._stuck = slow & (np.abs(M_diag * at_rest) <= self.coulomb_Nm)
         else:
             self._stuck = np.zeros_like(slow)
