@@ -16,19 +16,19 @@ parameterization based controller tuning", ACC 2003; Han, "From PID to active di
 control", IEEE Trans. Industrial Electronics 2009). The encoder angles are never differentiated,
 so their counts do not become rate noise.
 
-f is the model's friction at the observer's own rate estimate, not the command's compensation:
-the command turns its Coulomb term along the motion it expects (control/osc.py), the arm's friction
-opposes the motion it has, and an observer told the former reads every difference between the two as
-a disturbance (measured on the ideal plant: a slow search's joint 2 learnt -21 N m within 0.2 s and
-jammed program 07's peg). The model is Karnopp's stick-slip friction (Karnopp, "Computer simulation
-of stick-slip friction in mechanical dynamic systems", ASME J. Dyn. Syst. Meas. Control 1985): a
-joint moving faster than `rest_band_rad_s` meets b qd^ + Tc sign(qd^); a slower one whose torque at
-rest (A_jj times its frictionless acceleration) is within Tc sticks, is predicted not to accelerate,
-and its d^ holds, for the model cannot tell there what the arm would do (an observer that kept
-learning at rest read the command itself as a disturbance: program 01 then ended 11.8 mm from `qn`
-on a plant with +-10 % masses and +-30 % friction); a slower one pushed harder breaks away, meeting
-Tc against the push. A model error larger than the stiction moves the joint, and is learnt then;
-with the friction compensation off (no friction in the model) every joint always learns.
+A joint at rest is held by its stiction, which takes up whatever the command gives it, up to its
+Coulomb friction: the model cannot tell there what the arm would do, and an observer that kept
+learning would read the command itself as a disturbance (measured: program 01 then ends 11.8 mm
+from `qn` on a plant with +-10 % masses and +-30 % friction). So the model sticks too: a joint
+whose estimated rate is within `rest_band_rad_s` and whose torque at rest (A_jj times its
+frictionless acceleration, the compensation included) is within the model's Coulomb friction is
+predicted not to accelerate. Within the rest band d^ holds, stuck or not: near zero speed the
+command's Coulomb term (turned along the motion it expects, control/osc.py) and the arm's friction
+(along the motion it has) disagree, and an observer learning there reads the difference as a
+model error (measured on the realistic plant, seed 1: learning on every joint not stuck, programs
+04 and 08 miss their force `expect`s; holding within the band, they meet them). A model error larger than the
+stiction moves the joint, and is learnt then; with the friction compensation off (no Coulomb
+friction in the model) every joint always learns.
 
 Adding -A(q) d^ to the command makes the arm behave as the model the operational-space law was
 written for: the step responses stay those of the unit mass, a heavier link does not sag. Bounded
@@ -50,7 +50,7 @@ class DisturbanceObserver:
     """d^, the arm's unmodelled acceleration [rad/s^2], and the torque that cancels it, one servo tick at a time."""
 
     def __init__(self, arm: Puma560, bandwidth_rad_s: float, period_s: float, limit_fraction: float = 0.3,
-                 coulomb_Nm=None, viscous_Nms=None, rest_band_rad_s: float = 0.01):
+                 coulomb_Nm=None, rest_band_rad_s: float = 0.01):
         if not (bandwidth_rad_s > 0 and period_s > 0 and 0 < limit_fraction <= 1):
             raise ValueError("the observer needs a bandwidth > 0 rad/s, a period > 0 s and a limit fraction in (0, 1]")
         if bandwidth_rad_s * period_s > 0.5:
@@ -63,9 +63,8 @@ class DisturbanceObserver:
         self.period_s = period_s
         self.rest_band_rad_s = rest_band_rad_s
         self.coulomb_Nm = np.zeros(arm.dof) if coulomb_Nm is None else np.asarray(coulomb_Nm, dtype=float)  # the model's
-        self.viscous_Nms = np.zeros(arm.dof) if viscous_Nms is None else np.asarray(viscous_Nms, dtype=float)  # [N m s/rad]
         self._stuck = np.zeros(arm.dof, dtype=bool)
-        self._slow = np.zeros(arm.dof, dtype=bool)  # joints whose d^ holds (within the rest band, with friction)
+        self._slow = np.zeros(arm.dof, dtype=bool)  # within the rest band, with friction in the model: d^ holds
         self._M_at: tuple[np.ndarray | None, np.ndarray | None] = (None, None)  # (q, A(q)) of the last compensation
         self.limit_Nm = limit_fraction * np.asarray(arm.torque_limit)
         n = arm.dof
@@ -84,7 +83,7 @@ class DisturbanceObserver:
         e = q - self.q
         self.q = self.q + dt * (self.qd + self.l1 * e)
         self.qd = self.qd + dt * (self._accel + self.d + self.l2 * e)
-        self.d = np.where(self._slow, self.d, self.d + dt * self.l3 * e)  # a slow joint's d^ holds
+        self.d = np.where(self._slow, self.d, self.d + dt * self.l3 * e)
 
     def compensation(self, q_rad: np.ndarray) -> np.ndarray:
         """-A(q) d^, bounded: the torque that cancels what the arm's model misses [N m]."""
@@ -94,24 +93,24 @@ class DisturbanceObserver:
         self._M_at = (q.copy(), M)  # `sent` at the same angles needs its diagonal
         return -np.clip(M @ self.d, -self.limit_Nm, self.limit_Nm)
 
-    def sent(self, q_rad: np.ndarray, tau_Nm: np.ndarray, wrench_sensor: np.ndarray) -> None:
-        """This tick's input: the torque sent and the wrist sensor's reading less its zeroed bias
-        (the flange's wrench on the tool, sensor frame, about its origin)."""
+    def sent(self, q_rad: np.ndarray, tau_Nm: np.ndarray, friction_Nm: np.ndarray, wrench_sensor: np.ndarray) -> None:
+        """This tick's input: the torque sent, the friction the command compensated by the model in it, and the
+        wrist sensor's reading less its zeroed bias (the flange's wrench on the tool, sensor frame, about its origin)."""
         model, data = self.model, self.data
         q = np.asarray(q_rad, dtype=float)
         J = pin.computeFrameJacobian(model, data, q, self.flange_frame, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)
         R = data.oMf[self.flange_frame].rotation  # placed by the Jacobian's forward kinematics
         tool_on_flange = -np.concatenate([R @ wrench_sensor[:3], R @ wrench_sensor[3:]])
-        tau = np.asarray(tau_Nm, dtype=float) + J.T @ tool_on_flange  # without friction
-        Tc, qd = self.coulomb_Nm, self.qd
-        friction = self.viscous_Nms * qd + Tc * np.sign(qd)  # Karnopp: sliding
-        slow = np.abs(qd) < self.rest_band_rad_s
-        self._stuck = np.zeros_like(slow)
-        self._slow = slow & (Tc > 0)
+        tau = np.asarray(tau_Nm) - np.asarray(friction_Nm) + J.T @ tool_on_flange
+        self._accel = pin.aba(model, data, q, self.qd, tau).copy()
+        slow = np.abs(self.qd) < self.rest_band_rad_s
+        self._slow = slow & (self.coulomb_Nm > 0)
         if np.any(self._slow):
+            # at rest nothing cancels friction: the whole torque sent meets the stiction
+            at_rest = pin.aba(model, data, q, np.zeros_like(q), np.asarray(tau_Nm) + J.T @ tool_on_flange)
             q_M, M = self._M_at
             M_diag = np.diag(M) if q_M is not None and np.array_equal(q_M, q) else np.diag(pin.crba(model, data, q))
-            push = M_diag * pin.aba(model, data, q, np.zeros_like(q), tau)  # [N m] the torque each joint meets at rest
-            self._stuck = slow & (np.abs(push) <= Tc)
-            friction = np.where(slow, np.where(self._stuck, 0.0, Tc * np.sign(push)), friction)  # breaking away
-        self._accel = np.where(self._stuck, 0.0, pin.aba(model, data, q, qd, tau - friction))
+            self._stuck = slow & (np.abs(M_diag * at_rest) <= self.coulomb_Nm)
+        else:
+            self._stuck = np.zeros_like(slow)
+        self._accel = np.where(self._stuck, 0.0, self._accel)

@@ -68,12 +68,13 @@ class ServoLoop:
             )
         self.interface = interface
         if observer is None and config.disturbance_observer_rad_s is not None:
-            links = controller.arm.params.links if config.friction_compensation else ()  # the model's friction
+            coulomb = [link.coulomb_Nm for link in controller.arm.params.links] if config.friction_compensation else None
             observer = DisturbanceObserver(controller.arm, config.disturbance_observer_rad_s, self.period_s,
-                                           config.disturbance_limit_fraction, coulomb_Nm=[link.coulomb_Nm for link in links] or None,
-                                           viscous_Nms=[link.viscous_Nms for link in links] or None)
+                                           config.disturbance_limit_fraction, coulomb_Nm=coulomb)
         self.observer = observer  # None: the model's errors go uncompensated
         params = controller.kernel_params
+        self._friction_on = params[K.P_FRICTION] != 0.0
+        self._viscous = params[K.P_B : K.P_B + 6].copy()
         self._torque_limit = params[K.P_TAULIM : K.P_TAULIM + 6].copy()
         self._pose_of = self.interface.obstacle_pose if self.interface.tracked else None  # None: the scripted trajectories
         self.obstacle_torque = np.zeros(6)
@@ -115,7 +116,7 @@ class ServoLoop:
             self.terms, q, qd, reading.wrench, row, compliance_row, state, self.obstacle_torque, out
         )
         if observer is not None:
-            saturated = self._compensate(observer, q, reading.wrench - state[K.S_BIAS : K.S_BIAS + 6], out)
+            saturated = self._compensate(observer, q, qd, reading.wrench - state[K.S_BIAS : K.S_BIAS + 6], state, out)
         if before_step is not None:
             before_step()
         self.interface.command(out[:6], self.steps)  # K.O_TAU == 0
@@ -123,11 +124,12 @@ class ServoLoop:
             move_obstacles(self.plant, self.moving, t_s + self.period_s)
         return saturated, evaluated
 
-    def _compensate(self, observer: DisturbanceObserver, q, wrench_sensor, out: np.ndarray) -> bool:
+    def _compensate(self, observer: DisturbanceObserver, q, qd, wrench_sensor, state: np.ndarray, out: np.ndarray) -> bool:
         """Add the observer's cancellation of the unmodelled torque to the tick's command; saturation anew."""
         raw = out[K.O_RAW : K.O_RAW + 6]
         raw += observer.compensation(q)
         limit = self._torque_limit
         out[K.O_TAU : K.O_TAU + 6] = np.clip(raw, -limit, limit)
-        observer.sent(q, out[K.O_TAU : K.O_TAU + 6], wrench_sensor)
+        friction = self._viscous * qd + state[K.S_TC : K.S_TC + 6] if self._friction_on else np.zeros(6)
+        observer.sent(q, out[K.O_TAU : K.O_TAU + 6], friction, wrench_sensor)
         return bool(np.any(np.abs(raw) > limit))

@@ -132,6 +132,9 @@ def contour(pieces: int, joint_friction: bool = True, coulomb_slew_1_s: float | 
     first = text.count("\n", 0, text.index("    move", text.index("comply"))) + 1
     last = text.count("\n") - 1
     mask = _segments(run, first, last)
+    if not mask.any():  # the run failed before the circle (a guard on the way down): no figures, its outcome
+        nan = float("nan")
+        return ContourFigures(nan, nan, nan, nan, 0.0, nan, f"{run.result.status} before the circle: {run.result.message}")
     t = rec.time_s[mask]
     window = t >= t[0] + 0.2
     dt = float(rec.time_s[1] - rec.time_s[0])
@@ -180,6 +183,9 @@ def square(blend_mm: float, joint_friction: bool = True, coulomb_slew_1_s: float
     run = run_program(square_program(blend_mm), joint_friction=joint_friction, coulomb_slew_1_s=coulomb_slew_1_s)
     rec = run.rec
     mask = rec.line == 5
+    if not mask.any():  # the run failed on the way to the square's start: no figures, its outcome
+        nan = float("nan")
+        return SquareFigures(nan, nan, nan, 0, f"{run.result.status} before the square: {run.result.message}")
     dt = float(rec.time_s[1] - rec.time_s[0])
     p, R_world = rec.position_m[mask], rec.desired_rotation[mask][0]
     v = speeds(p, dt)
@@ -222,6 +228,9 @@ def smooth_stop(kind: str, joint_friction: bool = True, coulomb_slew_1_s: float 
     rec = run.rec
     line = text.count("\n")  # the stopped motion is the last line
     mask = rec.line == line
+    if not any(e["kind"] == "brake" and e["line"] == line for e in rec.events):  # failed before the stop
+        nan = float("nan")
+        return StopFigures(nan, nan, nan, nan, nan, f"{run.result.status} before the stop: {run.result.message}")
     dt = float(rec.time_s[1] - rec.time_s[0])
     xd = rec.desired_position_m[mask]
     accel = np.linalg.norm(np.diff(xd, n=2, axis=0), axis=1) / dt**2

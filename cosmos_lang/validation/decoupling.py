@@ -60,6 +60,11 @@ class StepSet:
         return max(d.cross for d in self.deviations)
 
     @property
+    def final_position_error_m(self) -> float:
+        """The largest position error at the end of a translation step [m]."""
+        return max((d.final_position_error_m for d in self.deviations if d.axis < 3), default=float("nan"))
+
+    @property
     def saturated(self) -> int:
         return sum(d.saturated for d in self.deviations)
 

@@ -44,6 +44,7 @@ class StepDeviation:
     main: float  # max |deviation| on the commanded axis / step
     cross: float  # max |motion| on the other axes / their step
     saturated: bool
+    final_position_error_m: float = float("nan")  # |x - x_target| at the end; a translation step only
 
 
 def step_deviation(
@@ -69,4 +70,9 @@ def step_deviation(
     relative = motion / scale
     relative[:, axis] -= ideal_response(t_s, wn_rad_s)
     others = np.abs(relative[:, [a for a in controlled_axes if a != axis]])
-    return StepDeviation(axis, float(np.abs(relative[:, axis]).max()), float(others.max()), bool(saturated))
+    final = float("nan")
+    if axis < 3:
+        target = np.zeros(3)
+        target[axis] = STEP_M
+        final = float(np.linalg.norm(motion[-1, :3] - target))
+    return StepDeviation(axis, float(np.abs(relative[:, axis]).max()), float(others.max()), bool(saturated), final)

@@ -23,6 +23,7 @@ from cosmos_lang.validation.report import Measure, Report, Row
 # Thresholds of issue #3, in percent of the step (decoupling) and metres (singularities).
 DECOUPLED_FREE = (2.0, 1.0)  # commanded axis, cross-coupling; friction off
 DECOUPLED_FRICTION = (5.0, 2.0)  # friction on, compensation on
+STATIC_ERROR_M = 0.0005  # issue #13: position error at the end of a 5 cm step
 SINGULAR_TRACKING_M = 0.005
 TORQUE_STEP_RATIO = 0.05  # per servo tick, friction off: what a switching treatment exceeds (0.13-0.42 measured)
 # Issue #4: force control and obstacle avoidance.
@@ -52,6 +53,12 @@ def decoupling_rows(configurations, defaults: dict[bool, D.StepSet]) -> list[Row
     return [
         _step_row("decoupling", "OSC, friction off: follows the unit-mass response", defaults[False], DECOUPLED_FREE, note),
         _step_row("decoupling", "OSC, friction on, compensation on", defaults[True], DECOUPLED_FRICTION, note),
+        Row(
+            "decoupling",
+            "static position error 1 s after a 5 cm step, friction on",
+            (Measure("max |error|", 1e3 * defaults[True].final_position_error_m, "mm", 1e3 * STATIC_ERROR_M),),
+            f"{len(configurations)} configurations x 3 translation steps; the ideal response is within 0.025 mm by then",
+        ),
     ]
 
 

@@ -102,3 +102,19 @@ def test_stiction_does_not_stall_an_arm_with_the_observer():
     spec = replace(PlantSpec(), variation=load_plant_spec("realistic").variation)  # its model errors, exact sensors
     result, _ = Executor(plan, plant_spec=spec, seed=1).run()
     assert str(result.status) == "success", result.message
+
+
+def test_a_slow_joint_teaches_the_observer_nothing():
+    """Program 04 on the realistic plant, seed 1, with the observer: pressing and sliding on the surface, the
+    joints creep within the rest band, where the command's Coulomb term and the stiction disagree. An observer
+    that learnt there (on any joint not stuck) pressed outside the program's 9-11 N; holding d^ there, it
+    meets every `expect`."""
+    from pathlib import Path
+
+    from cosmos_lang.lang.api import compile_file
+    from cosmos_lang.runtime.executor import Executor
+
+    plan = compile_file(Path(__file__).parents[2] / "programs" / "04_surface_following.cos")
+    plan = replace(plan, controller=replace(plan.controller, disturbance_observer_rad_s=100.0))
+    result, _ = Executor(plan, plant_spec=load_plant_spec("realistic"), seed=1).run()
+    assert str(result.status) == "success", result.message

@@ -45,3 +45,16 @@ def test_reported_stopping_distance_is_the_setpoint_travel(stop):
     assert stop.reported_stop_mm == pytest.approx(6.25, abs=0.05)
     assert stop.setpoint_after_stop_mm == pytest.approx(stop.reported_stop_mm, abs=0.1)
     assert stop.outcome == ("stopped" if "guard" not in stop.outcome else "guard")
+
+
+def test_a_run_that_fails_before_the_square_has_no_figures_and_says_why():
+    """On the realistic plant, seed 1, with frictionless joints and no observer, the arm sags 2.5 mm under the
+    model's gravity error and the move to the square's start is not reached: NaN figures (which fail their
+    bounds in `cosmos validate`), the outcome in the status, no crash."""
+    from cosmos_lang.plant.plant_spec import load_plant_spec
+    from cosmos_lang.validation.plant_choice import on_plant
+
+    with on_plant(load_plant_spec("realistic"), 1):
+        q = C.square(5.0, joint_friction=False)
+    assert np.isnan(q.min_corner_speed_ratio) and np.isnan(q.torque_step_ratio)
+    assert q.status.startswith("failed before the square: line 4: not reached")
