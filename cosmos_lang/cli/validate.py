@@ -28,6 +28,11 @@ def add_parser(commands) -> None:
     parser.add_argument("--markdown", metavar="FILE", help="also write the table as Markdown (for docs/controller.md)")
     parser.add_argument("--quick", action="store_true", help="2 configurations and 3 singular cases instead of 8 and 9 (what pytest runs)")
     add_plant_options(parser)
+    parser.add_argument(
+        "--beside", metavar="PLANT",
+        help="also run every experiment on PLANT (ideal, realistic or a plant file; the same seed) and write its "
+        "figures beside the first plant's in the --markdown table (issue 13's side-by-side, docs/controller.md)",
+    )
     parser.set_defaults(run=run)
 
 
@@ -47,13 +52,20 @@ def render(report) -> Table:
 
 
 def run(args: argparse.Namespace) -> int:
+    from cosmos_lang.plant.plant_spec import load_plant_spec
+    from cosmos_lang.validation.report import side_by_side_markdown
     from cosmos_lang.validation.suite import run_validation
 
     out = console()
     try:
         plant_spec, seed = plant_from_args(args)
+        beside_spec = load_plant_spec(args.beside) if args.beside else None
     except CosmosError as error:
         print(f"cosmos validate: error: {error}", file=sys.stderr)
+        return 2
+    if beside_spec is not None and not args.markdown:
+        print("cosmos validate: error: --beside writes its figures into the --markdown table", file=sys.stderr)
+        print("  hint: add --markdown FILE", file=sys.stderr)
         return 2
     say_if_compiling("validate")
     out.print("running the experiments..." + ("" if plant_spec.is_ideal else f" (plant: {plant_spec.name}, seed {seed})"))
@@ -65,7 +77,14 @@ def run(args: argparse.Namespace) -> int:
     if args.json:
         Path(args.json).write_text(report.to_json())
         out.print(f"figures written to {args.json}")
+    markdown = report.to_markdown()
+    if beside_spec is not None:
+        out.print(f"running the experiments again beside it (plant: {beside_spec.name})...")
+        beside = run_validation(quick=args.quick, progress=lambda name: out.print(f"  {name}"), plant_spec=beside_spec, seed=seed)
+        held_beside = sum(row.passed is not False for row in beside.rows)
+        out.print(f"beside it, on {beside.plant}: {held_beside} of {counted(len(beside.rows), 'row')} {'holds' if held_beside == 1 else 'hold'}")
+        markdown = side_by_side_markdown(report, beside)
     if args.markdown:
-        Path(args.markdown).write_text(report.to_markdown())
+        Path(args.markdown).write_text(markdown)
         out.print(f"table written to {args.markdown}")
     return 1 if failed else 0

@@ -92,8 +92,36 @@ class Report:
             figures = "<br>".join(m.text() for m in row.measures)
             bounds = "<br>".join(m.bound() for m in row.measures)
             verdict = {True: "pass", False: "**FAIL**", None: "info"}[row.passed]
-            lines.append(f"| {row.section} | {claim} | {figures} | {bounds} | {verdict} |")
-        return "\n".join(lines).replace("|G|", "\\|G\\|") + "\n"
+            lines.append(_table_row(row.section, claim, figures, bounds, verdict))
+        return "\n".join(lines) + "\n"
+
+
+def side_by_side_markdown(report: Report, beside: Report) -> str:
+    """`report`'s table with `beside`'s figures and verdicts next to its own (rows matched by section and claim)."""
+    others = {(row.section, row.claim): row for row in beside.rows}
+    verdict = {True: "pass", False: "**FAIL**", None: "info"}
+    lines = [
+        f"Measured {report.measured_at} on {report.machine} ({report.mode} runs, {report.wall_time_s:.0f} s and "
+        f"{beside.wall_time_s:.0f} s).",
+        "",
+        f"| section | claim | {report.plant} | {beside.plant} | threshold | {report.plant} | {beside.plant} |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    for row in report.rows:
+        other = others.get((row.section, row.claim))
+        claim = row.claim + (f" ({row.note})" if row.note else "")
+        figures = "<br>".join(m.text() for m in row.measures)
+        other_figures = "<br>".join(m.text() for m in other.measures) if other else "-"
+        bounds = "<br>".join(m.bound() for m in row.measures)
+        lines.append(
+            _table_row(row.section, claim, figures, other_figures, bounds, verdict[row.passed], verdict[other.passed] if other else "-")
+        )
+    return "\n".join(lines) + "\n"
+
+
+def _table_row(*cells: str) -> str:
+    """A Markdown table row; a `|` inside a cell (`max |error|`) is escaped, or it would end the cell."""
+    return "| " + " | ".join(cell.replace("|", "\\|") for cell in cells) + " |"
 
 
 def _number(value: float) -> str:
