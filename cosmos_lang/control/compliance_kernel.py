@@ -369,8 +369,10 @@ def force_commands(velocity_frame, sensed, weights, compliance, state, params, F
         error = desired - sensed[i]
         integral = state[S_INT + i]
         # anti-windup: no integration while the axis runs away (contact lost) or while the force is
-        # still far from the goal (the approach, where the feed-forward does the work)
-        if excess == 0.0 and abs(error) <= INTEGRATION_BAND * abs(desired) + 1.0:
+        # still far from the goal and nothing is touched (the approach, where the feed-forward does the
+        # work); in contact it integrates however far (joint stiction may hold the force short)
+        touching = sensed[i] * desired > 0.0 and abs(sensed[i]) >= FREE_BELOW_N
+        if excess == 0.0 and (touching or abs(error) <= INTEGRATION_BAND * abs(desired) + 1.0):
             integral = min(limit, max(-limit, integral + ki * error * dt))
         state[S_INT + i] = integral
         correction = min(limit, max(-limit, kp * error + integral))

@@ -85,7 +85,7 @@ def force_commands(v_frame, sensed, w, F_motion, target, wrench_d, wrench_in_eff
 
     A force axis keeps damping ("maintaining the damping in both position and force control"),
     stronger beyond its velocity limit (no run-away when contact is lost); its PI loop integrates
-    only near the target and not while running away (anti-windup).
+    only near the target or in contact, and not while running away (anti-windup).
     """
     limited = velocity_limit > 0.0
     excess = np.where(limited, v_frame - np.clip(v_frame, -velocity_limit, velocity_limit), 0.0)
@@ -93,7 +93,8 @@ def force_commands(v_frame, sensed, w, F_motion, target, wrench_d, wrench_in_eff
     F_star = w * F_motion + (1.0 - w) * F_damping
     wrench_in_effect = np.where(target <= 0.0, wrench_d, wrench_in_effect)  # fades with (1 - w) on the way back
     error = wrench_in_effect - sensed
-    near = (excess == 0.0) & (np.abs(error) <= INTEGRATION_BAND * np.abs(wrench_in_effect) + 1.0)
+    touching = (sensed * wrench_in_effect > 0.0) & (np.abs(sensed) >= FREE_BELOW_N)  # stiction may hold it short
+    near = (excess == 0.0) & (touching | (np.abs(error) <= INTEGRATION_BAND * np.abs(wrench_in_effect) + 1.0))
     integral = np.where(near, np.clip(integral + loop.ki * error * loop.dt, -loop.pi_limit, loop.pi_limit), integral)
     correction = np.clip(loop.kp * error + integral, -loop.pi_limit, loop.pi_limit)
     position = w >= 1.0

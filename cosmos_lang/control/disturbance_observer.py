@@ -22,11 +22,16 @@ learning would read the command itself as a disturbance (measured: program 01 th
 from `qn` on a plant with +-10 % masses and +-30 % friction). So the model sticks too: a joint
 whose estimated rate is within `rest_band_rad_s` and whose torque at rest (A_jj times its
 frictionless acceleration, the compensation included) is within the model's Coulomb friction is
-predicted not to accelerate. Within the rest band d^ holds, stuck or not: near zero speed the
-command's Coulomb term (turned along the motion it expects, control/osc.py) and the arm's friction
-(along the motion it has) disagree, and an observer learning there reads the difference as a
-model error (measured on the realistic plant, seed 1: learning on every joint not stuck, programs
-04 and 08 miss their force `expect`s; holding within the band, they meet them). A model error larger than the
+predicted not to accelerate, and its d^ holds. And d^ learns only where the friction the command
+compensated is the arm's: where the command's Coulomb term (turned along the motion it expects,
+control/osc.py) is within 10 % of the model's full Coulomb friction against the motion the joint
+has (sliding) or is about to have (breaking away). Elsewhere (the term slewing through a reversal,
+a joint creeping or chattering in stick-slip) the two disagree by up to twice the Coulomb friction,
+and an observer learning there reads the difference as a model error. Measured: learning on every
+joint not stuck, programs 04 and 08 miss their force `expect`s on the realistic plant (seed 1),
+and on the ideal plant a slow search's joint 2 learnt -21 N m in 0.2 s and jammed program 07's peg;
+holding on every joint in the rest band instead, 07 still jams on the ideal plant (its joint 2
+learnt -3.2 N m while chattering above the band). A model error larger than the
 stiction moves the joint, and is learnt then; with the friction compensation off (no Coulomb
 friction in the model) every joint always learns.
 
@@ -44,6 +49,9 @@ import pinocchio as pin
 
 from cosmos_lang.robot.pinocchio_model import build_pinocchio_model
 from cosmos_lang.robot.puma560 import Puma560
+
+
+CONSISTENT_FRACTION = 0.1  # the command's Coulomb term within 10 % of the model's, along the motion: d^ learns
 
 
 class DisturbanceObserver:
@@ -64,7 +72,7 @@ class DisturbanceObserver:
         self.rest_band_rad_s = rest_band_rad_s
         self.coulomb_Nm = np.zeros(arm.dof) if coulomb_Nm is None else np.asarray(coulomb_Nm, dtype=float)  # the model's
         self._stuck = np.zeros(arm.dof, dtype=bool)
-        self._slow = np.zeros(arm.dof, dtype=bool)  # within the rest band, with friction in the model: d^ holds
+        self._holding = np.zeros(arm.dof, dtype=bool)  # joints whose d^ holds this tick (the friction input is not trusted)
         self._M_at: tuple[np.ndarray | None, np.ndarray | None] = (None, None)  # (q, A(q)) of the last compensation
         self.limit_Nm = limit_fraction * np.asarray(arm.torque_limit)
         n = arm.dof
@@ -83,7 +91,7 @@ class DisturbanceObserver:
         e = q - self.q
         self.q = self.q + dt * (self.qd + self.l1 * e)
         self.qd = self.qd + dt * (self._accel + self.d + self.l2 * e)
-        self.d = np.where(self._slow, self.d, self.d + dt * self.l3 * e)
+        self.d = np.where(self._holding, self.d, self.d + dt * self.l3 * e)
 
     def compensation(self, q_rad: np.ndarray) -> np.ndarray:
         """-A(q) d^, bounded: the torque that cancels what the arm's model misses [N m]."""
@@ -93,9 +101,11 @@ class DisturbanceObserver:
         self._M_at = (q.copy(), M)  # `sent` at the same angles needs its diagonal
         return -np.clip(M @ self.d, -self.limit_Nm, self.limit_Nm)
 
-    def sent(self, q_rad: np.ndarray, tau_Nm: np.ndarray, friction_Nm: np.ndarray, wrench_sensor: np.ndarray) -> None:
-        """This tick's input: the torque sent, the friction the command compensated by the model in it, and the
-        wrist sensor's reading less its zeroed bias (the flange's wrench on the tool, sensor frame, about its origin)."""
+    def sent(self, q_rad: np.ndarray, tau_Nm: np.ndarray, friction_Nm: np.ndarray, wrench_sensor: np.ndarray,
+             coulomb_in_effect_Nm: np.ndarray | None = None) -> None:
+        """This tick's input: the torque sent, the friction the command compensated by the model in it (and, of
+        that, its Coulomb term), and the wrist sensor's reading less its zeroed bias (the flange's wrench on the
+        tool, sensor frame, about its origin)."""
         model, data = self.model, self.data
         q = np.asarray(q_rad, dtype=float)
         J = pin.computeFrameJacobian(model, data, q, self.flange_frame, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)
@@ -104,13 +114,22 @@ class DisturbanceObserver:
         tau = np.asarray(tau_Nm) - np.asarray(friction_Nm) + J.T @ tool_on_flange
         self._accel = pin.aba(model, data, q, self.qd, tau).copy()
         slow = np.abs(self.qd) < self.rest_band_rad_s
-        self._slow = slow & (self.coulomb_Nm > 0)
-        if np.any(self._slow):
+        Tc = self.coulomb_Nm
+        self._stuck = np.zeros_like(slow)
+        push = np.zeros_like(Tc)
+        if np.any(slow & (Tc > 0)):
             # at rest nothing cancels friction: the whole torque sent meets the stiction
             at_rest = pin.aba(model, data, q, np.zeros_like(q), np.asarray(tau_Nm) + J.T @ tool_on_flange)
             q_M, M = self._M_at
             M_diag = np.diag(M) if q_M is not None and np.array_equal(q_M, q) else np.diag(pin.crba(model, data, q))
-            self._stuck = slow & (np.abs(M_diag * at_rest) <= self.coulomb_Nm)
+            push = M_diag * at_rest
+            self._stuck = slow & (np.abs(push) <= Tc)
+        if coulomb_in_effect_Nm is None:  # no word of the command's Coulomb term: trust it only while sliding
+            self._holding = slow & (Tc > 0)
         else:
-            self._stuck = np.zeros_like(slow)
+            # the friction the command compensated is the arm's only where its Coulomb term is the model's full
+            # friction against the motion the joint has (sliding) or is about to have (breaking away)
+            direction = np.where(slow, np.sign(push), np.sign(self.qd))
+            consistent = np.abs(np.asarray(coulomb_in_effect_Nm) - Tc * direction) <= CONSISTENT_FRACTION * Tc
+            self._holding = (Tc > 0) & (self._stuck | ~consistent)
         self._accel = np.where(self._stuck, 0.0, self._accel)

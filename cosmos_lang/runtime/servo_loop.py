@@ -25,6 +25,9 @@ from cosmos_lang.runtime.plant_interface import PlantInterface
 from cosmos_lang.setpoints.obstacles import Obstacle
 
 
+OBSERVER_MAX_W_DT = 0.3  # the observer's bandwidth times the servo period, at most
+
+
 def servo_steps(plant: Plant, servo_rate_hz: float) -> int:
     """Plant steps per servo period; the period must be a whole number of them."""
     ratio = 1.0 / (servo_rate_hz * plant.timestep_s)
@@ -69,7 +72,9 @@ class ServoLoop:
         self.interface = interface
         if observer is None and config.disturbance_observer_rad_s is not None:
             coulomb = [link.coulomb_Nm for link in controller.arm.params.links] if config.friction_compensation else None
-            observer = DisturbanceObserver(controller.arm, config.disturbance_observer_rad_s, self.period_s,
+            # at a slow servo rate the bandwidth comes down to what its period can carry (w dt <= 0.3)
+            bandwidth_rad_s = min(config.disturbance_observer_rad_s, OBSERVER_MAX_W_DT / self.period_s)
+            observer = DisturbanceObserver(controller.arm, bandwidth_rad_s, self.period_s,
                                            config.disturbance_limit_fraction, coulomb_Nm=coulomb)
         self.observer = observer  # None: the model's errors go uncompensated
         params = controller.kernel_params
@@ -131,5 +136,6 @@ class ServoLoop:
         limit = self._torque_limit
         out[K.O_TAU : K.O_TAU + 6] = np.clip(raw, -limit, limit)
         friction = self._viscous * qd + state[K.S_TC : K.S_TC + 6] if self._friction_on else np.zeros(6)
-        observer.sent(q, out[K.O_TAU : K.O_TAU + 6], friction, wrench_sensor)
+        coulomb = state[K.S_TC : K.S_TC + 6] if self._friction_on else None
+        observer.sent(q, out[K.O_TAU : K.O_TAU + 6], friction, wrench_sensor, coulomb_in_effect_Nm=coulomb)
         return bool(np.any(np.abs(raw) > limit))

@@ -196,3 +196,16 @@ def test_the_selection_blend_and_force_commands_agree_with_the_reference(force_a
     close(weights, w, "weights")
     for got, expected, name in zip((F_star, Fa, after["wrench_d_in_effect"], after["force_integral"]), want, ("F*", "Fa", "F_d", "I")):
         close(got, expected, name)
+
+
+def test_a_force_held_short_in_contact_integrates_and_one_in_free_space_does_not():
+    """10 N asked along z: touching at 3.3 N (a stiction-held arm, realistic plant) the integral grows at ki times
+    the error, however far from the goal; sensing nothing (the approach) it holds, the feed-forward doing the work."""
+    loop = ref.ForceLoop(kp=1.0, ki=30.0, kv=20.0, pi_limit=50.0, velocity_limit_gain=100.0, dt=DT)
+    w = np.array([1, 1, 0, 1, 1, 1.0])
+    wrench_d = np.array([0, 0, 10.0, 0, 0, 0])
+    velocity_limit = np.full(6, 0.02)
+    for sensed_z, grows in ((3.3, True), (0.0, False), (-3.3, False)):  # -3.3: pulled, not pushing against anything
+        sensed = np.array([0, 0, sensed_z, 0, 0, 0])
+        _, _, _, integral = ref.force_commands(np.zeros(6), sensed, w, np.zeros(6), w, wrench_d, wrench_d, np.zeros(6), velocity_limit, loop)
+        assert integral[2] == pytest.approx(30.0 * (10.0 - sensed_z) * DT if grows else 0.0, rel=1e-12), sensed_z

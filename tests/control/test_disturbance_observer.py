@@ -104,17 +104,33 @@ def test_stiction_does_not_stall_an_arm_with_the_observer():
     assert str(result.status) == "success", result.message
 
 
-def test_a_slow_joint_teaches_the_observer_nothing():
-    """Program 04 on the realistic plant, seed 1, with the observer: pressing and sliding on the surface, the
-    joints creep within the rest band, where the command's Coulomb term and the stiction disagree. An observer
-    that learnt there (on any joint not stuck) pressed outside the program's 9-11 N; holding d^ there, it
-    meets every `expect`."""
+def _run_with_observer(program: str, plant_spec, seed: int = 1):
     from pathlib import Path
 
     from cosmos_lang.lang.api import compile_file
     from cosmos_lang.runtime.executor import Executor
 
-    plan = compile_file(Path(__file__).parents[2] / "programs" / "04_surface_following.cos")
+    plan = compile_file(Path(__file__).parents[2] / "programs" / program)
     plan = replace(plan, controller=replace(plan.controller, disturbance_observer_rad_s=100.0))
-    result, _ = Executor(plan, plant_spec=load_plant_spec("realistic"), seed=1).run()
+    result, _ = Executor(plan, plant_spec=plant_spec, seed=seed).run()
+    return result
+
+
+def test_the_observer_learns_only_where_the_compensated_friction_is_the_arm_s():
+    """Program 07 on the ideal plant with the observer: the spiral search drags the peg slowly over the block,
+    its joints creeping and chattering through the rest band, where the command's Coulomb term and the arm's
+    friction disagree. Learning on every joint not stuck, joint 2 learnt -21 N m in 0.2 s; holding on every
+    joint in the rest band, it still learnt -3.2 N m chattering above it; either way the peg, once over the
+    hole, was pushed sideways into its wall and the 40 N guard tripped. Learning only where the Coulomb term
+    is the model's full friction along the motion, the peg drops in."""
+    result = _run_with_observer("07_spiral_search.cos", PlantSpec())
+    assert str(result.status) == "success", result.message
+
+
+def test_a_press_held_short_by_stiction_is_integrated_up():
+    """Program 04 on the realistic plant, seed 1, with the observer: after touching the table at 3 N the
+    joints stand still in contact, and their stiction, up to 30 % above the model's, takes up what the force
+    loop adds: the press stood at 3.3 N when the force loop integrated only within 30 % (+ 1 N) of its goal.
+    Integrating in contact too, it reaches the program's 9-11 N."""
+    result = _run_with_observer("04_surface_following.cos", load_plant_spec("realistic"))
     assert str(result.status) == "success", result.message
