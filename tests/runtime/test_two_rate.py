@@ -75,3 +75,21 @@ def test_goal_attraction_moves_at_most_at_v_max_and_arrives():
     assert speed.max() < 0.1 * 1.05  # Khatib's saturation: the cruise speed is v_max
     assert speed.max() > 0.1 * 0.9  # ... and it is reached, far from the goal
     np.testing.assert_allclose(trace.position_m[-1], goal.position, atol=1e-3)
+
+
+@pytest.mark.parametrize("servo_hz, bandwidth_rad_s", [(1000, 100.0), (125, 0.3 * 125)])
+def test_the_observer_s_bandwidth_comes_down_to_what_a_slow_servo_period_carries(servo_hz, bandwidth_rad_s):
+    """Asked for 100 rad/s: at 1 kHz it gets it; at the 1987 rate of 125 Hz (8 ms, where 100 rad/s would be
+    w dt = 0.8 and the discrete observer unstable) it gets 0.3 / period = 37.5 rad/s, and the arm still holds."""
+    from cosmos_lang.runtime.servo_loop import ServoLoop
+
+    arm = Puma560("peg")
+    plant = Plant(Scene(tool="peg"))
+    q0 = np.radians([0, 45, -160, 0, 45, 0])
+    plant.reset(q0)
+    config = ControllerConfig(servo_rate_hz=servo_hz, parameter_rate_hz=40, disturbance_observer_rad_s=100.0)
+    controller = OperationalSpaceController(arm, config)
+    loop = ServoLoop(plant, controller)
+    assert loop.observer.l1 == pytest.approx(3 * bandwidth_rad_s, rel=1e-12)
+    trace = run_two_rate(plant, controller, CartesianSample.at_rest(Pose.from_matrix(arm.tool_pose(q0))), 0.5)
+    assert np.isfinite(trace.position_m).all() and np.abs(trace.position_m - arm.tool_pose(q0)[:3, 3]).max() < 1e-3
