@@ -51,6 +51,7 @@ from cosmos_lang.control.kernel_layout import (
     S_FREE,
     S_INT,
     S_SEL,
+    S_CONTACT,
     SPACE,
     T_AINV,
     T_J,
@@ -60,7 +61,8 @@ from cosmos_lang.control.kernel_layout import (
 )
 
 
-INTEGRATION_BAND = 0.3  # integrate only within 30 % of the desired force (+ 1 N)
+INTEGRATION_BAND = 0.3  # integrate within 30 % of the desired force (+ 1 N)...
+HELD_SHORT_S = 0.2  # [s] ...or at any error once in contact for this long (stiction may hold the force short)
 FREE_BELOW_N = 1.0  # [N, N m] force axes sensing less than this are out of contact (fully so below it)
 FREE_AFTER_S = 0.1  # [s] ...for this long (fully free after it)
 
@@ -363,16 +365,23 @@ def force_commands(velocity_frame, sensed, weights, compliance, state, params, F
         if w >= 1.0:
             F_force_frame[i] = 0.0
             state[S_INT + i] = 0.0
+            state[S_CONTACT + i] = 0.0
             continue
         # a force axis, or one blending back to position: the last desired wrench fades with (1 - w)
         desired = state[S_FD + i]
         error = desired - sensed[i]
         integral = state[S_INT + i]
         # anti-windup: no integration while the axis runs away (contact lost) or while the force is
-        # still far from the goal and nothing is touched (the approach, where the feed-forward does the
-        # work); in contact it integrates however far (joint stiction may hold the force short)
+        # still far from the goal (the approach, where the feed-forward does the work; the rise of a
+        # press); but after HELD_SHORT_S in contact a force short of its goal is integrated up however
+        # far: joints standing still in contact are held by their stiction, which takes up what the
+        # loop adds
+        near = abs(error) <= INTEGRATION_BAND * abs(desired) + 1.0
         touching = sensed[i] * desired > 0.0 and abs(sensed[i]) >= FREE_BELOW_N
-        if excess == 0.0 and (touching or abs(error) <= INTEGRATION_BAND * abs(desired) + 1.0):
+        # in contact this long, net of the ticks out of it (a chattering contact still counts up)
+        contact_s = state[S_CONTACT + i] + dt if touching else max(0.0, state[S_CONTACT + i] - dt)
+        state[S_CONTACT + i] = contact_s
+        if excess == 0.0 and (near or contact_s >= HELD_SHORT_S):
             integral = min(limit, max(-limit, integral + ki * error * dt))
         state[S_INT + i] = integral
         correction = min(limit, max(-limit, kp * error + integral))

@@ -18,7 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from cosmos_lang.control.compliance_kernel import FREE_AFTER_S, FREE_BELOW_N, INTEGRATION_BAND
+from cosmos_lang.control.compliance_kernel import FREE_AFTER_S, FREE_BELOW_N, HELD_SHORT_S, INTEGRATION_BAND
 
 
 def six(Rc: np.ndarray) -> np.ndarray:
@@ -80,12 +80,14 @@ class ForceLoop:
     dt: float  # [s]
 
 
-def force_commands(v_frame, sensed, w, F_motion, target, wrench_d, wrench_in_effect, integral, velocity_limit, loop: ForceLoop):
-    """(F*, Fa, desired wrench in effect, integral), frame axes.
+def force_commands(v_frame, sensed, w, F_motion, target, wrench_d, wrench_in_effect, integral, velocity_limit, loop: ForceLoop,
+                   in_contact_s=np.zeros(6)):
+    """(F*, Fa, desired wrench in effect, integral, time held short [s]), frame axes.
 
     A force axis keeps damping ("maintaining the damping in both position and force control"),
     stronger beyond its velocity limit (no run-away when contact is lost); its PI loop integrates
-    only near the target or in contact, and not while running away (anti-windup).
+    only near the target, or at any error once in contact for HELD_SHORT_S (stiction may hold it short),
+    and not while running away (anti-windup).
     """
     limited = velocity_limit > 0.0
     excess = np.where(limited, v_frame - np.clip(v_frame, -velocity_limit, velocity_limit), 0.0)
@@ -93,13 +95,15 @@ def force_commands(v_frame, sensed, w, F_motion, target, wrench_d, wrench_in_eff
     F_star = w * F_motion + (1.0 - w) * F_damping
     wrench_in_effect = np.where(target <= 0.0, wrench_d, wrench_in_effect)  # fades with (1 - w) on the way back
     error = wrench_in_effect - sensed
-    touching = (sensed * wrench_in_effect > 0.0) & (np.abs(sensed) >= FREE_BELOW_N)  # stiction may hold it short
-    near = (excess == 0.0) & (touching | (np.abs(error) <= INTEGRATION_BAND * np.abs(wrench_in_effect) + 1.0))
+    near_target = np.abs(error) <= INTEGRATION_BAND * np.abs(wrench_in_effect) + 1.0
+    touching = (sensed * wrench_in_effect > 0.0) & (np.abs(sensed) >= FREE_BELOW_N)
+    contact_s = np.where(touching, in_contact_s + loop.dt, np.maximum(0.0, in_contact_s - loop.dt))  # net time in contact
+    near = (excess == 0.0) & (near_target | (contact_s >= HELD_SHORT_S))
     integral = np.where(near, np.clip(integral + loop.ki * error * loop.dt, -loop.pi_limit, loop.pi_limit), integral)
     correction = np.clip(loop.kp * error + integral, -loop.pi_limit, loop.pi_limit)
     position = w >= 1.0
     Fa = np.where(position, 0.0, (1.0 - w) * (wrench_in_effect + correction))
-    return F_star, Fa, wrench_in_effect, np.where(position, 0.0, integral)
+    return F_star, Fa, wrench_in_effect, np.where(position, 0.0, integral), np.where(position, 0.0, contact_s)
 
 
 def external_force_decoupling(wrench_world, w, Rc, stiffness, Lambda, enabled: bool) -> tuple[np.ndarray, np.ndarray]:

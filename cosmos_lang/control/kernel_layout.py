@@ -27,7 +27,9 @@ Python code builds the buffers with the offsets and the kernels read them.
   position control); the sensor bias (sensor frame); how long the force axes
   have sensed no contact [s]; per joint the Coulomb compensation in effect
   and the last tick's torque before friction compensation (the Coulomb term's
-  change per tick is limited by both) [N m].
+  change per tick is limited by both) [N m]; per axis how long a force axis has
+  been pushing against something (sensing at least 1 N in the sense of its
+  desired wrench), net of the ticks it has not [s].
 - out (OUT_SIZE), one complete log line of a tick: tau, tau before
   saturation, error, F* (task coordinates), q, qd, tool position and
   rotation, sensed wrench (compliance frame), selection weights, obstacle
@@ -126,6 +128,7 @@ S_FD = STATE.add("wrench_d_in_effect", TWIST)
 S_FREE = STATE.add("free_for_s")
 S_TC = STATE.add("coulomb_in_effect", N_JOINTS)  # [N m]
 S_TAUPREV = STATE.add("tau_before_friction", N_JOINTS)  # [N m], the last tick's
+S_CONTACT = STATE.add("in_contact_for_s", TWIST)  # [s] per axis: a force axis pushing against something, net time
 STATE_SIZE = STATE.size
 
 OUT = Layout("out")

@@ -221,7 +221,7 @@ class OperationalSpaceController:
         """
         state = np.zeros(K.STATE_SIZE)
         if previous is not None:
-            for start in (K.S_SEL, K.S_INT, K.S_BIAS, K.S_FD):
+            for start in (K.S_SEL, K.S_INT, K.S_BIAS, K.S_FD, K.S_CONTACT):
                 state[start : start + 6] = previous[start : start + 6]
             state[K.S_FREE] = previous[K.S_FREE]
             for start in (K.S_TC, K.S_TAUPREV):

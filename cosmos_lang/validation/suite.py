@@ -16,6 +16,7 @@ from cosmos_lang.validation import decoupling as D
 from cosmos_lang.validation import distances as DIST
 from cosmos_lang.validation import force as F
 from cosmos_lang.validation import joint_limit_paths as JL
+from cosmos_lang.validation import robustness as RB
 from cosmos_lang.validation import singularities as S
 from cosmos_lang.validation.plant_choice import on_plant
 from cosmos_lang.validation.report import Measure, Report, Row
@@ -317,6 +318,37 @@ def stop_rows(quick: bool) -> list[Row]:
     return rows
 
 
+def robustness_rows(quick: bool) -> list[Row]:
+    """Issue 13's margins: the largest model error (masses, friction) for which press and decoupling hold."""
+    configurations = D.CONFIGURATIONS_DEG[:1] if quick else D.CONFIGURATIONS_DEG[:2]
+    tolerance = 0.01 if quick else 0.0025
+    directions = (("masses", 1), ("friction", 1)) if quick else (("masses", 1), ("masses", -1), ("friction", 1), ("friction", -1))
+    names = {("masses", 1): "heavier links (mass and inertia, all together)", ("masses", -1): "lighter links",
+             ("friction", 1): "more joint friction (viscous and Coulomb, all joints)", ("friction", -1): "less joint friction"}
+    rows = []
+    for kind, sign in directions:
+        m = RB.margin(kind, sign, configurations, tolerance)
+        held = m.held
+        measures = (
+            Measure("holds up to", 100 * abs(held.error) if held else 0.0, "%"),
+            Measure("fails at", 100 * abs(m.failed.error) if m.failed else float("inf"), "%"),
+        )
+        for label, c in (("holding", held), ("failing", m.failed)):
+            if c is not None:
+                measures += (
+                    Measure(f"{label}: axis", 100 * c.axis, "%"), Measure("cross", 100 * c.cross, "%"),
+                    Measure("press mean error", c.press.steady_error_N, "N"), Measure("settling", c.press.settling_s, "s"),
+                    Measure("overshoot", 100 * c.press.overshoot, "%"),
+                )
+        rows.append(Row(
+            "robustness", f"the controller's model off: {names[kind, sign]}", measures,
+            f"bisection to {100 * tolerance:g} % on 0-{100 * RB.LIMIT:g} %, {m.evaluations} runs; press (peg) and "
+            f"decoupling with friction ({len(configurations)} configuration{'s' if len(configurations) > 1 else ''} "
+            f"x 6 steps) within issue 13's bounds (3 % / 2 %; 0.3 N, 0.6 s, 25 %); the default controller",
+        ))
+    return rows
+
+
 def run_validation(quick: bool = False, progress: Callable[[str], None] | None = None,
                    plant_spec: PlantSpec = IDEAL, seed: int = 0) -> Report:
     """Every experiment; `quick` uses 2 of the 8 configurations and one case per singularity.
@@ -353,6 +385,7 @@ def _run(quick: bool, progress: Callable[[str], None] | None) -> Report:
         ("corners", lambda: corner_rows(quick)),
         ("stops", lambda: stop_rows(quick)),
         ("joint limits", lambda: JL.rows(quick)),
+        ("robustness", lambda: robustness_rows(quick)),
     )
     rows: list[Row] = []
     for name, make in sections:

@@ -179,6 +179,7 @@ def test_the_selection_blend_and_force_commands_agree_with_the_reference(force_a
     state = np.zeros(K.STATE_SIZE)
     state[K.S_SEL : K.S_SEL + 6] = rng.uniform(0, 1, 6) if mid_blend else target
     state[K.S_INT : K.S_INT + 6], state[K.S_FD : K.S_FD + 6] = rng.uniform(-5, 5, 6), rng.uniform(-10, 10, 6)
+    state[K.S_CONTACT : K.S_CONTACT + 6] = rng.choice([0.0, CK.HELD_SHORT_S - DT / 2, 1.0], 6)
     before = K.STATE.unpack(state)
     v, F_motion = rng.uniform(-0.6, 0.6, 6), rng.uniform(-50, 50, 6)
     sensed = compliance[K.C_FD : K.C_FD + 6] + rng.uniform(-8, 8, 6)  # within the integration band or not
@@ -190,22 +191,31 @@ def test_the_selection_blend_and_force_commands_agree_with_the_reference(force_a
     C = K.COMPLIANCE.unpack(compliance)
     blend, w = ref.blend_selection(before["selection_blend"], target, DT, C["switch_time"])
     loop = ref.ForceLoop(C["force_kp"], C["force_ki"], C["force_kv"], C["pi_limit"], float(params[K.P_VLIMGAIN]), DT)
-    want = ref.force_commands(v, sensed, w, F_motion, target, C["wrench_d"], before["wrench_d_in_effect"], before["force_integral"], C["velocity_limit"], loop)
+    want = ref.force_commands(v, sensed, w, F_motion, target, C["wrench_d"], before["wrench_d_in_effect"], before["force_integral"], C["velocity_limit"], loop,
+                              before["in_contact_for_s"])
     after = K.STATE.unpack(state)
     close(after["selection_blend"], blend, "blend")
     close(weights, w, "weights")
-    for got, expected, name in zip((F_star, Fa, after["wrench_d_in_effect"], after["force_integral"]), want, ("F*", "Fa", "F_d", "I")):
+    got_all = (F_star, Fa, after["wrench_d_in_effect"], after["force_integral"], after["in_contact_for_s"])
+    for got, expected, name in zip(got_all, want, ("F*", "Fa", "F_d", "I", "held short")):
         close(got, expected, name)
 
 
-def test_a_force_held_short_in_contact_integrates_and_one_in_free_space_does_not():
-    """10 N asked along z: touching at 3.3 N (a stiction-held arm, realistic plant) the integral grows at ki times
-    the error, however far from the goal; sensing nothing (the approach) it holds, the feed-forward doing the work."""
+def test_a_force_held_short_in_contact_is_integrated_after_a_while_and_one_in_free_space_never():
+    """10 N asked along z. Touching at 3.3 N (a stiction-held arm, realistic plant): far from the goal, the integral
+    holds for the first HELD_SHORT_S in contact (the rise of a press, which it would wind up), then grows at ki times
+    the error however far. Sensing nothing (the approach), or pulled the other way, it never does."""
     loop = ref.ForceLoop(kp=1.0, ki=30.0, kv=20.0, pi_limit=50.0, velocity_limit_gain=100.0, dt=DT)
     w = np.array([1, 1, 0, 1, 1, 1.0])
     wrench_d = np.array([0, 0, 10.0, 0, 0, 0])
     velocity_limit = np.full(6, 0.02)
-    for sensed_z, grows in ((3.3, True), (0.0, False), (-3.3, False)):  # -3.3: pulled, not pushing against anything
+    almost = CK.HELD_SHORT_S - DT / 2
+    for sensed_z, in_contact_s, grows in ((3.3, 0.0, False), (3.3, almost, True), (0.0, almost, False), (-3.3, almost, False)):
         sensed = np.array([0, 0, sensed_z, 0, 0, 0])
-        _, _, _, integral = ref.force_commands(np.zeros(6), sensed, w, np.zeros(6), w, wrench_d, wrench_d, np.zeros(6), velocity_limit, loop)
-        assert integral[2] == pytest.approx(30.0 * (10.0 - sensed_z) * DT if grows else 0.0, rel=1e-12), sensed_z
+        contact = np.zeros(6)
+        contact[2] = in_contact_s
+        _, _, _, integral, contact_after = ref.force_commands(
+            np.zeros(6), sensed, w, np.zeros(6), w, wrench_d, wrench_d, np.zeros(6), velocity_limit, loop, contact
+        )
+        assert integral[2] == pytest.approx(30.0 * (10.0 - sensed_z) * DT if grows else 0.0, rel=1e-12), (sensed_z, in_contact_s)
+        assert contact_after[2] == pytest.approx(in_contact_s + DT if sensed_z > 1.0 else max(0.0, in_contact_s - DT), rel=1e-12)
