@@ -9,7 +9,7 @@ pressing is a positive z force.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -19,9 +19,10 @@ from cosmos_lang.geometry.rotations import log_so3
 from cosmos_lang.plant import Plant, Scene, SceneObject
 from cosmos_lang.robot.puma560 import Puma560
 from cosmos_lang.runtime.two_rate import run_two_rate
+from cosmos_lang.validation.decoupling import SETTLE_S
 from cosmos_lang.setpoints import CartesianSample, ControllerConfig, MotionLimits, StraightLine
 from cosmos_lang.setpoints.compliance import Compliance
-from cosmos_lang.validation.plant_choice import plant_of
+from cosmos_lang.validation.plant_choice import current, plant_of
 
 Q_DOWN = np.radians([0, 45, -180, 0, -45, 0])  # tool axis pointing straight down
 FORCE_N = 10.0
@@ -66,18 +67,48 @@ class PressResult:
     overshoot: float  # fraction of the target
 
 
-def press(tool: str = "peg", duration_s: float = 1.5) -> PressResult:
-    """Touching the table at rest, command 10 N along its normal."""
-    arm, plant, tip = table_scene(tool)
+TARE_GAP_M = 0.003  # [m] off the ideal plant the sensor is zeroed this far above the table, then the tool comes down
+APPROACH_GAP_M = 0.005  # [m] a guarded approach starts this far above the table
+APPROACH_SPEED_M_S = 0.02  # the force axis's velocity limit on the way down
+
+
+def press(tool: str = "peg", duration_s: float = 1.5, approach: bool = False) -> PressResult:
+    """Command 10 N along the table's normal: touching it at rest, or (`approach`) from 5 mm above it, the force
+    axis bringing the tool down at 20 mm/s (a guarded approach). Off the ideal plant the wrist sensor is zeroed
+    first, clear of the table (as a program's start does; its bias and an unmodelled payload would otherwise
+    be read as contact): 3 mm above it, then a straight move down onto the table (touching), or from 5 mm
+    (approach). Figures from the simulator's contact force; for the approach the settling is counted from the
+    first contact."""
+    ideal = current()[0].is_ideal
+    gap_m = APPROACH_GAP_M if approach else (0.0 if ideal else TARE_GAP_M)
+    arm, plant, tip = table_scene(tool, gap_m)
+    surface = tip - np.array([0.0, 0.0, gap_m])
     controller = OperationalSpaceController(arm, ControllerConfig())
+    state = None
+    if not ideal:  # hold, zero the sensor; with the table below, not touching it
+        state = run_two_rate(plant, controller, hold_here(arm, plant), 0.05, settle_s=SETTLE_S).state
+    if gap_m > 0 and not approach:  # down onto the table under position control, then at rest
+        start = Pose.from_matrix(arm.tool_pose(plant.q))
+        goal = Pose(tuple(surface), start.quat_wxyz)
+        down = StraightLine(start, goal, MotionLimits(0.01, 0.5))
+        table = down.tabulate(np.arange(0.0, down.duration_s, plant.timestep_s))
+        state = run_two_rate(plant, controller, table, down.duration_s + 0.3, state=state).state
+    compliance = press_compliance(surface)
+    if approach:
+        compliance = replace(compliance, velocity_limit=(0.05, 0.05, APPROACH_SPEED_M_S, 0.5, 0.5, 0.5))
+    state = controller.new_state(compliance, state)
     log = ForceLog(plant)
-    run_two_rate(plant, controller, hold_here(arm, plant), duration_s, compliance=press_compliance(tip), before_step=log)
+    run_two_rate(plant, controller, hold_here(arm, plant), duration_s, compliance=compliance, state=state, before_step=log)
     force = np.array(log.values[1:])  # value k is the force after tick k - 1
     t = np.arange(len(force)) * plant.timestep_s
-    outside = np.nonzero(np.abs(force - FORCE_N) > 0.02 * FORCE_N)[0]
+    since = t  # settling counted from the command, or from the first contact
+    if approach:
+        touched = np.nonzero(log.touching[1:])[0]
+        since = t - (t[touched[0]] if len(touched) else np.inf)
+    outside = np.nonzero((np.abs(force - FORCE_N) > 0.02 * FORCE_N) & (since >= 0))[0]
     return PressResult(
         steady_error_N=float(abs(force[t > duration_s - 0.3].mean() - FORCE_N)),
-        settling_s=float(t[outside[-1]] if len(outside) else 0.0),
+        settling_s=float(since[outside[-1]] if len(outside) else (0.0 if np.isfinite(since[0]) else np.inf)),
         overshoot=float(max(0.0, force.max() - FORCE_N) / FORCE_N),
     )
 

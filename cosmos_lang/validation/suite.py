@@ -18,7 +18,7 @@ from cosmos_lang.validation import force as F
 from cosmos_lang.validation import joint_limit_paths as JL
 from cosmos_lang.validation import robustness as RB
 from cosmos_lang.validation import singularities as S
-from cosmos_lang.validation.plant_choice import on_plant
+from cosmos_lang.validation.plant_choice import current, on_plant
 from cosmos_lang.validation.report import Measure, Report, Row
 
 # Thresholds of issue #3, in percent of the step (decoupling) and metres (singularities).
@@ -29,6 +29,21 @@ SINGULAR_TRACKING_M = 0.005
 TORQUE_STEP_RATIO = 0.05  # per servo tick, friction off: what a switching treatment exceeds (0.13-0.42 measured)
 # Issue #4: force control and obstacle avoidance.
 FORCE_STEADY_N, FORCE_SETTLING_S, FORCE_OVERSHOOT = 0.2, 0.5, 0.25
+# Issue #13: off the ideal plant, the decoupling and press rows are held to its bounds instead.
+REALISTIC_DECOUPLED = (3.0, 2.0)
+REALISTIC_PRESS = (0.3, 0.6, 0.25)  # mean force within, 2 % settling, overshoot
+
+
+def _off_ideal() -> bool:
+    return not current()[0].is_ideal
+
+
+def _decoupling_bounds(friction: bool) -> tuple[float, float]:
+    return REALISTIC_DECOUPLED if _off_ideal() else (DECOUPLED_FRICTION if friction else DECOUPLED_FREE)
+
+
+def _press_bounds() -> tuple[float, float, float]:
+    return REALISTIC_PRESS if _off_ideal() else (FORCE_STEADY_N, FORCE_SETTLING_S, FORCE_OVERSHOOT)
 SLIDE_RMS_N, SLIDE_LATERAL_M = 1.0, 0.002
 COMPLIANCE_YIELD_M, COMPLIANCE_HOLD_M, COMPLIANCE_HOLD_RAD = 0.05, 0.001, float(np.radians(0.5))
 SWITCH_STEP_RATIO = 0.05
@@ -52,8 +67,8 @@ def _step_row(section: str, claim: str, steps: D.StepSet, limits: tuple[float, f
 def decoupling_rows(configurations, defaults: dict[bool, D.StepSet]) -> list[Row]:
     note = f"{len(configurations)} configurations x 6 steps"
     return [
-        _step_row("decoupling", "OSC, friction off: follows the unit-mass response", defaults[False], DECOUPLED_FREE, note),
-        _step_row("decoupling", "OSC, friction on, compensation on", defaults[True], DECOUPLED_FRICTION, note),
+        _step_row("decoupling", "OSC, friction off: follows the unit-mass response", defaults[False], _decoupling_bounds(False), note),
+        _step_row("decoupling", "OSC, friction on, compensation on", defaults[True], _decoupling_bounds(True), note),
         Row(
             "decoupling",
             "static position error 1 s after a 5 cm step, friction on",
@@ -128,6 +143,7 @@ def singularity_rows(cases) -> list[Row]:
 
 def force_rows(quick: bool) -> list[Row]:
     rows = []
+    steady_N, settling_s, overshoot = _press_bounds()
     for tool in ("peg",) if quick else ("peg", "probe"):
         r = F.press(tool)
         rows.append(
@@ -135,13 +151,28 @@ def force_rows(quick: bool) -> list[Row]:
                 "force",
                 f"pressing a table with 10 N along its normal ({tool})",
                 (
-                    Measure("steady error", r.steady_error_N, "N", FORCE_STEADY_N),
-                    Measure("2% settling", r.settling_s, "s", FORCE_SETTLING_S),
-                    Measure("overshoot", 100 * r.overshoot, "%", 100 * FORCE_OVERSHOOT),
+                    Measure("steady error", r.steady_error_N, "N", steady_N),
+                    Measure("2% settling", r.settling_s, "s", settling_s),
+                    Measure("overshoot", 100 * r.overshoot, "%", 100 * overshoot),
                 ),
-                "contact force from the simulator; starts touching, at rest",
+                "contact force from the simulator; starts touching, at rest (off the ideal plant the sensor zeroed 3 mm "
+                "above the table first)",
             )
         )
+    a = F.press("peg", approach=True)
+    rows.append(
+        Row(
+            "force",
+            "pressing a table with 10 N from a guarded approach, 5 mm above it at 20 mm/s (peg)",
+            (
+                Measure("steady error", a.steady_error_N, "N", steady_N),
+                Measure("2% settling after contact", a.settling_s, "s", settling_s),
+                Measure("overshoot", 100 * a.overshoot, "%", 100 * overshoot),
+            ),
+            "contact force from the simulator; the force axis brings the tool down at its velocity limit (off the "
+            "ideal plant the sensor zeroed first)",
+        )
+    )
     s = F.slide("probe")
     rows.append(
         Row(
