@@ -32,8 +32,9 @@ def run_file(path, **options):
     """Compile and run a `.cos` file on the simulated PUMA; returns its `Recording`.
 
     Options: `record` (a path: the recording is also written there), `duration_limit_s`,
-    `realtime`, `plant` ("ideal", "realistic", a plant file's path, or a `PlantSpec`; docs/plant.md)
-    and `seed` (of the plant's random effects). The run's outcome is in `recording.meta["status"]` ("success", "failed",
+    `realtime`, `plant` ("ideal", "realistic", a plant file's path, or a `PlantSpec`; docs/plant.md),
+    `seed` (of the plant's random effects) and `observer_rad_s` (the controller's disturbance observer
+    at that bandwidth; off by default). The run's outcome is in `recording.meta["status"]` ("success", "failed",
     "interrupted") and `recording.meta["summary"]`. A program that does not compile raises
     `CompileError`; what happens on the robot never raises.
     """
@@ -45,7 +46,15 @@ def run_file(path, **options):
         from cosmos_lang.plant.plant_spec import PlantSpec, load_plant_spec
 
         options["plant_spec"] = plant if isinstance(plant, PlantSpec) else load_plant_spec(plant)
-    return run_plan(compile_(path), **options)[1]
+    plan = compile_(path)
+    observer = options.pop("observer_rad_s", None)
+    if observer is not None:
+        from dataclasses import replace
+
+        if not observer > 0:
+            raise ValueError(f"observer_rad_s must be a bandwidth > 0 rad/s, got {observer!r}")
+        plan = replace(plan, controller=replace(plan.controller, disturbance_observer_rad_s=float(observer)))
+    return run_plan(plan, **options)[1]
 
 
 def load_recording(path):

@@ -30,6 +30,22 @@ def add_plant_options(parser: argparse.ArgumentParser) -> None:
                         help="the seed of the plant's random effects (default: 0); the same seed gives the same run, bit for bit")
 
 
+def add_observer_option(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "--observer", metavar="RAD_S", type=float, default=None,
+        help="switch on the controller's disturbance observer at this bandwidth [rad/s] (off by default; 100 is a "
+        "good start; at most 0.3 / servo period is used): it cancels what the controller's model misses on a plant "
+        "that is not the model (docs/plant.md)",
+    )
+
+
+def observer_from_args(args: argparse.Namespace) -> float | None:
+    """--observer, checked: a bandwidth > 0 rad/s, or None."""
+    if args.observer is not None and not args.observer > 0:
+        raise ModelError(f"--observer must be a bandwidth > 0 rad/s, got {args.observer:g}", hint="for example --observer 100")
+    return args.observer
+
+
 def plant_from_args(args: argparse.Namespace):
     """(PlantSpec, seed) of --plant and --seed; a bad plant is a `ModelError` (file, key, hint)."""
     from cosmos_lang.plant.plant_spec import load_plant_spec

@@ -6,9 +6,11 @@ import argparse
 import json
 import sys
 import time
+from dataclasses import replace
 from pathlib import Path
 
-from cosmos_lang.cli.common import add_plant_options, console, input_problem, plant_from_args, say_if_compiling
+from cosmos_lang.cli.common import (add_observer_option, add_plant_options, console, input_problem, observer_from_args,
+                                   plant_from_args, say_if_compiling)
 from cosmos_lang.errors import CosmosError
 from cosmos_lang.recording.files import Existing, check_destination, write_atomically
 
@@ -55,6 +57,7 @@ def add_parser(commands) -> None:
     parser.add_argument("--duration-limit", metavar="S", type=float, default=600.0,
                         help="stop a run that has not ended after S seconds of simulated time (default: 600)")
     add_plant_options(parser)
+    add_observer_option(parser)
     parser.add_argument("-q", "--quiet", action="store_true", help="print only the outcome line (and errors)")
     parser.set_defaults(run=run)
 
@@ -82,6 +85,7 @@ def run(args: argparse.Namespace) -> int:
         return EXIT_USAGE
     try:
         plant_spec, seed = plant_from_args(args)
+        observer_rad_s = observer_from_args(args)
     except CosmosError as error:
         print(f"cosmos run: error: {error}", file=sys.stderr)
         return EXIT_USAGE
@@ -93,6 +97,8 @@ def run(args: argparse.Namespace) -> int:
     except CompileError as error:
         print(error.format(), file=sys.stderr)
         return EXIT_USAGE
+    if observer_rad_s is not None:
+        plan = replace(plan, controller=replace(plan.controller, disturbance_observer_rad_s=observer_rad_s))
     record = _check_destinations(args, program)  # before the run: a bad path is found now, not after it
     from cosmos_lang.runtime.api import run_plan  # MuJoCo, pinocchio, numba: the slow imports
     from cosmos_lang.runtime.outcome import RunStatus

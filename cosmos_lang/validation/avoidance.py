@@ -21,9 +21,9 @@ from cosmos_lang.plant import Plant, Scene
 from cosmos_lang.robot.puma560 import Puma560
 from cosmos_lang.runtime.obstacle_scene import scene_objects
 from cosmos_lang.runtime.two_rate import run_two_rate
-from cosmos_lang.setpoints import ControllerConfig, GoalAttraction
+from cosmos_lang.setpoints import GoalAttraction
 from cosmos_lang.setpoints.obstacles import Obstacle, Waypoints
-from cosmos_lang.validation.plant_choice import plant_of
+from cosmos_lang.validation.plant_choice import controller_config, plant_of
 
 TOOL = "peg"
 Q_START = np.radians([0, 45, -160, 0, 45, 0])
@@ -88,7 +88,7 @@ def reach(obstacle: Obstacle, avoid: bool) -> ReachResult:
     arm = Puma560(TOOL)
     plant = plant_of(Scene(tool=TOOL, objects=scene_objects([obstacle])))
     plant.reset(Q_START)
-    controller = OperationalSpaceController(arm, ControllerConfig())
+    controller = OperationalSpaceController(arm, controller_config())
     avoidance = Avoidance(arm, [obstacle] if avoid else [], controller.config)
     model = plant.model
     names = [mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_GEOM, g) or "" for g in range(model.ngeom)]
@@ -126,7 +126,7 @@ def joint_limit(avoid: bool = True) -> JointLimitResult:
     q0 = np.radians([140, 45, -160, 0, 45, 0])
     goal_q = np.radians([175, 45, -160, 0, 45, 0])
     plant.reset(q0)
-    controller = OperationalSpaceController(arm, ControllerConfig(joint_limit_avoidance=avoid))
+    controller = OperationalSpaceController(arm, controller_config(joint_limit_avoidance=avoid))
     avoidance = Avoidance(arm, [], controller.config)
     active = []
     run_two_rate(

@@ -20,8 +20,8 @@ from cosmos_lang.plant import Scene
 from cosmos_lang.robot.puma560 import Puma560
 from cosmos_lang.runtime.torque_loop import run_torque_law
 from cosmos_lang.runtime.two_rate import run_two_rate
-from cosmos_lang.setpoints import CartesianSample, ControllerConfig, TaskGains, TaskSpace
-from cosmos_lang.validation.plant_choice import current, plant_of
+from cosmos_lang.setpoints import CartesianSample, TaskGains, TaskSpace
+from cosmos_lang.validation.plant_choice import controller_config, current, plant_of
 from cosmos_lang.validation.step_response import StepDeviation, step_deviation, step_target
 
 TOOL = "peg"
@@ -85,7 +85,7 @@ def osc_steps(
     """
     arm = Puma560(TOOL)
     plant = plant_of(Scene(tool=TOOL, friction=friction))
-    config = ControllerConfig(
+    config = controller_config(
         task=task,
         gains=TaskGains((KP_1_S2,) * 6, (KV_1_S,) * 6),
         servo_rate_hz=servo_rate_hz,

@@ -20,9 +20,9 @@ from cosmos_lang.plant import Plant, Scene, SceneObject
 from cosmos_lang.robot.puma560 import Puma560
 from cosmos_lang.runtime.two_rate import run_two_rate
 from cosmos_lang.validation.decoupling import SETTLE_S
-from cosmos_lang.setpoints import CartesianSample, ControllerConfig, MotionLimits, StraightLine
+from cosmos_lang.setpoints import CartesianSample, MotionLimits, StraightLine
 from cosmos_lang.setpoints.compliance import Compliance
-from cosmos_lang.validation.plant_choice import current, plant_of
+from cosmos_lang.validation.plant_choice import controller_config, current, plant_of
 
 Q_DOWN = np.radians([0, 45, -180, 0, -45, 0])  # tool axis pointing straight down
 FORCE_N = 10.0
@@ -83,7 +83,7 @@ def press(tool: str = "peg", duration_s: float = 1.5, approach: bool = False) ->
     gap_m = APPROACH_GAP_M if approach else (0.0 if ideal else TARE_GAP_M)
     arm, plant, tip = table_scene(tool, gap_m)
     surface = tip - np.array([0.0, 0.0, gap_m])
-    controller = OperationalSpaceController(arm, ControllerConfig())
+    controller = OperationalSpaceController(arm, controller_config())
     state = None
     if not ideal:  # hold, zero the sensor; with the table below, not touching it
         state = run_two_rate(plant, controller, hold_here(arm, plant), 0.05, settle_s=SETTLE_S).state
@@ -124,7 +124,7 @@ class SlideResult:
 def slide(tool: str = "probe", distance_m: float = 0.10, speed_m_s: float = 0.05) -> SlideResult:
     """Press 10 N, then slide along world x at 5 cm/s while pressing."""
     arm, plant, tip = table_scene(tool)
-    controller = OperationalSpaceController(arm, ControllerConfig())
+    controller = OperationalSpaceController(arm, controller_config())
     compliance = press_compliance(tip)
     settle = run_two_rate(plant, controller, hold_here(arm, plant), 0.8, compliance=compliance)
     start = Pose.from_matrix(arm.tool_pose(plant.q))
@@ -160,7 +160,7 @@ def compliance_under_push(push_N: float = 5.0, damping_1_s: float = 3.0) -> Comp
     arm = Puma560("peg")
     plant = plant_of(Scene(tool="peg"))
     plant.reset(Q_DOWN)
-    controller = OperationalSpaceController(arm, ControllerConfig())
+    controller = OperationalSpaceController(arm, controller_config())
     T0 = arm.tool_pose(Q_DOWN)
     gains = controller.config.gains
     compliance = Compliance(
@@ -197,7 +197,7 @@ class SwitchResult:
 def switching(gap_m: float = 0.005) -> SwitchResult:
     """Free motion, then z force control into contact, then free motion again."""
     arm, plant, tip = table_scene("peg", gap_m)
-    controller = OperationalSpaceController(arm, ControllerConfig())
+    controller = OperationalSpaceController(arm, controller_config())
     contact = press_compliance(tip)
     free = Compliance(frame=contact.frame)  # the same frame, every axis position: how a compliance block ends
     traces, state = [], None

@@ -36,7 +36,7 @@ from cosmos_lang.robot.puma560 import Puma560
 from cosmos_lang.runtime import outcome as O
 from cosmos_lang.setpoints.motion import StraightLine
 from cosmos_lang.setpoints.task import ControllerConfig
-from cosmos_lang.validation.plant_choice import current
+from cosmos_lang.validation.plant_choice import current, observer_choice
 from cosmos_lang.validation.report import Measure, Row
 
 TOOL = "peg"
@@ -195,7 +195,10 @@ def run_on_the_arm(arm: Puma560, limits: PathLimits, motion: Motion) -> Run:
     from cosmos_lang.runtime.api import run_plan  # the runtime: only for the subset that runs
 
     spec, seed = current()
-    result, recording = run_plan(unchecked_line_plan(motion.q_start_rad, motion.goal), plant_spec=spec, seed=seed)
+    plan = unchecked_line_plan(motion.q_start_rad, motion.goal)
+    if observer_choice() is not None:
+        plan = dataclasses.replace(plan, controller=dataclasses.replace(plan.controller, disturbance_observer_rad_s=observer_choice()))
+    result, recording = run_plan(plan, plant_spec=spec, seed=seed)
     [segment] = result.segments
     q = recording.channels["q_rad"][recording.channels["instruction"] == 0]
     at_limit = segment.outcome == O.SegmentOutcome.NOT_REACHED and "at its limit" in segment.detail

@@ -381,14 +381,17 @@ def robustness_rows(quick: bool) -> list[Row]:
 
 
 def run_validation(quick: bool = False, progress: Callable[[str], None] | None = None,
-                   plant_spec: PlantSpec = IDEAL, seed: int = 0) -> Report:
+                   plant_spec: PlantSpec = IDEAL, seed: int = 0, observer_rad_s: float | None = None) -> Report:
     """Every experiment; `quick` uses 2 of the 8 configurations and one case per singularity.
 
-    `plant_spec`, `seed`: the plant every experiment runs on (docs/plant.md; default: the ideal one).
+    `plant_spec`, `seed`: the plant every experiment runs on (docs/plant.md; default: the ideal one);
+    `observer_rad_s`: the controller's disturbance observer on in every experiment (default: off).
     """
-    with on_plant(plant_spec, seed):
+    with on_plant(plant_spec, seed, observer_rad_s):
         report = _run(quick, progress)
     plant = plant_spec.name if plant_spec.is_ideal else f"{plant_spec.name}, seed {seed}"
+    if observer_rad_s is not None:
+        plant += f", observer {observer_rad_s:g} rad/s"
     return replace(report, plant=plant)
 
 

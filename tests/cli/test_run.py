@@ -270,3 +270,20 @@ def test_the_help_says_what_a_signal_does_and_that_recordings_are_never_replaced
     for words in ("130 interrupted (Ctrl-C, SIGTERM or SIGHUP", "recording is written", "--overwrite",
                   "never replaces another", "checked before the run"):
         assert words in out, words
+
+
+def test_a_bad_observer_bandwidth_is_a_usage_error(capsys):
+    code, _, err = run(capsys, "run", str(FIRST), "--observer", "-3")
+    assert code == 2
+    assert "--observer must be a bandwidth > 0 rad/s, got -3" in err and "hint: for example --observer 100" in err
+
+
+def test_the_observer_asked_for_runs_and_is_recorded(tmp_path):
+    """`run_file(observer_rad_s=...)` (and `cosmos run --observer`): the plan's controller has it, so the recording says so."""
+    import cosmos_lang
+
+    rec = cosmos_lang.run_file(FIRST, observer_rad_s=100)
+    assert rec.meta["status"] == "success"
+    assert rec.meta["plan"]["controller"]["disturbance_observer_rad_s"] == 100.0
+    with pytest.raises(ValueError, match="observer_rad_s must be a bandwidth > 0"):
+        cosmos_lang.run_file(FIRST, observer_rad_s=0)
