@@ -88,7 +88,7 @@ def test_the_console_script_is_installed():
 def test_validate_quick_prints_the_table_and_writes_json(capsys, tmp_path):
     path = tmp_path / "validate.json"
     code, out, _ = run(capsys, "validate", "--quick", "--json", str(path))
-    for text in ("decoupling", "baselines", "two-rate", "redundant", "singularities", "force", "obstacles", "contour", "corners", "stops", "joint limits"):
+    for text in ("decoupling", "baselines", "two-rate", "redundant", "singularities", "force", "obstacles", "contour", "corners", "stops", "joint limits", "robustness"):
         assert text in out, text
     report = json.loads(path.read_text())
     assert code == (0 if report["passed"] else 1)  # exit 1 when a claim fails

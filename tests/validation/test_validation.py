@@ -26,7 +26,7 @@ def quick():
 
 def test_quick_validation_holds(quick):
     sections = {row.section for row in quick.rows}
-    assert sections == {"decoupling", "baselines", "two-rate", "redundant", "singularities", "force", "obstacles", "distances"} | CONTINUOUS | {"joint limits"}
+    assert sections == {"decoupling", "baselines", "two-rate", "redundant", "singularities", "force", "obstacles", "distances"} | CONTINUOUS | {"joint limits", "robustness"}
     assert_all_rows_hold(quick, sections - CONTINUOUS)
 
 
