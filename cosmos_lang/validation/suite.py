@@ -375,7 +375,8 @@ def robustness_rows(quick: bool) -> list[Row]:
             "robustness", f"the controller's model off: {names[kind, sign]}", measures,
             f"bisection to {100 * tolerance:g} % on 0-{100 * RB.LIMIT:g} %, {m.evaluations} runs; press (peg) and "
             f"decoupling with friction ({len(configurations)} configuration{'s' if len(configurations) > 1 else ''} "
-            f"x 6 steps) within issue 13's bounds (3 % / 2 %; 0.3 N, 0.6 s, 25 %); the default controller",
+            f"x 6 steps) within issue 13's bounds (3 % / 2 %; 0.3 N, 0.6 s, 25 %); "
+            f"{'the observer at %g rad/s' % RB.observer_choice() if RB.observer_choice() is not None else 'no observer'}",
         ))
     return rows
 

@@ -46,3 +46,20 @@ def test_the_bisection_brackets_the_largest_error_that_holds(monkeypatch, bounda
     assert abs(m.failed.error) > boundary and abs(m.failed.error) - (abs(m.held.error) if m.held else 0.0) <= 0.01
     assert m.held is None if boundary < 0.5 / 64 else abs(m.held.error) <= boundary
     assert m.evaluations == len(tried)
+
+
+def test_the_margins_are_those_of_the_controller_chosen(monkeypatch):
+    """`cosmos validate --observer W` measures the margins with the observer on: each check's plant context
+    carries the observer along (it did not: the margins were always those of the controller without it)."""
+    from cosmos_lang.validation import decoupling as D
+    from cosmos_lang.validation.plant_choice import observer_choice, on_plant
+
+    seen = []
+    monkeypatch.setattr(D, "osc_steps", lambda *a, **k: seen.append(observer_choice()) or D.StepSet(()))
+    monkeypatch.setattr(RB.F, "press", lambda tool: PressResult(0.0, 0.0, 0.0))
+    monkeypatch.setattr(D.StepSet, "main", property(lambda self: 0.0))
+    monkeypatch.setattr(D.StepSet, "cross", property(lambda self: 0.0))
+    with on_plant(RB.plant_with_error("masses", 0.0), 0, observer_rad_s=100.0):
+        RB.check("masses", 0.1, [()])
+    RB.check("masses", 0.1, [()])
+    assert seen == [100.0, None]
