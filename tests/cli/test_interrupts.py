@@ -13,6 +13,19 @@ from cosmos_lang.cli.interrupts import Interrupted, interrupts
 
 @pytest.mark.parametrize("signum, name", [(signal.SIGINT, "Ctrl-C"), (signal.SIGTERM, "SIGTERM"), (signal.SIGHUP, "SIGHUP")])
 def test_each_stopping_signal_raises_interrupted_naming_it(signum, name):
+    # A signal inherited ignored (the suite run under nohup, or `&` in a shell) stays ignored inside
+    # `interrupts()` (the next test): give it Python's default first, as a terminal would, or the
+    # signal would be dropped and signal.pause() below would wait for ever.
+    inherited = signal.getsignal(signum)
+    if inherited is signal.SIG_IGN:
+        signal.signal(signum, signal.default_int_handler if signum == signal.SIGINT else signal.SIG_DFL)
+    try:
+        _raises_interrupted_naming_it(signum, name)
+    finally:
+        signal.signal(signum, inherited)
+
+
+def _raises_interrupted_naming_it(signum, name):
     before = signal.getsignal(signum)
     with interrupts() as received:
         with pytest.raises(Interrupted) as stop:
