@@ -18,7 +18,7 @@ from cosmos_lang.validation import force as F
 from cosmos_lang.validation import joint_limit_paths as JL
 from cosmos_lang.validation import robustness as RB
 from cosmos_lang.validation import singularities as S
-from cosmos_lang.validation.plant_choice import current, on_plant
+from cosmos_lang.validation.plant_choice import current, observer_choice, on_plant
 from cosmos_lang.validation.report import Measure, Report, Row
 
 # Thresholds of issue #3, in percent of the step (decoupling) and metres (singularities).
@@ -356,6 +356,7 @@ def robustness_rows(quick: bool) -> list[Row]:
     directions = (("masses", 1), ("friction", 1)) if quick else (("masses", 1), ("masses", -1), ("friction", 1), ("friction", -1))
     names = {("masses", 1): "heavier links (mass and inertia, all together)", ("masses", -1): "lighter links",
              ("friction", 1): "more joint friction (viscous and Coulomb, all joints)", ("friction", -1): "less joint friction"}
+    observer = observer_choice()
     rows = []
     for kind, sign in directions:
         m = RB.margin(kind, sign, configurations, tolerance)
@@ -376,7 +377,7 @@ def robustness_rows(quick: bool) -> list[Row]:
             f"bisection to {100 * tolerance:g} % on 0-{100 * RB.LIMIT:g} %, {m.evaluations} runs; press (peg) and "
             f"decoupling with friction ({len(configurations)} configuration{'s' if len(configurations) > 1 else ''} "
             f"x 6 steps) within issue 13's bounds (3 % / 2 %; 0.3 N, 0.6 s, 25 %); "
-            f"{'the observer at %g rad/s' % RB.observer_choice() if RB.observer_choice() is not None else 'no observer'}",
+            f"{'no observer' if observer is None else f'the observer at {observer:g} rad/s'}",
         ))
     return rows
 
