@@ -45,6 +45,7 @@ from cosmos_lang.control.kernel_layout import (
     P_RTF,
     P_TOOLCOM,
     P_TOOLMASS,
+    P_VLIMALPHA,
     P_VLIMGAIN,
     S_BIAS,
     S_FD,
@@ -52,6 +53,7 @@ from cosmos_lang.control.kernel_layout import (
     S_INT,
     S_SEL,
     S_CONTACT,
+    S_VLIM,
     SPACE,
     T_AINV,
     T_J,
@@ -347,28 +349,39 @@ def update_selection(compliance, state, params, weights):
 def force_commands(velocity_frame, sensed, weights, compliance, state, params, F_star_frame, F_force_frame):
     """Blend the motion command (in F_star_frame on entry) with the force axes' commands, in frame axes."""
     kp, ki, kvf, limit = compliance[C_FKP], compliance[C_FKI], compliance[C_FKV], compliance[C_FLIM]
-    k_lim, dt = params[P_VLIMGAIN], params[P_DT]
+    k_lim, dt, alpha = params[P_VLIMGAIN], params[P_DT], params[P_VLIMALPHA]
     for i in range(6):
         w = weights[i]
         v = velocity_frame[i]
         v_lim = compliance[C_VLIM + i]
-        excess = 0.0
-        if v_lim > 0.0:
-            if v > v_lim:
-                excess = v - v_lim
-            elif v < -v_lim:
-                excess = v + v_lim
-        damping = -kvf * v - k_lim * excess  # unit mass: through Lambda, like the motion command
-        F_star_frame[i] = w * F_star_frame[i] + (1.0 - w) * damping
+        # the limit watches the velocity through a low-pass (none at alpha = 1): rates estimated from
+        # encoder counts step by a count per tick, which is not motion (docs/controller.md)
+        v_seen = state[S_VLIM + i] + alpha * (v - state[S_VLIM + i])
+        state[S_VLIM + i] = v_seen
         if compliance[C_SEL + i] <= 0.0:  # a force axis: its desired wrench is in effect
             state[S_FD + i] = compliance[C_FD + i]
+        desired = state[S_FD + i]
+        touching = sensed[i] * desired > 0.0 and abs(sensed[i]) >= FREE_BELOW_N
+        # in contact this long, net of the ticks out of it (a chattering contact still counts up)
+        contact_s = state[S_CONTACT + i] + dt if touching else max(0.0, state[S_CONTACT + i] - dt)
+        # pushed back by a contact past its impact, the axis cannot run away: its velocity limit
+        # rests, so that estimated-rate noise (encoder counts while the tool stands on a surface) is
+        # not damped at k_lim (measured: 50-130 N m steps at the shoulder and 47 N spikes, program
+        # 07, realistic); it acts again the tick the contact is lost, and through an impact
+        excess = 0.0
+        if v_lim > 0.0 and not (touching and contact_s >= HELD_SHORT_S):
+            if v_seen > v_lim:
+                excess = v_seen - v_lim
+            elif v_seen < -v_lim:
+                excess = v_seen + v_lim
+        damping = -kvf * v - k_lim * excess  # unit mass: through Lambda, like the motion command
+        F_star_frame[i] = w * F_star_frame[i] + (1.0 - w) * damping
         if w >= 1.0:
             F_force_frame[i] = 0.0
             state[S_INT + i] = 0.0
             state[S_CONTACT + i] = 0.0
             continue
         # a force axis, or one blending back to position: the last desired wrench fades with (1 - w)
-        desired = state[S_FD + i]
         error = desired - sensed[i]
         integral = state[S_INT + i]
         # anti-windup: no integration while the axis runs away (contact lost) or while the force is
@@ -377,9 +390,6 @@ def force_commands(velocity_frame, sensed, weights, compliance, state, params, F
         # far: joints standing still in contact are held by their stiction, which takes up what the
         # loop adds
         near = abs(error) <= INTEGRATION_BAND * abs(desired) + 1.0
-        touching = sensed[i] * desired > 0.0 and abs(sensed[i]) >= FREE_BELOW_N
-        # in contact this long, net of the ticks out of it (a chattering contact still counts up)
-        contact_s = state[S_CONTACT + i] + dt if touching else max(0.0, state[S_CONTACT + i] - dt)
         state[S_CONTACT + i] = contact_s
         if excess == 0.0 and (near or contact_s >= HELD_SHORT_S):
             integral = min(limit, max(-limit, integral + ki * error * dt))

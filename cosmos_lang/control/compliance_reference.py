@@ -78,32 +78,35 @@ class ForceLoop:
     pi_limit: float
     velocity_limit_gain: float  # [1/s]
     dt: float  # [s]
+    velocity_limit_alpha: float = 1.0  # the limits watch the velocity through v_seen += alpha (v - v_seen)
 
 
 def force_commands(v_frame, sensed, w, F_motion, target, wrench_d, wrench_in_effect, integral, velocity_limit, loop: ForceLoop,
-                   in_contact_s=np.zeros(6)):
-    """(F*, Fa, desired wrench in effect, integral, time held short [s]), frame axes.
+                   in_contact_s=np.zeros(6), limit_velocity=None):
+    """(F*, Fa, desired wrench in effect, integral, time held short [s], the velocity the limits watch), frame axes.
 
     A force axis keeps damping ("maintaining the damping in both position and force control"),
-    stronger beyond its velocity limit (no run-away when contact is lost); its PI loop integrates
-    only near the target, or at any error once in contact for HELD_SHORT_S (stiction may hold it short),
-    and not while running away (anti-windup).
+    stronger beyond its velocity limit (no run-away when contact is lost) unless it is touching after
+    HELD_SHORT_S in contact; its PI loop integrates only near the target, or at any error once in
+    contact for HELD_SHORT_S (stiction may hold it short), and not while running away (anti-windup).
     """
-    limited = velocity_limit > 0.0
-    excess = np.where(limited, v_frame - np.clip(v_frame, -velocity_limit, velocity_limit), 0.0)
-    F_damping = -loop.kv * v_frame - loop.velocity_limit_gain * excess
-    F_star = w * F_motion + (1.0 - w) * F_damping
     wrench_in_effect = np.where(target <= 0.0, wrench_d, wrench_in_effect)  # fades with (1 - w) on the way back
-    error = wrench_in_effect - sensed
-    near_target = np.abs(error) <= INTEGRATION_BAND * np.abs(wrench_in_effect) + 1.0
     touching = (sensed * wrench_in_effect > 0.0) & (np.abs(sensed) >= FREE_BELOW_N)
     contact_s = np.where(touching, in_contact_s + loop.dt, np.maximum(0.0, in_contact_s - loop.dt))  # net time in contact
+    held = touching & (contact_s >= HELD_SHORT_S)  # pushed back by a contact past its impact: no run-away
+    limited = (velocity_limit > 0.0) & ~held
+    seen = v_frame if limit_velocity is None else limit_velocity + loop.velocity_limit_alpha * (v_frame - limit_velocity)
+    excess = np.where(limited, seen - np.clip(seen, -velocity_limit, velocity_limit), 0.0)
+    F_damping = -loop.kv * v_frame - loop.velocity_limit_gain * excess
+    F_star = w * F_motion + (1.0 - w) * F_damping
+    error = wrench_in_effect - sensed
+    near_target = np.abs(error) <= INTEGRATION_BAND * np.abs(wrench_in_effect) + 1.0
     near = (excess == 0.0) & (near_target | (contact_s >= HELD_SHORT_S))
     integral = np.where(near, np.clip(integral + loop.ki * error * loop.dt, -loop.pi_limit, loop.pi_limit), integral)
     correction = np.clip(loop.kp * error + integral, -loop.pi_limit, loop.pi_limit)
     position = w >= 1.0
     Fa = np.where(position, 0.0, (1.0 - w) * (wrench_in_effect + correction))
-    return F_star, Fa, wrench_in_effect, np.where(position, 0.0, integral), np.where(position, 0.0, contact_s)
+    return F_star, Fa, wrench_in_effect, np.where(position, 0.0, integral), np.where(position, 0.0, contact_s), seen
 
 
 def external_force_decoupling(wrench_world, w, Rc, stiffness, Lambda, enabled: bool) -> tuple[np.ndarray, np.ndarray]:

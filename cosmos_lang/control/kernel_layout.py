@@ -13,7 +13,8 @@ Python code builds the buffers with the offsets and the kernels read them.
   world translation axes).
 - params (PARAMS_SIZE), constant for a controller: gains, null space,
   friction model (with the Coulomb term's slew per tick), limits, task mode, servo period, the tool's inertial data
-  for weight compensation.
+  for weight compensation, the force axes' velocity-limit gain and the coefficient of the low-pass their limits
+  watch the velocity through.
 - row (ROW_SIZE), the motion setpoint of one tick: x_d (3), R_d (3x3),
   [v_d; w_d] (6), [a_d; alpha_d] (6), kind (track or attract), v_max, w_max.
 - compliance (COMPLIANCE_SIZE), constant within a segment: the compliance
@@ -29,7 +30,8 @@ Python code builds the buffers with the offsets and the kernels read them.
   and the last tick's torque before friction compensation (the Coulomb term's
   change per tick is limited by both) [N m]; per axis how long a force axis has
   been pushing against something (sensing at least 1 N in the sense of its
-  desired wrench), net of the ticks it has not [s].
+  desired wrench), net of the ticks it has not [s]; per axis the low-passed
+  velocity the force axes' limits watch (frame axes).
 - out (OUT_SIZE), one complete log line of a tick: tau, tau before
   saturation, error, F* (task coordinates), q, qd, tool position and
   rotation, sensed wrench (compliance frame), selection weights, obstacle
@@ -88,6 +90,7 @@ P_PTF = PARAMS.add("p_tool_flange", SPACE)
 P_GRAVITY = PARAMS.add("gravity", SPACE)
 P_VLIMGAIN = PARAMS.add("velocity_limit_gain")
 P_DECOUPLE = PARAMS.add("external_force_decoupling")
+P_VLIMALPHA = PARAMS.add("velocity_limit_alpha")  # the low-pass the velocity limits watch through (1: none)
 PARAMS_SIZE = PARAMS.size
 
 ROW = Layout("row")
@@ -129,6 +132,7 @@ S_FREE = STATE.add("free_for_s")
 S_TC = STATE.add("coulomb_in_effect", N_JOINTS)  # [N m]
 S_TAUPREV = STATE.add("tau_before_friction", N_JOINTS)  # [N m], the last tick's
 S_CONTACT = STATE.add("in_contact_for_s", TWIST)  # [s] per axis: a force axis pushing against something, net time
+S_VLIM = STATE.add("limit_velocity", TWIST)  # [m/s, rad/s] frame axes: the velocity the limits watch (low-passed)
 STATE_SIZE = STATE.size
 
 OUT = Layout("out")

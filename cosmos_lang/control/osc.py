@@ -124,6 +124,8 @@ class OperationalSpaceController:
         p[K.P_PTF : K.P_PTF + 3] = T_tool_flange[:3, 3]
         p[K.P_GRAVITY : K.P_GRAVITY + 3] = arm.params.gravity_m_s2
         p[K.P_VLIMGAIN] = VELOCITY_LIMIT_GAIN_1_S
+        f_lim = cfg.velocity_limit_filter_hz
+        p[K.P_VLIMALPHA] = 1.0 if f_lim is None else 1.0 - np.exp(-2.0 * np.pi * f_lim / cfg.servo_rate_hz)
         p[K.P_DECOUPLE] = 1.0 if cfg.external_force_decoupling else 0.0
         return p
 
@@ -221,7 +223,7 @@ class OperationalSpaceController:
         """
         state = np.zeros(K.STATE_SIZE)
         if previous is not None:
-            for start in (K.S_SEL, K.S_INT, K.S_BIAS, K.S_FD, K.S_CONTACT):
+            for start in (K.S_SEL, K.S_INT, K.S_BIAS, K.S_FD, K.S_CONTACT, K.S_VLIM):
                 state[start : start + 6] = previous[start : start + 6]
             state[K.S_FREE] = previous[K.S_FREE]
             for start in (K.S_TC, K.S_TAUPREV):

@@ -150,10 +150,11 @@ def servo_tick(q, qd, wrench_raw, row, compliance, state, obstacle_torque, terms
     tool = ToolWeight(P["tool_mass"], P["tool_com_flange"], P["R_tool_flange"], P["p_tool_flange"], P["gravity"])
     wrench_frame, wrench_world = sensed_wrench(wrench_raw, S["sensor_bias"], p, R, origin, Rc, tool)
     blend, w = blend_selection(S["selection_blend"], C["selection"], P["dt"], C["switch_time"])
-    loop = ForceLoop(C["force_kp"], C["force_ki"], C["force_kv"], C["pi_limit"], P["velocity_limit_gain"], P["dt"])
-    F_star, Fa, wrench_d, integral, in_contact = force_commands(
+    loop = ForceLoop(C["force_kp"], C["force_ki"], C["force_kv"], C["pi_limit"], P["velocity_limit_gain"], P["dt"],
+                     P["velocity_limit_alpha"])
+    F_star, Fa, wrench_d, integral, in_contact, limit_velocity = force_commands(
         v, wrench_frame, w, F_motion, C["selection"], C["wrench_d"], S["wrench_d_in_effect"], S["force_integral"],
-        C["velocity_limit"], loop, S["in_contact_for_s"],
+        C["velocity_limit"], loop, S["in_contact_for_s"], S["limit_velocity"],
     )  # fmt: skip
     enabled = P["external_force_decoupling"] != 0.0 and C["decouple_external"] != 0.0
     C_ext, expected = external_force_decoupling(wrench_world, w, Rc, C["kp"], T.Lambda, enabled)
@@ -194,5 +195,6 @@ def servo_tick(q, qd, wrench_raw, row, compliance, state, obstacle_torque, terms
         "selection_blend": blend, "force_integral": integral, "setpoint_offset": offset,
         "sensor_bias": S["sensor_bias"], "wrench_d_in_effect": wrench_d, "free_for_s": free_for_s,
         "coulomb_in_effect": coulomb, "tau_before_friction": tau_before_friction, "in_contact_for_s": in_contact,
+        "limit_velocity": limit_velocity,
     }  # fmt: skip
     return Tick(out, new_state, bool(np.any(np.abs(tau) > limit)))

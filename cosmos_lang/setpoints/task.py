@@ -94,10 +94,18 @@ class ControllerConfig:
     # On a plant without tachometers (docs/plant.md) the joint rates are estimated from the
     # encoder angles: a backward difference through a first-order low-pass at this cutoff.
     joint_rate_filter_hz: float = 100.0
+    # The force axes' velocity limits watch the velocity through a first-order low-pass at this
+    # cutoff (None: as it is). With rates from encoders a count is a step of the rate estimate
+    # (25-30 mm/s at the tool for one count of the shoulder), which the limit's strong damping
+    # would brake as if it were motion; 10 Hz keeps a count's step under a slow limit.
+    velocity_limit_filter_hz: float | None = None
     # An extended-state observer of the torque the model misses (control/disturbance_observer.py):
     # its bandwidth [rad/s] (None: off), and its bound as a fraction of each joint's torque limit.
     disturbance_observer_rad_s: float | None = None
     disturbance_limit_fraction: float = 0.3
+    # The model the controller runs on: the parameter file (False) or, before the task, the arm's
+    # friction and weight measured on the arm itself (runtime/identification.py, docs/plant.md).
+    identify_model: bool = False
     joint_velocity_limit_rad_s: float = 3.0  # above this, extra damping pulls the joint rate back
     # With the wrist sensor, external wrenches on position axes are made to act on each axis alone
     # (a push along x does not move z through the arm's inertia coupling); see docs/controller.md.
@@ -114,6 +122,8 @@ class ControllerConfig:
             raise ValueError("servo and parameter rates must be > 0")
         if self.parameter_rate_hz > self.servo_rate_hz:
             raise ValueError("the parameter-evaluation rate cannot exceed the servo rate")
+        if self.velocity_limit_filter_hz is not None and not self.velocity_limit_filter_hz > 0:
+            raise ValueError("the velocity limits' filter needs a cutoff > 0 Hz (None: unfiltered)")
         if self.coulomb_slew_1_s is not None and not self.coulomb_slew_1_s > 0:
             raise ValueError("the Coulomb term's slew must be > 0 (None: not limited)")
         if not 0 < self.singular_low_1_kg < self.singular_high_1_kg:

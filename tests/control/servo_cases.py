@@ -43,6 +43,7 @@ class Choices:
     decouple_here: bool = True  # the compliance's decouple_external
     fast: bool = False  # joint rates up to 4 rad/s, beyond the 3 rad/s limit
     obstacles: bool = False  # an obstacle torque
+    limit_filter: bool = False  # the velocity limits watch a low-passed velocity (ControllerConfig.velocity_limit_filter_hz)
 
 
 choices = st.builds(
@@ -61,16 +62,18 @@ choices = st.builds(
     decouple_here=st.booleans(),
     fast=st.booleans(),
     obstacles=st.booleans(),
+    limit_filter=st.booleans(),
 )
 seeds = st.integers(0, 2**32 - 1)
 
 
 @functools.lru_cache(maxsize=None)
-def controller(task: TaskSpace, friction: bool, decouple: bool, slew: bool = False) -> OperationalSpaceController:
+def controller(task: TaskSpace, friction: bool, decouple: bool, slew: bool = False,
+               limit_filter: bool = False) -> OperationalSpaceController:
     posture = NullSpaceGains(kv_1_s=10.0, kp_1_s2=20.0, q_posture_rad=tuple(np.radians([10, 40, -150, 5, 30, 0])))
     config = ControllerConfig(
         task=task, friction_compensation=friction, external_force_decoupling=decouple, null_space=posture,
-        coulomb_slew_1_s=5.0 if slew else None,
+        coulomb_slew_1_s=5.0 if slew else None, velocity_limit_filter_hz=10.0 if limit_filter else None,
     )  # fmt: skip
     return OperationalSpaceController(ARM, config)
 
@@ -98,7 +101,7 @@ def _rotation(rng, angle_max: float) -> np.ndarray:
 def make_tick(c: Choices, seed: int) -> TickInputs:
     """One tick's inputs; q_c anywhere within the joint limits (singular blends included)."""
     rng = np.random.default_rng(seed)
-    ctl = controller(c.task, c.friction, c.decouple, c.slew)
+    ctl = controller(c.task, c.friction, c.decouple, c.slew, c.limit_filter)
     q_c = rng.uniform(ARM.q_min, ARM.q_max)
     terms = ctl.evaluate_parameters(q_c)
     q = q_c + rng.uniform(-0.03, 0.03, 6)  # the estimator between two parameter evaluations
@@ -136,6 +139,7 @@ def make_tick(c: Choices, seed: int) -> TickInputs:
     state[K.S_BIAS : K.S_BIAS + 6] = rng.uniform(-0.5, 0.5, 6)
     state[K.S_FD : K.S_FD + 6] = rng.uniform(-10.0, 10.0, 6)
     state[K.S_FREE] = rng.uniform(0.0, 0.3)  # across both of the free-space ramps (0.1 s each)
+    state[K.S_VLIM : K.S_VLIM + 6] = rng.uniform(-0.6, 0.6, 6)
     coulomb_Nm = np.array([link.coulomb_Nm for link in ctl.arm.params.links])
     state[K.S_TC : K.S_TC + 6] = rng.uniform(-1.2, 1.2, 6) * coulomb_Nm  # settled, on its way, or beyond a new target
     state[K.S_TAUPREV : K.S_TAUPREV + 6] = rng.uniform(-30.0, 30.0, 6)  # the command moved a little or a lot since

@@ -163,12 +163,13 @@ def test_the_sensed_wrench_agrees_with_the_reference(attached, seed):
 
 
 @settings(max_examples=300, deadline=None)
-@given(st.tuples(*[st.booleans()] * 6), st.booleans(), st.integers(0, 2**32 - 1))
-def test_the_selection_blend_and_force_commands_agree_with_the_reference(force_axes, mid_blend, seed):
+@given(st.tuples(*[st.booleans()] * 6), st.booleans(), st.booleans(), st.integers(0, 2**32 - 1))
+def test_the_selection_blend_and_force_commands_agree_with_the_reference(force_axes, mid_blend, limit_filter, seed):
     rng = np.random.default_rng(seed)
-    ctl = controller(TaskSpace.POSE, False, True)
+    ctl = controller(TaskSpace.POSE, False, True, limit_filter=limit_filter)
     params = ctl.kernel_params
     assert params[K.P_DT] == DT
+    assert (params[K.P_VLIMALPHA] < 1.0) == limit_filter
     compliance = np.zeros(K.COMPLIANCE_SIZE)
     target = np.where(force_axes, 0.0, 1.0)
     compliance[K.C_SEL : K.C_SEL + 6] = target
@@ -180,6 +181,7 @@ def test_the_selection_blend_and_force_commands_agree_with_the_reference(force_a
     state[K.S_SEL : K.S_SEL + 6] = rng.uniform(0, 1, 6) if mid_blend else target
     state[K.S_INT : K.S_INT + 6], state[K.S_FD : K.S_FD + 6] = rng.uniform(-5, 5, 6), rng.uniform(-10, 10, 6)
     state[K.S_CONTACT : K.S_CONTACT + 6] = rng.choice([0.0, CK.HELD_SHORT_S - DT / 2, 1.0], 6)
+    state[K.S_VLIM : K.S_VLIM + 6] = rng.uniform(-0.6, 0.6, 6)
     before = K.STATE.unpack(state)
     v, F_motion = rng.uniform(-0.6, 0.6, 6), rng.uniform(-50, 50, 6)
     sensed = compliance[K.C_FD : K.C_FD + 6] + rng.uniform(-8, 8, 6)  # within the integration band or not
@@ -190,14 +192,16 @@ def test_the_selection_blend_and_force_commands_agree_with_the_reference(force_a
 
     C = K.COMPLIANCE.unpack(compliance)
     blend, w = ref.blend_selection(before["selection_blend"], target, DT, C["switch_time"])
-    loop = ref.ForceLoop(C["force_kp"], C["force_ki"], C["force_kv"], C["pi_limit"], float(params[K.P_VLIMGAIN]), DT)
+    loop = ref.ForceLoop(C["force_kp"], C["force_ki"], C["force_kv"], C["pi_limit"], float(params[K.P_VLIMGAIN]), DT,
+                         float(params[K.P_VLIMALPHA]))
     want = ref.force_commands(v, sensed, w, F_motion, target, C["wrench_d"], before["wrench_d_in_effect"], before["force_integral"], C["velocity_limit"], loop,
-                              before["in_contact_for_s"])
+                              before["in_contact_for_s"], before["limit_velocity"])
     after = K.STATE.unpack(state)
     close(after["selection_blend"], blend, "blend")
     close(weights, w, "weights")
-    got_all = (F_star, Fa, after["wrench_d_in_effect"], after["force_integral"], after["in_contact_for_s"])
-    for got, expected, name in zip(got_all, want, ("F*", "Fa", "F_d", "I", "held short")):
+    got_all = (F_star, Fa, after["wrench_d_in_effect"], after["force_integral"], after["in_contact_for_s"], after["limit_velocity"])
+    assert len(got_all) == len(want)
+    for got, expected, name in zip(got_all, want, ("F*", "Fa", "F_d", "I", "held short", "limit velocity")):
         close(got, expected, name)
 
 
@@ -214,8 +218,49 @@ def test_a_force_held_short_in_contact_is_integrated_after_a_while_and_one_in_fr
         sensed = np.array([0, 0, sensed_z, 0, 0, 0])
         contact = np.zeros(6)
         contact[2] = in_contact_s
-        _, _, _, integral, contact_after = ref.force_commands(
+        _, _, _, integral, contact_after, _ = ref.force_commands(
             np.zeros(6), sensed, w, np.zeros(6), w, wrench_d, wrench_d, np.zeros(6), velocity_limit, loop, contact
         )
         assert integral[2] == pytest.approx(30.0 * (10.0 - sensed_z) * DT if grows else 0.0, rel=1e-12), (sensed_z, in_contact_s)
         assert contact_after[2] == pytest.approx(in_contact_s + DT if sensed_z > 1.0 else max(0.0, in_contact_s - DT), rel=1e-12)
+
+
+def test_a_force_axis_standing_on_a_surface_past_its_impact_is_not_braked_by_its_velocity_limit():
+    """Beyond its 20 mm/s limit a force axis is braked at velocity_limit_gain, except while it is touching after
+    HELD_SHORT_S in contact (it cannot run away: the surface holds it; what the rates show is the encoders' counts);
+    it is braked again at the first tick it senses nothing, and through the impact itself."""
+    loop = ref.ForceLoop(kp=1.0, ki=30.0, kv=20.0, pi_limit=50.0, velocity_limit_gain=400.0, dt=DT)
+    w = np.array([1, 1, 0, 1, 1, 1.0])
+    wrench_d = np.array([0, 0, 10.0, 0, 0, 0])
+    v = np.array([0, 0, 0.05, 0, 0, 0])  # 30 mm/s over the limit
+    for sensed_z, in_contact_s, braked in ((10.0, 1.0, False), (10.0, 0.05, True), (0.0, 1.0, True), (-3.0, 1.0, True)):
+        contact = np.zeros(6)
+        contact[2] = in_contact_s
+        F_star, *_ = ref.force_commands(v, np.array([0, 0, sensed_z, 0, 0, 0]), w, np.zeros(6), w, wrench_d, wrench_d,
+                                        np.zeros(6), np.full(6, 0.02), loop, contact)
+        assert F_star[2] == pytest.approx(-20.0 * 0.05 - (400.0 * 0.03 if braked else 0.0), rel=1e-12), (sensed_z, in_contact_s)
+
+
+def test_a_filtered_velocity_limit_lets_one_encoder_count_pass_and_brakes_a_run_away():
+    """One count of 1e-4 rad at the shoulder (0.65 m lever) is a one-tick rate step of 65 mm/s at the tool: raw, it
+    is 45 mm/s over a 20 mm/s limit; through 10 Hz (alpha = 1 - exp(-2 pi 10 dt)) it is seen as alpha times it,
+    under the limit. A steady 50 mm/s is seen at 50 mm/s within 0.1 s (1 - e^-6.3 of it) and braked."""
+    alpha = 1.0 - np.exp(-2.0 * np.pi * 10.0 * DT)
+    loop = ref.ForceLoop(kp=1.0, ki=30.0, kv=20.0, pi_limit=50.0, velocity_limit_gain=400.0, dt=DT, velocity_limit_alpha=alpha)
+    w = np.array([1, 1, 0, 1, 1, 1.0])
+    wrench_d = np.array([0, 0, 10.0, 0, 0, 0])
+    limit = np.full(6, 0.02)
+
+    def tick(v_z, seen):
+        F_star, *_, seen = ref.force_commands(np.array([0, 0, v_z, 0, 0, 0]), np.zeros(6), w, np.zeros(6), w, wrench_d,
+                                              wrench_d, np.zeros(6), limit, loop, np.zeros(6), seen)
+        return F_star[2], seen
+
+    F_z, seen = tick(0.065, np.zeros(6))
+    assert seen[2] == pytest.approx(alpha * 0.065, rel=1e-12) and seen[2] < 0.02
+    assert F_z == pytest.approx(-20.0 * 0.065, rel=1e-12)  # damping only
+    seen = np.zeros(6)
+    for _ in range(100):
+        F_z, seen = tick(0.05, seen)
+    assert seen[2] == pytest.approx(0.05 * (1.0 - (1.0 - alpha) ** 100), rel=1e-12)
+    assert F_z == pytest.approx(-20.0 * 0.05 - 400.0 * (seen[2] - 0.02), rel=1e-12)

@@ -65,10 +65,10 @@ def test_every_offset_constant_is_the_offset_of_its_own_block(module, prefix, la
 def test_the_exchanged_buffers_hold_what_their_docstring_says():
     """The totals from the named sizes (n joints, m = 6 task rows at most, 3-space, 6-vectors)."""
     assert K.TERMS_SIZE == TWIST * n + n * m + n * n * n + n + n * n + n * n + n + 2 * SPACE + n + SPACE + SPACE * SPACE + SPACE * n * n + m * m
-    assert K.PARAMS_SIZE == 3 * m + 2 + 5 * n + 2 + 4 + 2 + SPACE + SPACE * SPACE + SPACE + SPACE + 2
+    assert K.PARAMS_SIZE == 3 * m + 2 + 5 * n + 2 + 4 + 2 + SPACE + SPACE * SPACE + SPACE + SPACE + 3
     assert K.ROW_SIZE == SPACE + SPACE * SPACE + 2 * TWIST + 3
     assert K.COMPLIANCE_SIZE == SPACE + SPACE * SPACE + 1 + 6 * TWIST + 6
-    assert K.STATE_SIZE == 5 * TWIST + 1 + 2 * K.N_JOINTS + TWIST
+    assert K.STATE_SIZE == 5 * TWIST + 1 + 2 * K.N_JOINTS + 2 * TWIST
     assert K.OUT_SIZE == 5 * n + TWIST + m + SPACE + SPACE * SPACE + 3 * TWIST
     assert A.PAIR_SIZE == 6 + n + 2 * SPACE
 
@@ -76,8 +76,9 @@ def test_the_exchanged_buffers_hold_what_their_docstring_says():
 @pytest.mark.skipif(K.N_JOINTS != 6, reason="the PUMA 560's sizes")
 def test_the_puma_layout_is_the_one_the_offsets_were_typed_for():
     """For n = 6 the allocator reproduces the hand-typed layout it replaced, offset for offset, with the Coulomb slew
-    (6 params) and its state (12) added, and the force axes' time in contact (6 state, at the end)."""
-    assert (K.TERMS_SIZE, K.PARAMS_SIZE, K.ROW_SIZE, K.COMPLIANCE_SIZE, K.STATE_SIZE, K.OUT_SIZE) == (540, 78, 27, 55, 49, 72)
+    (6 params) and its state (12) added, and the force axes' time in contact and the velocity their limits watch (12
+    state, at the end; 1 param, the limits' filter)."""
+    assert (K.TERMS_SIZE, K.PARAMS_SIZE, K.ROW_SIZE, K.COMPLIANCE_SIZE, K.STATE_SIZE, K.OUT_SIZE) == (540, 79, 27, 55, 55, 72)
     assert (K.T_Q, K.T_H, K.T_LAM, K.P_TAULIM, K.P_DECOUPLE, K.C_VLIM, K.O_WRENCH_WORLD) == (72, 396, 504, 46, 77, 43, 66)
     assert (SO3.ESTIMATE_SIZE, CK.SENSE_SIZE, CK.EXTERNAL_SIZE, CK.FORCE_AXES_SIZE) == (18, 24, 66, 138)
 
