@@ -33,27 +33,27 @@ def run_file(path, **options):
 
     Options: `record` (a path: the recording is also written there), `duration_limit_s`,
     `realtime`, `plant` ("ideal", "realistic", a plant file's path, or a `PlantSpec`; docs/plant.md),
-    `seed` (of the plant's random effects) and `observer_rad_s` (the controller's disturbance observer
-    at that bandwidth; off by default). The run's outcome is in `recording.meta["status"]` ("success", "failed",
-    "interrupted") and `recording.meta["summary"]`. A program that does not compile raises
-    `CompileError`; what happens on the robot never raises.
+    `seed` (of the plant's random effects), `model` ("nominal", "identified": the arm's friction and
+    weight measured before the task) and `observer_rad_s` (the controller's disturbance observer at that
+    bandwidth, or None: off); both default to "auto": off the ideal plant the identified model and the
+    observer at 100 rad/s, on it the paper's controller (docs/plant.md). The run's outcome is in
+    `recording.meta["status"]` ("success", "failed", "interrupted") and `recording.meta["summary"]`. A
+    program that does not compile raises `CompileError`, a bad option `ModelError`; what happens on the
+    robot never raises.
     """
+    from dataclasses import replace
+
     from cosmos_lang.lang.api import compile_file as compile_
+    from cosmos_lang.plant.plant_spec import IDEAL, PlantSpec, load_plant_spec
     from cosmos_lang.runtime.api import run_plan
+    from cosmos_lang.runtime.controller_choice import AUTO, choose
 
     plant = options.pop("plant", None)
-    if plant is not None:
-        from cosmos_lang.plant.plant_spec import PlantSpec, load_plant_spec
-
-        options["plant_spec"] = plant if isinstance(plant, PlantSpec) else load_plant_spec(plant)
+    spec = IDEAL if plant is None else plant if isinstance(plant, PlantSpec) else load_plant_spec(plant)
+    options["plant_spec"] = spec
+    model, observer = options.pop("model", AUTO), options.pop("observer_rad_s", AUTO)
     plan = compile_(path)
-    observer = options.pop("observer_rad_s", None)
-    if observer is not None:
-        from dataclasses import replace
-
-        if not observer > 0:
-            raise ValueError(f"observer_rad_s must be a bandwidth > 0 rad/s, got {observer!r}")
-        plan = replace(plan, controller=replace(plan.controller, disturbance_observer_rad_s=float(observer)))
+    plan = replace(plan, controller=choose(plan.controller, spec, model=model, observer_rad_s=observer))
     return run_plan(plan, **options)[1]
 
 

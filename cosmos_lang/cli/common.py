@@ -30,20 +30,32 @@ def add_plant_options(parser: argparse.ArgumentParser) -> None:
                         help="the seed of the plant's random effects (default: 0); the same seed gives the same run, bit for bit")
 
 
-def add_observer_option(parser: argparse.ArgumentParser) -> None:
+def add_controller_options(parser: argparse.ArgumentParser) -> None:
+    """--model and --observer: what the controller adds off the ideal plant (runtime/controller_choice.py)."""
     parser.add_argument(
-        "--observer", metavar="RAD_S", type=float, default=None,
-        help="switch on the controller's disturbance observer at this bandwidth [rad/s] (off by default; 100 is a "
-        "good start; at most 0.3 / servo period is used): it cancels what the controller's model misses on a plant "
-        "that is not the model (docs/plant.md)",
+        "--model", metavar="MODEL", default="auto",
+        help="the controller's model: identified (the arm's joint friction and weight measured first, in a few "
+        "seconds of slow passes in a clear workspace) or nominal (the parameter file as it is); default: "
+        "identified off the ideal plant, nominal on it (docs/plant.md)",
+    )
+    parser.add_argument(
+        "--observer", metavar="RAD_S", default="auto",
+        help="the controller's disturbance observer at this bandwidth [rad/s], or off: it cancels the torque the "
+        "model misses; default: 100 off the ideal plant, off on it (at most 0.3 / servo period is used; docs/plant.md)",
     )
 
 
-def observer_from_args(args: argparse.Namespace) -> float | None:
-    """--observer, checked: a bandwidth > 0 rad/s, or None."""
-    if args.observer is not None and not args.observer > 0:
-        raise ModelError(f"--observer must be a bandwidth > 0 rad/s, got {args.observer:g}", hint="for example --observer 100")
-    return args.observer
+def controller_from_args(args: argparse.Namespace):
+    """(model, observer) of --model and --observer, checked (`runtime.controller_choice`); bad values are a `ModelError`."""
+    from cosmos_lang.runtime.controller_choice import model_source, observer_bandwidth
+
+    checked = []
+    for option, value, check in (("--model", args.model, model_source), ("--observer", args.observer, observer_bandwidth)):
+        try:
+            checked.append(check(value))
+        except ModelError as error:
+            raise ModelError(f"{option}: {error.message}", hint=error.hint) from None
+    return tuple(checked)
 
 
 def plant_from_args(args: argparse.Namespace):
@@ -103,6 +115,16 @@ def say_if_compiling(command: str) -> None:
     """Before the controller's first use: say on stderr that it will compile first, if it will."""
     if kernels_compiled() is False:
         print(f"cosmos {command}: {COMPILING}...", file=sys.stderr, flush=True)
+
+
+CALIBRATING = ("calibrating the arm first (--model identified): its joints' friction and its weight, from slow passes "
+               "at 5 poses in a clear workspace, about 33 s of simulated time")
+
+
+def say_if_calibrating(command: str, config) -> None:
+    """Before a run whose controller identifies its model: say so on stderr (it takes a few seconds)."""
+    if config.identify_model:
+        print(f"cosmos {command}: {CALIBRATING}...", file=sys.stderr, flush=True)
 
 
 def input_problem(path: str | Path) -> str | None:

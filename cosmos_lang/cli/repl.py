@@ -5,7 +5,8 @@ from __future__ import annotations
 import argparse
 import sys
 
-from cosmos_lang.cli.common import add_plant_options, plant_from_args, say_if_compiling
+from cosmos_lang.cli.common import (CALIBRATING, add_controller_options, add_plant_options, controller_from_args, plant_from_args,
+                                   say_if_compiling)
 from cosmos_lang.cli.debug import debug_requested
 from cosmos_lang.errors import CosmosError
 
@@ -53,6 +54,7 @@ def add_parser(commands) -> None:
     parser.add_argument("--keep-going", action="store_true",
                         help="when stdin is not a terminal: run every input even after an error (the exit code still says)")
     add_plant_options(parser)
+    add_controller_options(parser)
     parser.set_defaults(run=run)
 
 
@@ -85,12 +87,15 @@ def run(args) -> int:
         return 2
     try:
         plant_spec, seed = plant_from_args(args)
+        model, observer_rad_s = controller_from_args(args)
     except CosmosError as error:
         print(f"cosmos repl: error: {error}", file=sys.stderr)
         return 2
     say_if_compiling("repl")
+    if model != "nominal" and not plant_spec.is_ideal or model == "identified":
+        print(f"cosmos repl: {CALIBRATING}...", file=sys.stderr, flush=True)
     try:
-        session = ReplSession(args.file, speed=speed, plant_spec=plant_spec, seed=seed)
+        session = ReplSession(args.file, speed=speed, plant_spec=plant_spec, seed=seed, model=model, observer_rad_s=observer_rad_s)
     except CompileError as error:
         print(error.format(), file=sys.stderr)
         return 2

@@ -9,8 +9,8 @@ import time
 from dataclasses import replace
 from pathlib import Path
 
-from cosmos_lang.cli.common import (add_observer_option, add_plant_options, console, input_problem, observer_from_args,
-                                   plant_from_args, say_if_compiling)
+from cosmos_lang.cli.common import (add_controller_options, add_plant_options, console, controller_from_args, input_problem,
+                                   plant_from_args, say_if_calibrating, say_if_compiling)
 from cosmos_lang.errors import CosmosError
 from cosmos_lang.recording.files import Existing, check_destination, write_atomically
 
@@ -57,7 +57,7 @@ def add_parser(commands) -> None:
     parser.add_argument("--duration-limit", metavar="S", type=float, default=600.0,
                         help="stop a run that has not ended after S seconds of simulated time (default: 600)")
     add_plant_options(parser)
-    add_observer_option(parser)
+    add_controller_options(parser)
     parser.add_argument("-q", "--quiet", action="store_true", help="print only the outcome line (and errors)")
     parser.set_defaults(run=run)
 
@@ -85,7 +85,7 @@ def run(args: argparse.Namespace) -> int:
         return EXIT_USAGE
     try:
         plant_spec, seed = plant_from_args(args)
-        observer_rad_s = observer_from_args(args)
+        model, observer_rad_s = controller_from_args(args)
     except CosmosError as error:
         print(f"cosmos run: error: {error}", file=sys.stderr)
         return EXIT_USAGE
@@ -97,8 +97,9 @@ def run(args: argparse.Namespace) -> int:
     except CompileError as error:
         print(error.format(), file=sys.stderr)
         return EXIT_USAGE
-    if observer_rad_s is not None:
-        plan = replace(plan, controller=replace(plan.controller, disturbance_observer_rad_s=observer_rad_s))
+    from cosmos_lang.runtime.controller_choice import choose
+
+    plan = replace(plan, controller=choose(plan.controller, plant_spec, model=model, observer_rad_s=observer_rad_s))
     record = _check_destinations(args, program)  # before the run: a bad path is found now, not after it
     from cosmos_lang.runtime.api import run_plan  # MuJoCo, pinocchio, numba: the slow imports
     from cosmos_lang.runtime.outcome import RunStatus
@@ -106,6 +107,7 @@ def run(args: argparse.Namespace) -> int:
     out = console()
     if not args.quiet:
         say_if_compiling("run")
+        say_if_calibrating("run", plan.controller)
     view = _live_view(plan, out) if args.viz else None
     try:  # from here on the view's server is closed however the run ends (a signal too)
         if view is not None:
@@ -122,7 +124,7 @@ def run(args: argparse.Namespace) -> int:
     finally:
         if view is not None:
             view.close()
-    _report(args, program, result, record, view, out)
+    _report(args, program, result, record, view, out, plan)
     written = _write_outputs(args, result, recording, out)
     if not written:
         return EXIT_USAGE
@@ -147,7 +149,7 @@ def _check_destinations(args: argparse.Namespace, program: Path) -> Path | None:
     return record
 
 
-def _report(args, program: Path, result, record: Path | None, view, out) -> None:
+def _report(args, program: Path, result, record: Path | None, view, out, plan) -> None:
     from cosmos_lang.cli.debug import debug_requested
     from cosmos_lang.cli.summary import render_summary
     from cosmos_lang.runtime.outcome import RunStatus, outcome_line
@@ -156,8 +158,10 @@ def _report(args, program: Path, result, record: Path | None, view, out) -> None
         out.print(render_summary(result))
     status = {RunStatus.SUCCESS: "ok", RunStatus.FAILED: "FAILED", RunStatus.INTERRUPTED: "INTERRUPTED"}[result.status]
     if args.plant != "ideal" and not args.quiet:
-        out.print(f"plant: {args.plant}, seed {args.seed} (cosmos run --plant {args.plant} --seed {args.seed} runs it again, bit for bit)",
-                  soft_wrap=True)
+        from cosmos_lang.runtime.controller_choice import describe
+
+        out.print(f"plant: {args.plant}, seed {args.seed} (cosmos run --plant {args.plant} --seed {args.seed} runs it again, bit for bit); "
+                  f"controller: {describe(plan.controller)}", soft_wrap=True)
     message = outcome_line(result, debug_requested(args), lambda text: print(text, file=sys.stderr))
     out.print(f"{program}: {status}: {message}", soft_wrap=True)
     if result.recording_path:

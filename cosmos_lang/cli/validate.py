@@ -8,7 +8,7 @@ from pathlib import Path
 
 from rich.table import Table
 
-from cosmos_lang.cli.common import add_observer_option, add_plant_options, console, observer_from_args, plant_from_args, say_if_compiling
+from cosmos_lang.cli.common import add_controller_options, add_plant_options, console, controller_from_args, plant_from_args, say_if_compiling
 from cosmos_lang.errors import CosmosError
 from cosmos_lang.wording import counted
 
@@ -28,10 +28,11 @@ def add_parser(commands) -> None:
     parser.add_argument("--markdown", metavar="FILE", help="also write the table as Markdown (for docs/controller.md)")
     parser.add_argument("--quick", action="store_true", help="2 configurations and 3 singular cases instead of 8 and 9 (what pytest runs)")
     add_plant_options(parser)
-    add_observer_option(parser)
+    add_controller_options(parser)
     parser.add_argument(
         "--beside", metavar="PLANT",
-        help="also run every experiment on PLANT (ideal, realistic or a plant file; the same seed and --observer) and "
+        help="also run every experiment on PLANT (ideal, realistic or a plant file; the same seed, --model and "
+        "--observer, whose defaults are PLANT's own) and "
         "write its figures beside the first plant's in the --markdown table (issue 13's side-by-side, docs/controller.md)",
     )
     parser.set_defaults(run=run)
@@ -60,7 +61,7 @@ def run(args: argparse.Namespace) -> int:
     out = console()
     try:
         plant_spec, seed = plant_from_args(args)
-        observer_rad_s = observer_from_args(args)
+        model, observer_rad_s = controller_from_args(args)
         beside_spec = load_plant_spec(args.beside) if args.beside else None
     except CosmosError as error:
         print(f"cosmos validate: error: {error}", file=sys.stderr)
@@ -70,9 +71,11 @@ def run(args: argparse.Namespace) -> int:
         print("  hint: add --markdown FILE", file=sys.stderr)
         return 2
     say_if_compiling("validate")
+    if model == "identified" or (model == "auto" and not plant_spec.is_ideal):
+        out.print("the controller's model is identified on each arm before its experiments (--model identified)")
     out.print("running the experiments..." + ("" if plant_spec.is_ideal else f" (plant: {plant_spec.name}, seed {seed})"))
     report = run_validation(quick=args.quick, progress=lambda name: out.print(f"  {name}"), plant_spec=plant_spec, seed=seed,
-                            observer_rad_s=observer_rad_s)
+                            observer_rad_s=observer_rad_s, model=model)
     out.print(render(report))
     failed = [row for row in report.rows if row.passed is False]
     held = len(report.rows) - len(failed)
@@ -84,7 +87,7 @@ def run(args: argparse.Namespace) -> int:
     if beside_spec is not None:
         out.print(f"running the experiments again beside it (plant: {beside_spec.name})...")
         beside = run_validation(quick=args.quick, progress=lambda name: out.print(f"  {name}"), plant_spec=beside_spec, seed=seed,
-                                observer_rad_s=observer_rad_s)
+                                observer_rad_s=observer_rad_s, model=model)
         held_beside = sum(row.passed is not False for row in beside.rows)
         out.print(f"beside it, on {beside.plant}: {held_beside} of {counted(len(beside.rows), 'row')} {'holds' if held_beside == 1 else 'hold'}")
         markdown = side_by_side_markdown(report, beside)

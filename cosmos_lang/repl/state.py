@@ -73,7 +73,7 @@ class ReplSession:
     """The session: `execute(text)` compiles and runs an input; the monitor commands act on it."""
 
     def __init__(self, file: str | Path | None = None, *, observers=(), speed: float | None = None,
-                 plant_spec: PlantSpec = IDEAL, seed: int = 0):
+                 plant_spec: PlantSpec = IDEAL, seed: int = 0, model="auto", observer_rad_s="auto"):
         self.program = SessionProgram()
         self.started = time.strftime("%Y-%m-%d %H:%M:%S")  # names the session in what it saves
         self.entries: list[Entry] = []
@@ -92,7 +92,7 @@ class ReplSession:
         q = start_q if start_q is not None else _default_start()
         compiled = self.program.compile("", q)
         self._keep(compiled, None)
-        self.arm = ArmSession(compiled.plan, plant_spec=plant_spec, seed=seed)
+        self.arm = ArmSession(compiled.plan, plant_spec=plant_spec, seed=seed, model=model, observer_rad_s=observer_rad_s)
         self._plan = compiled.plan
 
     def refresh_view(self, plan=None) -> None:

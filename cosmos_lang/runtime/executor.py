@@ -266,6 +266,8 @@ class Executor:
             wrist = setup.interface.wrist if setup.interface is not None else None
             if wrist is not None:
                 meta["wrist_sensor_bias"] = [float(b) for b in wrist.bias]
+        if setup.identification is not None:  # what the controller's calibration measured (its model)
+            meta["identified"] = setup.identification.to_dict()
         return meta
 
 

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import dataclasses
 import json
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -22,6 +22,7 @@ from cosmos_lang.recording.meta import RecordingMeta
 from cosmos_lang.recording.recording import CHANNELS, Recording
 from cosmos_lang.robot.params import ArmParams
 from cosmos_lang.runtime.build import Setup, build
+from cosmos_lang.runtime.controller_choice import AUTO, choose
 from cosmos_lang.runtime.executor import DEFAULT_DURATION_LIMIT_S, Executor
 from cosmos_lang.runtime.outcome import RunResult, RunStatus
 
@@ -53,8 +54,10 @@ class Piece:
 class ArmSession:
     """The arm of an interactive session, starting at `plan.start_q_rad` in `plan`'s scene."""
 
-    def __init__(self, plan: Plan, params: ArmParams | None = None, plant_spec: PlantSpec = IDEAL, seed: int = 0):
+    def __init__(self, plan: Plan, params: ArmParams | None = None, plant_spec: PlantSpec = IDEAL, seed: int = 0,
+                 model=AUTO, observer_rad_s=AUTO):
         self.params, self.plant_spec, self.seed = params, plant_spec, seed
+        self.model, self.observer_rad_s = model, observer_rad_s  # the controller's (runtime/controller_choice.py)
         self.start_q_rad = tuple(plan.start_q_rad)
         self.t_s = 0.0  # [s] the session's task time: where the next run's clock starts
         self.settled = False  # the first run holds the start and zeroes the wrist sensor
@@ -65,7 +68,8 @@ class ArmSession:
         self.flags: dict[str, bool] = {}  # the labels of `until ... as NAME` that runs have set (or cleared)
 
     def _build(self, plan: Plan, q_rad) -> Setup:
-        setup = build(plan, self.params, self.plant_spec, self.seed)
+        controller = choose(plan.controller, self.plant_spec, model=self.model, observer_rad_s=self.observer_rad_s)
+        setup = build(replace(plan, controller=controller), self.params, self.plant_spec, self.seed)
         setup.plant.reset(q=np.array(q_rad))
         return setup
 

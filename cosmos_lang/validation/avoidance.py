@@ -23,7 +23,7 @@ from cosmos_lang.runtime.obstacle_scene import scene_objects
 from cosmos_lang.runtime.two_rate import run_two_rate
 from cosmos_lang.setpoints import GoalAttraction
 from cosmos_lang.setpoints.obstacles import Obstacle, Waypoints
-from cosmos_lang.validation.plant_choice import controller_config, plant_of
+from cosmos_lang.validation.plant_choice import controller_arm, controller_config, plant_of
 
 TOOL = "peg"
 Q_START = np.radians([0, 45, -160, 0, 45, 0])
@@ -85,7 +85,7 @@ def _arm_obstacle_distance(plant: Plant, arm_geoms: list[int], obstacle_geoms: l
 
 
 def reach(obstacle: Obstacle, avoid: bool) -> ReachResult:
-    arm = Puma560(TOOL)
+    arm = controller_arm(TOOL)
     plant = plant_of(Scene(tool=TOOL, objects=scene_objects([obstacle])))
     plant.reset(Q_START)
     controller = OperationalSpaceController(arm, controller_config())
@@ -121,7 +121,7 @@ class JointLimitResult:
 
 def joint_limit(avoid: bool = True) -> JointLimitResult:
     """A goal that needs joint 1 at 175 deg (its limit is 160): the arm stops short of the limit."""
-    arm = Puma560(TOOL)
+    arm = controller_arm(TOOL)
     plant = plant_of(Scene(tool=TOOL))
     q0 = np.radians([140, 45, -160, 0, 45, 0])
     goal_q = np.radians([175, 45, -160, 0, 45, 0])

@@ -19,7 +19,7 @@ from cosmos_lang.plant.plant import Plant
 from cosmos_lang.robot.puma560 import Puma560
 from cosmos_lang.runtime.build import build
 from cosmos_lang.runtime.executor import Executor
-from cosmos_lang.validation.plant_choice import current, observer_choice
+from cosmos_lang.validation.plant_choice import current, plan_controller
 
 TABLE = """tool probe
 start at qdown
@@ -86,8 +86,7 @@ def run_program(text: str, fixture: str | None = None, joint_friction: bool = Tr
     plan = compile_source(text, "validation.cos")
     if coulomb_slew_1_s is not None:
         plan = replace(plan, controller=replace(plan.controller, coulomb_slew_1_s=coulomb_slew_1_s))
-    if observer_choice() is not None:
-        plan = replace(plan, controller=replace(plan.controller, disturbance_observer_rad_s=observer_choice()))
+    plan = replace(plan, controller=plan_controller(plan.controller))
     log = ContactLog(fixture) if fixture else None
     setup = None if joint_friction else without_joint_friction(plan)
     spec, seed = current()

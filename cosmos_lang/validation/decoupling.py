@@ -21,7 +21,7 @@ from cosmos_lang.robot.puma560 import Puma560
 from cosmos_lang.runtime.torque_loop import run_torque_law
 from cosmos_lang.runtime.two_rate import run_two_rate
 from cosmos_lang.setpoints import CartesianSample, TaskGains, TaskSpace
-from cosmos_lang.validation.plant_choice import controller_config, current, plant_of
+from cosmos_lang.validation.plant_choice import controller_arm, controller_config, current, plant_of
 from cosmos_lang.validation.step_response import StepDeviation, step_deviation, step_target
 
 TOOL = "peg"
@@ -83,7 +83,7 @@ def osc_steps(
 
     `coulomb_slew_1_s`: the Coulomb term slew-limited (`ControllerConfig`, off by default), for docs/controller.md.
     """
-    arm = Puma560(TOOL)
+    arm = controller_arm(TOOL)
     plant = plant_of(Scene(tool=TOOL, friction=friction))
     config = controller_config(
         task=task,

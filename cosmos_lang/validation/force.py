@@ -22,7 +22,7 @@ from cosmos_lang.runtime.two_rate import run_two_rate
 from cosmos_lang.validation.decoupling import SETTLE_S
 from cosmos_lang.setpoints import CartesianSample, MotionLimits, StraightLine
 from cosmos_lang.setpoints.compliance import Compliance
-from cosmos_lang.validation.plant_choice import controller_config, current, plant_of
+from cosmos_lang.validation.plant_choice import controller_arm, controller_config, current, plant_of
 
 Q_DOWN = np.radians([0, 45, -180, 0, -45, 0])  # tool axis pointing straight down
 FORCE_N = 10.0
@@ -32,7 +32,7 @@ DOWN = (0.0, 1.0, 0.0, 0.0)  # Rx(pi): the frame's z points down
 
 def table_scene(tool: str, gap_m: float = 0.0) -> tuple[Puma560, Plant, np.ndarray]:
     """The arm at Q_DOWN over a table whose top is `gap_m` below the tool point."""
-    arm = Puma560(tool)
+    arm = controller_arm(tool)
     tip = arm.tool_pose(Q_DOWN)[:3, 3]
     table = SceneObject("table", (PlacedShape(Box((0.3, 0.3, 0.05))),), Pose((tip[0], tip[1], tip[2] - gap_m - 0.05)))
     plant = plant_of(Scene(tool=tool, objects=(table,)))
@@ -72,6 +72,32 @@ APPROACH_GAP_M = 0.005  # [m] a guarded approach starts this far above the table
 APPROACH_SPEED_M_S = 0.02  # the force axis's velocity limit on the way down
 
 
+def zeroed_over_table(tool: str, gap_m: float | None = None, touch: bool = True):
+    """(arm, plant, controller, surface point, servo state): the tool over the table, the sensor zeroed.
+
+    On the ideal plant the tool starts on the table (`gap_m` None) as in the paper's experiments. Off
+    it, the sensor is zeroed clear of the table first (as a program's start does; its bias and an
+    unmodelled payload would otherwise be read as contact): `gap_m` (default TARE_GAP_M) above it,
+    then, with `touch`, a straight move down onto the table under position control, then at rest.
+    """
+    ideal = current()[0].is_ideal
+    if gap_m is None:
+        gap_m = 0.0 if ideal else TARE_GAP_M
+    arm, plant, tip = table_scene(tool, gap_m)
+    surface = tip - np.array([0.0, 0.0, gap_m])
+    controller = OperationalSpaceController(arm, controller_config())
+    state = None
+    if not ideal:  # hold, zero the sensor; with the table below, not touching it
+        state = run_two_rate(plant, controller, hold_here(arm, plant), 0.05, settle_s=SETTLE_S).state
+    if gap_m > 0 and touch:
+        start = Pose.from_matrix(arm.tool_pose(plant.q))
+        goal = Pose(tuple(surface), start.quat_wxyz)
+        down = StraightLine(start, goal, MotionLimits(0.01, 0.5))
+        table = down.tabulate(np.arange(0.0, down.duration_s, plant.timestep_s))
+        state = run_two_rate(plant, controller, table, down.duration_s + 0.3, state=state).state
+    return arm, plant, controller, surface, state
+
+
 def press(tool: str = "peg", duration_s: float = 1.5, approach: bool = False) -> PressResult:
     """Command 10 N along the table's normal: touching it at rest, or (`approach`) from 5 mm above it, the force
     axis bringing the tool down at 20 mm/s (a guarded approach). Off the ideal plant the wrist sensor is zeroed
@@ -79,20 +105,8 @@ def press(tool: str = "peg", duration_s: float = 1.5, approach: bool = False) ->
     be read as contact): 3 mm above it, then a straight move down onto the table (touching), or from 5 mm
     (approach). Figures from the simulator's contact force; for the approach the settling is counted from the
     first contact."""
-    ideal = current()[0].is_ideal
-    gap_m = APPROACH_GAP_M if approach else (0.0 if ideal else TARE_GAP_M)
-    arm, plant, tip = table_scene(tool, gap_m)
-    surface = tip - np.array([0.0, 0.0, gap_m])
-    controller = OperationalSpaceController(arm, controller_config())
-    state = None
-    if not ideal:  # hold, zero the sensor; with the table below, not touching it
-        state = run_two_rate(plant, controller, hold_here(arm, plant), 0.05, settle_s=SETTLE_S).state
-    if gap_m > 0 and not approach:  # down onto the table under position control, then at rest
-        start = Pose.from_matrix(arm.tool_pose(plant.q))
-        goal = Pose(tuple(surface), start.quat_wxyz)
-        down = StraightLine(start, goal, MotionLimits(0.01, 0.5))
-        table = down.tabulate(np.arange(0.0, down.duration_s, plant.timestep_s))
-        state = run_two_rate(plant, controller, table, down.duration_s + 0.3, state=state).state
+    gap_m = APPROACH_GAP_M if approach else None
+    arm, plant, controller, surface, state = zeroed_over_table(tool, gap_m, touch=not approach)
     compliance = press_compliance(surface)
     if approach:
         compliance = replace(compliance, velocity_limit=(0.05, 0.05, APPROACH_SPEED_M_S, 0.5, 0.5, 0.5))
@@ -122,11 +136,12 @@ class SlideResult:
 
 
 def slide(tool: str = "probe", distance_m: float = 0.10, speed_m_s: float = 0.05) -> SlideResult:
-    """Press 10 N, then slide along world x at 5 cm/s while pressing."""
-    arm, plant, tip = table_scene(tool)
-    controller = OperationalSpaceController(arm, controller_config())
-    compliance = press_compliance(tip)
-    settle = run_two_rate(plant, controller, hold_here(arm, plant), 0.8, compliance=compliance)
+    """Press 10 N, then slide along world x at 5 cm/s while pressing (off the ideal plant, the sensor
+    zeroed clear of the table first, as for `press`)."""
+    arm, plant, controller, surface, state = zeroed_over_table(tool)
+    compliance = press_compliance(surface)
+    state = controller.new_state(compliance, state)
+    settle = run_two_rate(plant, controller, hold_here(arm, plant), 0.8, compliance=compliance, state=state)
     start = Pose.from_matrix(arm.tool_pose(plant.q))
     goal = Pose((start.position_m[0] + distance_m, start.position_m[1], start.position_m[2]), start.quat_wxyz)
     move = StraightLine(start, goal, MotionLimits(speed_m_s, 0.5))
@@ -157,7 +172,7 @@ class ComplianceResult:
 
 def compliance_under_push(push_N: float = 5.0, damping_1_s: float = 3.0) -> ComplianceResult:
     """Zero stiffness on x and y: a 5 N push along x for 1 s moves the tool; z and orientation hold."""
-    arm = Puma560("peg")
+    arm = controller_arm("peg")
     plant = plant_of(Scene(tool="peg"))
     plant.reset(Q_DOWN)
     controller = OperationalSpaceController(arm, controller_config())

@@ -36,7 +36,7 @@ from cosmos_lang.robot.puma560 import Puma560
 from cosmos_lang.runtime import outcome as O
 from cosmos_lang.setpoints.motion import StraightLine
 from cosmos_lang.setpoints.task import ControllerConfig
-from cosmos_lang.validation.plant_choice import current, observer_choice
+from cosmos_lang.validation.plant_choice import current, plan_controller
 from cosmos_lang.validation.report import Measure, Row
 
 TOOL = "peg"
@@ -196,8 +196,7 @@ def run_on_the_arm(arm: Puma560, limits: PathLimits, motion: Motion) -> Run:
 
     spec, seed = current()
     plan = unchecked_line_plan(motion.q_start_rad, motion.goal)
-    if observer_choice() is not None:
-        plan = dataclasses.replace(plan, controller=dataclasses.replace(plan.controller, disturbance_observer_rad_s=observer_choice()))
+    plan = dataclasses.replace(plan, controller=plan_controller(plan.controller))
     result, recording = run_plan(plan, plant_spec=spec, seed=seed)
     [segment] = result.segments
     q = recording.channels["q_rad"][recording.channels["instruction"] == 0]

@@ -8,7 +8,8 @@ parameter file with one error only, sensed and actuated exactly (`PlantSpec.link
   lighter); the rotor inertias, centres of mass and friction as in the model;
 - friction: every joint's viscous and Coulomb friction times `1 + e`.
 
-The controller is the one chosen (`cosmos validate --observer` switches its observer on), its model the parameter file's. A row holds at an error when the
+The controller is the one chosen (`cosmos validate --observer`, `--model`): with `--model identified`
+it measures each erroneous arm before the rows run, as it would a real one. A row holds at an error when the
 press (`force.press`, peg) and the decoupling steps with friction (`decoupling.osc_steps` on the
 given configurations) meet `Bounds`. The bisection assumes a single boundary on [0, `LIMIT`]: it
 brackets the largest error that holds to within `tolerance`.
@@ -24,7 +25,7 @@ from cosmos_lang.plant.plant_spec import PlantSpec
 from cosmos_lang.robot.puma560 import Puma560
 from cosmos_lang.validation import decoupling as D
 from cosmos_lang.validation import force as F
-from cosmos_lang.validation.plant_choice import observer_choice, on_plant
+from cosmos_lang.validation.plant_choice import choice, on_plant
 
 LIMIT = 0.5  # the largest error searched (50 %)
 
@@ -68,7 +69,8 @@ class Check:
 
 
 def check(kind: str, error: float, configurations: Iterable, bounds: Bounds = Bounds()) -> Check:
-    with on_plant(plant_with_error(kind, error), 0, observer_choice()):  # the controller as chosen
+    chosen = choice()
+    with on_plant(plant_with_error(kind, error), 0, chosen.observer_rad_s, chosen.identify_model):  # the controller as chosen
         steps = D.osc_steps(configurations, friction=True)
         press = F.press("peg")
     holds = (steps.main <= bounds.axis and steps.cross <= bounds.cross and steps.saturated == 0

@@ -24,7 +24,7 @@ from cosmos_lang.robot.puma560 import Puma560
 from cosmos_lang.runtime.two_rate import run_two_rate
 from cosmos_lang.setpoints import CartesianTable, ControllerConfig
 from cosmos_lang.setpoints.profiles import TimeScaling
-from cosmos_lang.validation.plant_choice import controller_config, plant_of
+from cosmos_lang.validation.plant_choice import controller_arm, controller_config, plant_of
 
 TOOL = "peg"
 MOVE_S, HOLD_S = 2.0, 0.5
@@ -89,7 +89,7 @@ def controllable_error(arm: Puma560, q_ref: np.ndarray, error_m: np.ndarray) -> 
 
 
 def run_case(name: str, start_deg, end_deg, *, friction: bool = True, config: ControllerConfig | None = None) -> SingularityResult:
-    arm = Puma560(TOOL)
+    arm = controller_arm(TOOL)
     controller = OperationalSpaceController(arm, config or controller_config(friction_compensation=friction))
     plant = plant_of(Scene(tool=TOOL, friction=friction))
     q_start, q_end = np.radians(start_deg), np.radians(end_deg)

@@ -9,7 +9,8 @@ from typing import Callable
 import numpy as np
 
 from cosmos_lang.plant.plant_spec import IDEAL, PlantSpec
-from cosmos_lang.setpoints import TaskSpace
+from cosmos_lang.runtime.controller_choice import AUTO, choose, describe
+from cosmos_lang.setpoints import ControllerConfig, TaskSpace
 from cosmos_lang.validation import avoidance as AV
 from cosmos_lang.validation import continuous_motion as CM
 from cosmos_lang.validation import decoupling as D
@@ -18,7 +19,7 @@ from cosmos_lang.validation import force as F
 from cosmos_lang.validation import joint_limit_paths as JL
 from cosmos_lang.validation import robustness as RB
 from cosmos_lang.validation import singularities as S
-from cosmos_lang.validation.plant_choice import current, observer_choice, on_plant
+from cosmos_lang.validation.plant_choice import choice, current, on_plant
 from cosmos_lang.validation.report import Measure, Report, Row
 
 # Thresholds of issue #3, in percent of the step (decoupling) and metres (singularities).
@@ -356,7 +357,8 @@ def robustness_rows(quick: bool) -> list[Row]:
     directions = (("masses", 1), ("friction", 1)) if quick else (("masses", 1), ("masses", -1), ("friction", 1), ("friction", -1))
     names = {("masses", 1): "heavier links (mass and inertia, all together)", ("masses", -1): "lighter links",
              ("friction", 1): "more joint friction (viscous and Coulomb, all joints)", ("friction", -1): "less joint friction"}
-    observer = observer_choice()
+    chosen = choice()
+    controller = describe(ControllerConfig(disturbance_observer_rad_s=chosen.observer_rad_s, identify_model=chosen.identify_model))
     rows = []
     for kind, sign in directions:
         m = RB.margin(kind, sign, configurations, tolerance)
@@ -377,23 +379,26 @@ def robustness_rows(quick: bool) -> list[Row]:
             f"bisection to {100 * tolerance:g} % on 0-{100 * RB.LIMIT:g} %, {m.evaluations} runs; press (peg) and "
             f"decoupling with friction ({len(configurations)} configuration{'s' if len(configurations) > 1 else ''} "
             f"x 6 steps) within issue 13's bounds (3 % / 2 %; 0.3 N, 0.6 s, 25 %); "
-            f"{'no observer' if observer is None else f'the observer at {observer:g} rad/s'}",
+            f"the controller: {controller}",
         ))
     return rows
 
 
 def run_validation(quick: bool = False, progress: Callable[[str], None] | None = None,
-                   plant_spec: PlantSpec = IDEAL, seed: int = 0, observer_rad_s: float | None = None) -> Report:
+                   plant_spec: PlantSpec = IDEAL, seed: int = 0, observer_rad_s=AUTO, model=AUTO) -> Report:
     """Every experiment; `quick` uses 2 of the 8 configurations and one case per singularity.
 
     `plant_spec`, `seed`: the plant every experiment runs on (docs/plant.md; default: the ideal one);
-    `observer_rad_s`: the controller's disturbance observer on in every experiment (default: off).
+    `observer_rad_s` (a bandwidth, None: off) and `model` ("nominal", "identified"): the controller in every
+    experiment; AUTO: the plant's defaults (runtime/controller_choice.py: on the ideal plant the paper's
+    controller, off it the identified model and the observer at 100 rad/s).
     """
-    with on_plant(plant_spec, seed, observer_rad_s):
+    config = choose(ControllerConfig(), plant_spec, model=model, observer_rad_s=observer_rad_s)
+    with on_plant(plant_spec, seed, config.disturbance_observer_rad_s, config.identify_model):
         report = _run(quick, progress)
     plant = plant_spec.name if plant_spec.is_ideal else f"{plant_spec.name}, seed {seed}"
-    if observer_rad_s is not None:
-        plant += f", observer {observer_rad_s:g} rad/s"
+    if config.identify_model or config.disturbance_observer_rad_s is not None:
+        plant += f", {describe(config)}"
     return replace(report, plant=plant)
 
 

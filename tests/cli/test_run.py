@@ -12,6 +12,7 @@ from pathlib import Path
 import pytest
 
 from cosmos_lang import load_recording
+from cosmos_lang.errors import ModelError
 from cosmos_lang.cli.main import main
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -272,10 +273,14 @@ def test_the_help_says_what_a_signal_does_and_that_recordings_are_never_replaced
         assert words in out, words
 
 
-def test_a_bad_observer_bandwidth_is_a_usage_error(capsys):
+def test_a_bad_observer_bandwidth_or_model_is_a_usage_error(capsys):
     code, _, err = run(capsys, "run", str(FIRST), "--observer", "-3")
     assert code == 2
-    assert "--observer must be a bandwidth > 0 rad/s, got -3" in err and "hint: for example --observer 100" in err
+    assert "--observer: the observer's bandwidth must be > 0 rad/s, got -3" in err and "hint: for example 100, or off" in err
+    code, _, err = run(capsys, "run", str(FIRST), "--observer", "fast")
+    assert code == 2 and "--observer: the observer is a bandwidth in rad/s, off or auto, not 'fast'" in err
+    code, _, err = run(capsys, "run", str(FIRST), "--model", "exact")
+    assert code == 2 and "--model: unknown model 'exact'" in err and "hint: the model is nominal, identified or auto" in err
 
 
 def test_the_observer_asked_for_runs_and_is_recorded(tmp_path):
@@ -285,5 +290,27 @@ def test_the_observer_asked_for_runs_and_is_recorded(tmp_path):
     rec = cosmos_lang.run_file(FIRST, observer_rad_s=100)
     assert rec.meta["status"] == "success"
     assert rec.meta["plan"]["controller"]["disturbance_observer_rad_s"] == 100.0
-    with pytest.raises(ValueError, match="observer_rad_s must be a bandwidth > 0"):
+    with pytest.raises(ModelError, match="the observer's bandwidth must be > 0 rad/s"):
         cosmos_lang.run_file(FIRST, observer_rad_s=0)
+
+
+def test_off_the_ideal_plant_the_controller_calibrates_and_observes_unless_told_otherwise(tmp_path):
+    """`run_file(plant="realistic")`: the identified model and the observer at 100 rad/s, both in the recording (the plan's
+    controller, and what the calibration measured in meta.plant.identified); `model="nominal", observer_rad_s=None`: neither.
+    On the ideal plant: neither, unless asked. With encoder-estimated rates the velocity limits' filter is on either way."""
+    import cosmos_lang
+
+    rec = cosmos_lang.run_file(FIRST, plant="realistic", seed=1)
+    controller = rec.meta["plan"]["controller"]
+    assert (controller["identify_model"], controller["disturbance_observer_rad_s"]) == (True, 100.0)
+    assert controller["velocity_limit_filter_hz"] == 3.0
+    identified = rec.meta["plant"]["identified"]
+    assert len(identified["coulomb_Nm"]) == 6 and identified["gravity_rms_after_Nm"] < identified["gravity_rms_before_Nm"]
+    rec = cosmos_lang.run_file(FIRST, plant="realistic", seed=1, model="nominal", observer_rad_s=None)
+    controller = rec.meta["plan"]["controller"]
+    assert (controller["identify_model"], controller["disturbance_observer_rad_s"]) == (False, None)
+    assert "identified" not in rec.meta["plant"] and controller["velocity_limit_filter_hz"] == 3.0
+    rec = cosmos_lang.run_file(FIRST)
+    controller = rec.meta["plan"]["controller"]
+    assert (controller["identify_model"], controller["disturbance_observer_rad_s"], controller["velocity_limit_filter_hz"]) == (
+        False, None, None)
