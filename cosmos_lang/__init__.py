@@ -34,9 +34,9 @@ def run_file(path, **options):
     Options: `record` (a path: the recording is also written there), `duration_limit_s`,
     `realtime`, `plant` ("ideal", "realistic", a plant file's path, or a `PlantSpec`; docs/plant.md),
     `seed` (of the plant's random effects), `model` ("nominal", "identified": the arm's friction and
-    weight measured before the task) and `observer_rad_s` (the controller's disturbance observer at that
-    bandwidth, or None: off); both default to "auto": off the ideal plant the identified model and the
-    observer at 100 rad/s, on it the paper's controller (docs/plant.md). The run's outcome is in
+    weight measured before the task; by default ("auto") off the ideal plant, not on it) and
+    `observer_rad_s` (the controller's disturbance observer at that bandwidth; None: off, the default;
+    docs/plant.md). The run's outcome is in
     `recording.meta["status"]` ("success", "failed", "interrupted") and `recording.meta["summary"]`. A
     program that does not compile raises `CompileError`, a bad option `ModelError`; what happens on the
     robot never raises.

@@ -40,8 +40,9 @@ def add_controller_options(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument(
         "--observer", metavar="RAD_S", default="auto",
-        help="the controller's disturbance observer at this bandwidth [rad/s], or off: it cancels the torque the "
-        "model misses; default: 100 off the ideal plant, off on it (at most 0.3 / servo period is used; docs/plant.md)",
+        help="the controller's disturbance observer at this bandwidth [rad/s] (100 is a good start; at most 0.3 / servo "
+        "period is used), or off (the default): it cancels torque the model misses, such as an unmodelled load "
+        "(docs/plant.md)",
     )
 
 

@@ -2,12 +2,13 @@
 
 On the ideal plant the controller is the paper's: its model is exact and sensed exactly, and
 nothing is added (every figure of docs/controller.md is the 1987 controller's). Off it, a cell's
-integrator would calibrate the arm and switch on what copes with a model that is not the arm;
-those are the defaults there, and each can be said otherwise:
+integrator would calibrate the arm first; that is the default there, and can be said otherwise:
 
 - the model: `identified` (the arm's friction and weight measured before the task,
-  runtime/identification.py) or `nominal` (the parameter file as it is);
-- the disturbance observer (control/disturbance_observer.py) at OBSERVER_RAD_S, or off;
+  runtime/identification.py; the default off the ideal plant) or `nominal` (the parameter file);
+- the disturbance observer (control/disturbance_observer.py) at a bandwidth, or off (the default
+  everywhere: with the identified model it makes the realistic steps and presses worse, measured
+  in docs/plant.md; it is for what a calibration cannot see, a load picked up, say);
 - with joint rates estimated from encoders (no tachometers), the force axes' velocity limits
   watch the velocity through a LIMIT_FILTER_HZ low-pass: a sensor property, not a choice.
 """
@@ -22,7 +23,6 @@ from cosmos_lang.plant.plant_spec import PlantSpec, RateSource
 from cosmos_lang.setpoints.task import ControllerConfig
 
 AUTO = "auto"  # the plant's default, as above
-OBSERVER_RAD_S = 100.0  # [rad/s] the observer's bandwidth off the ideal plant (docs/plant.md)
 LIMIT_FILTER_HZ = 3.0  # [Hz] with encoder-estimated rates (docs/controller.md, "Velocity limits and encoders")
 
 
@@ -63,7 +63,7 @@ def choose(config: ControllerConfig, spec: PlantSpec, *, model=AUTO, observer_ra
     if model == AUTO:
         model = ModelSource.IDENTIFIED if real else ModelSource.NOMINAL
     if observer_rad_s == AUTO:
-        observer_rad_s = OBSERVER_RAD_S if real else config.disturbance_observer_rad_s
+        observer_rad_s = config.disturbance_observer_rad_s
     limit_filter_hz = config.velocity_limit_filter_hz if config.velocity_limit_filter_hz is not None else limit_filter_for(spec)
     return replace(config, identify_model=model is ModelSource.IDENTIFIED, disturbance_observer_rad_s=observer_rad_s,
                    velocity_limit_filter_hz=limit_filter_hz)
@@ -75,7 +75,7 @@ def limit_filter_for(spec: PlantSpec) -> float | None:
 
 
 def describe(config: ControllerConfig) -> str:
-    """What was chosen, for a run's or a report's header: "identified model, observer 100 rad/s"."""
+    """What was chosen, for a run's or a report's header: "identified model, no observer"."""
     words = ["identified model" if config.identify_model else "nominal model"]
     words.append("no observer" if config.disturbance_observer_rad_s is None else f"observer {config.disturbance_observer_rad_s:g} rad/s")
     return ", ".join(words)

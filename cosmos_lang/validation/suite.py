@@ -391,7 +391,7 @@ def run_validation(quick: bool = False, progress: Callable[[str], None] | None =
     `plant_spec`, `seed`: the plant every experiment runs on (docs/plant.md; default: the ideal one);
     `observer_rad_s` (a bandwidth, None: off) and `model` ("nominal", "identified"): the controller in every
     experiment; AUTO: the plant's defaults (runtime/controller_choice.py: on the ideal plant the paper's
-    controller, off it the identified model and the observer at 100 rad/s).
+    controller, off it the identified model; no observer).
     """
     config = choose(ControllerConfig(), plant_spec, model=model, observer_rad_s=observer_rad_s)
     with on_plant(plant_spec, seed, config.disturbance_observer_rad_s, config.identify_model):

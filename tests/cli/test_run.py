@@ -294,15 +294,15 @@ def test_the_observer_asked_for_runs_and_is_recorded(tmp_path):
         cosmos_lang.run_file(FIRST, observer_rad_s=0)
 
 
-def test_off_the_ideal_plant_the_controller_calibrates_and_observes_unless_told_otherwise(tmp_path):
-    """`run_file(plant="realistic")`: the identified model and the observer at 100 rad/s, both in the recording (the plan's
-    controller, and what the calibration measured in meta.plant.identified); `model="nominal", observer_rad_s=None`: neither.
-    On the ideal plant: neither, unless asked. With encoder-estimated rates the velocity limits' filter is on either way."""
+def test_off_the_ideal_plant_the_controller_calibrates_unless_told_otherwise(tmp_path):
+    """`run_file(plant="realistic")`: the identified model, in the recording (the plan's controller, and what the
+    calibration measured in meta.plant.identified), no observer; `model="nominal"`: not calibrated. On the ideal plant:
+    neither, unless asked. With encoder-estimated rates the velocity limits' filter is on either way."""
     import cosmos_lang
 
     rec = cosmos_lang.run_file(FIRST, plant="realistic", seed=1)
     controller = rec.meta["plan"]["controller"]
-    assert (controller["identify_model"], controller["disturbance_observer_rad_s"]) == (True, 100.0)
+    assert (controller["identify_model"], controller["disturbance_observer_rad_s"]) == (True, None)
     assert controller["velocity_limit_filter_hz"] == 3.0
     identified = rec.meta["plant"]["identified"]
     assert len(identified["coulomb_Nm"]) == 6 and identified["gravity_rms_after_Nm"] < identified["gravity_rms_before_Nm"]

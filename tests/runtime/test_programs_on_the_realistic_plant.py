@@ -1,0 +1,44 @@
+"""Every example program on the realistic plant, 5 seeds, with the controller `cosmos run --plant realistic` uses.
+
+Issue 13 asks that each meets its `expect`s there. Not all do yet: the cases marked below fail, each for
+the reason given (measured; docs/plant.md). They are strict: a case that starts to pass must be
+unmarked, and one that starts to fail is a regression.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+import cosmos_lang
+
+ROOT = Path(__file__).resolve().parents[2]
+PROGRAMS = sorted((ROOT / "programs").glob("*.cos"))
+SEEDS = (1, 2, 3, 4, 5)
+PEG = ("the peg lurches sideways with the joints' stick-slip under the force axis and rubs the hole's wall: the wall's "
+       "friction reads as seated, or the tilted peg wedges short of the floor")
+FAILING = {
+    **{("05_peg_in_hole.cos", seed): PEG for seed in (1, 2, 3)},
+    **{("06_procedures_and_loops.cos", seed): PEG for seed in SEEDS},
+    **{("07_spiral_search.cos", seed): PEG + "; or the spiral's steps on the block's top trip its 40 N guard" for seed in SEEDS},
+    ("08_polishing_contour.cos", 2): "the circle's radius is 0.5 mm off at its first expect (0.5 mm allowed)",
+}
+
+
+def cases():
+    for path in PROGRAMS:
+        for seed in SEEDS:
+            reason = FAILING.get((path.name, seed))
+            marks = [pytest.mark.xfail(strict=True, reason=f"issue 13: {reason}")] if reason else []
+            yield pytest.param(path, seed, marks=marks, id=f"{path.stem}-seed{seed}")
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("path, seed", list(cases()))
+def test_the_program_meets_its_expects_on_the_realistic_plant(path, seed):
+    recording = cosmos_lang.run_file(path, plant="realistic", seed=seed)
+    assert recording.meta["plan"]["controller"]["identify_model"]  # what cosmos run does there
+    summary = recording.meta["summary"]
+    assert recording.meta["status"] == "success", recording.meta["message"]
+    assert summary["expectations"] and all(e["passed"] for e in summary["expectations"])
