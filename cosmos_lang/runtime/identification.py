@@ -19,10 +19,12 @@ from cosmos_lang.plant.plant import Plant
 from cosmos_lang.plant.plant_draw import realise
 from cosmos_lang.plant.plant_spec import PlantSpec
 from cosmos_lang.plant.scene import Scene
-from cosmos_lang.robot.identified import JointFriction, fit_friction, fit_gravity, gravity_regressor, identified_params
+from cosmos_lang.robot.identified import (JointFriction, fit_friction, fit_gravity, gravity_parameters, gravity_regressor,
+                                          identified_params)
 from cosmos_lang.robot.params import ArmParams, Tool
 from cosmos_lang.robot.puma560 import Puma560
 from cosmos_lang.runtime.plant_interface import PlantInterface
+from cosmos_lang.runtime.servo_loop import servo_steps
 
 # Poses the passes go through [deg]: spread over shoulder, elbow and wrist so that the weight of
 # each link shows in more than one joint; clear of the floor, the joint limits and singularities.
@@ -43,6 +45,7 @@ ACCEL_RAD_S2 = 2.0  # [rad/s^2] to and from the passes' rate
 HOLD_S = 0.2  # at rest between passes
 TRANSFER_RAD_S = 0.5  # joint rate between poses
 WN_RAD_S = 30.0  # the tracking PD: kp = wn^2, kd = 2 wn, times the model's inertia at the pose
+COULOMB_SMOOTHING_RAD_S = 1e-3  # the PD's Coulomb feed-forward is Tc tanh(qd_ref / this): the reference's sign
 SAMPLES_PER_WINDOW = 5  # regressor evaluations averaged over a window
 
 
@@ -107,7 +110,8 @@ class _Session:
             reading = self.interface.read(self.ticks * self.period_s)
             q, qd = reading.q_rad, reading.qd_rad_s
             feedback = self.gain_M @ (WN_RAD_S**2 * (q_ref[k] - q) + 2.0 * WN_RAD_S * (qd_ref[k] - qd))
-            tau = self.arm.gravity(q) + self.viscous * qd_ref[k] + self.coulomb * np.tanh(qd_ref[k] / 1e-3) + feedback
+            friction = self.viscous * qd_ref[k] + self.coulomb * np.tanh(qd_ref[k] / COULOMB_SMOOTHING_RAD_S)
+            tau = self.arm.gravity(q) + friction + feedback
             tau = np.clip(tau, -self.arm.torque_limit, self.arm.torque_limit)
             self.interface.command(tau, self.steps)
             commanded[k] = tau
@@ -145,12 +149,12 @@ def identify(params: ArmParams, tool: Tool, spec: PlantSpec, seed: int, *, servo
     plant = Plant(scene)
     poses = np.radians(np.array(POSES_DEG, dtype=float))
     plant.reset(q=poses[0])
-    steps = max(1, int(round(1.0 / (servo_rate_hz * plant.timestep_s))))
+    steps = servo_steps(plant, servo_rate_hz)
     interface = PlantInterface(plant, spec, seed, period_s=steps * plant.timestep_s, rate_filter_hz=rate_filter_hz,
                                gear_ratios=[link.gear_ratio for link in params.links])
     arm = Puma560(tool, params)
     session = _Session(arm, plant, interface, steps)
-    rates, halves, regressors, weights = [], [], [], []
+    rates, halves, regressors, gravity_torques = [], [], [], []
     data = arm.model.createData()
     here = poses[0]
     for k, pose in enumerate(poses):
@@ -167,11 +171,10 @@ def identify(params: ArmParams, tool: Tool, spec: PlantSpec, seed: int, *, servo
             if rate == SLOW_RAD_S:
                 Y = np.mean([gravity_regressor(arm.model, data, pose + s) for s in s_window], axis=0)
                 regressors.append(Y)
-                weights.append(0.5 * (forward + backward))
+                gravity_torques.append(0.5 * (forward + backward))
     friction = fit_friction(np.array(rates), np.array(halves))
-    change = fit_gravity(arm.model, np.array(regressors), np.array(weights))
-    pi = np.concatenate([np.asarray(arm.model.inertias[i + 1].toDynamicParameters())[:4] for i in range(arm.dof)])
-    Y, g = np.array(regressors), np.array(weights)
+    change = fit_gravity(arm.model, np.array(regressors), np.array(gravity_torques))
+    pi, Y, g = gravity_parameters(arm.model), np.array(regressors), np.array(gravity_torques)
     before = float(np.sqrt(np.mean((Y @ pi - g) ** 2)))
     after = float(np.sqrt(np.mean((Y @ (pi + change.reshape(-1)) - g) ** 2)))
     return Identification(friction, change, before, after, session.ticks * session.period_s)
