@@ -110,8 +110,8 @@ class _Session:
             reading = self.interface.read(self.ticks * self.period_s)
             q, qd = reading.q_rad, reading.qd_rad_s
             feedback = self.gain_M @ (WN_RAD_S**2 * (q_ref[k] - q) + 2.0 * WN_RAD_S * (qd_ref[k] - qd))
-            friction = self.viscous * qd_ref[k] + self.coulomb * np.tanh(qd_ref[k] / COULOMB_SMOOTHING_RAD_S)
-            tau = self.arm.gravity(q) + friction + feedback
+            coulomb = self.coulomb * np.tanh(qd_ref[k] / COULOMB_SMOOTHING_RAD_S)
+            tau = self.arm.gravity(q) + self.viscous * qd_ref[k] + coulomb + feedback
             tau = np.clip(tau, -self.arm.torque_limit, self.arm.torque_limit)
             self.interface.command(tau, self.steps)
             commanded[k] = tau
