@@ -92,7 +92,9 @@ def run(args) -> int:
         print(f"cosmos repl: error: {error}", file=sys.stderr)
         return 2
     say_if_compiling("repl")
-    if model != "nominal" and not plant_spec.is_ideal or model == "identified":
+    from cosmos_lang.runtime.controller_choice import identifies
+
+    if identifies(plant_spec, model):
         print(f"cosmos repl: {CALIBRATING}...", file=sys.stderr, flush=True)
     try:
         session = ReplSession(args.file, speed=speed, plant_spec=plant_spec, seed=seed, model=model, observer_rad_s=observer_rad_s)

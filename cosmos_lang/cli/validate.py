@@ -71,7 +71,9 @@ def run(args: argparse.Namespace) -> int:
         print("  hint: add --markdown FILE", file=sys.stderr)
         return 2
     say_if_compiling("validate")
-    if model == "identified" or (model == "auto" and not plant_spec.is_ideal):
+    from cosmos_lang.runtime.controller_choice import identifies
+
+    if identifies(plant_spec, model):
         out.print("the controller's model is identified on each arm before its experiments (--model identified)")
     out.print("running the experiments..." + ("" if plant_spec.is_ideal else f" (plant: {plant_spec.name}, seed {seed})"))
     report = run_validation(quick=args.quick, progress=lambda name: out.print(f"  {name}"), plant_spec=plant_spec, seed=seed,

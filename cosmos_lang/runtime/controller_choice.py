@@ -58,15 +58,18 @@ def observer_bandwidth(value) -> float | None | str:
 
 def choose(config: ControllerConfig, spec: PlantSpec, *, model=AUTO, observer_rad_s=AUTO) -> ControllerConfig:
     """`config` for the arm of `spec`: the model and the observer as asked (AUTO: the plant's default, above)."""
-    model, observer_rad_s = model_source(model), observer_bandwidth(observer_rad_s)
-    real = not spec.is_ideal
-    if model == AUTO:
-        model = ModelSource.IDENTIFIED if real else ModelSource.NOMINAL
+    observer_rad_s = observer_bandwidth(observer_rad_s)
     if observer_rad_s == AUTO:
         observer_rad_s = config.disturbance_observer_rad_s
     limit_filter_hz = config.velocity_limit_filter_hz if config.velocity_limit_filter_hz is not None else limit_filter_for(spec)
-    return replace(config, identify_model=model is ModelSource.IDENTIFIED, disturbance_observer_rad_s=observer_rad_s,
+    return replace(config, identify_model=identifies(spec, model), disturbance_observer_rad_s=observer_rad_s,
                    velocity_limit_filter_hz=limit_filter_hz)
+
+
+def identifies(spec: PlantSpec, model=AUTO) -> bool:
+    """Whether the controller calibrates the arm first: `model` identified, or AUTO off the ideal plant."""
+    model = model_source(model)
+    return model is ModelSource.IDENTIFIED or (model == AUTO and not spec.is_ideal)
 
 
 def limit_filter_for(spec: PlantSpec) -> float | None:
