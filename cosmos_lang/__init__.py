@@ -11,7 +11,7 @@ __version__ = "0.1.0"
 
 from cosmos_lang.errors import CosmosError, ModelError
 
-__all__ = ["__version__", "CosmosError", "ModelError", "compile_file", "compile_source", "load_recording", "run_file"]
+__all__ = ["__version__", "CosmosError", "ModelError", "compile_file", "compile_source", "load_recording", "run_file", "sweep"]
 
 
 def compile_source(text: str, filename: str = "<input>", **options):
@@ -62,3 +62,30 @@ def load_recording(path):
     from cosmos_lang.recording.recording import load_recording as load
 
     return load(path)
+
+
+def sweep(path=None, *, n: int = 100, jobs: int = 1, seed: int = 0, plant: str = "realistic", model: str = "auto",
+          observer: str = "auto", out=None, keep_failures: int = 3, resume=None, on_row=None):
+    """Run a program `n` times, trial i on the plant drawn from (`seed`, i) with its tolerances (`vary`) drawn too;
+    returns a `cosmos_lang.sweeps.runner.SweepResult` (its rows, `success` with the 95 % Wilson interval, `summary`).
+
+    The files go to `out` (a new or empty folder; default: sweeps/<program>-<date>-<time>): trials.jsonl,
+    trials.csv, summary.json, report.png, failures/ (docs/sweeps.md). `jobs` worker processes (1: in this
+    process). `resume` (a sweep's folder, instead of `path`) runs the trials it has not finished. `on_row(row,
+    rows)` is called after each trial is on disk. A bad program raises `CompileError`, bad options `CosmosError`.
+    """
+    from cosmos_lang.sweeps.runner import new_settings, run_sweep
+    from cosmos_lang.sweeps.store import SweepError, SweepFolder, default_folder
+
+    if resume is not None:
+        if path is not None or out is not None:
+            raise SweepError("resume= continues the sweep in its folder as it was started: give no program and no out=")
+        folder = SweepFolder.open(resume)
+    else:
+        if path is None:
+            raise SweepError("give a program to sweep (or resume= a sweep's folder)")
+        settings = new_settings(path, n, seed=seed, plant=plant, model=model, observer=observer, keep_failures=keep_failures)
+        folder = SweepFolder.create(out if out is not None else default_folder(path), settings)
+    if jobs < 1:
+        raise SweepError(f"jobs must be >= 1, got {jobs}")
+    return run_sweep(folder, jobs=jobs, on_row=on_row)

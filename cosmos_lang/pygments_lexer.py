@@ -44,6 +44,8 @@ KEYWORDS = (
     "gains", "bandwidth", "ratio", "stiffness", "damping", "rotation",
     # objects
     "size", "radius", "length", "height", "influence", "repel", "moving", "velocity", "path",
+    # tolerances
+    "vary", "uniform", "normal",
     # procedures
     "include",
     # motion

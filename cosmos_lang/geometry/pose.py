@@ -7,7 +7,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from cosmos_lang.geometry.transforms import matrix_from_quat, quat_from_matrix
+from cosmos_lang.geometry.transforms import matrix_from_quat, quat_from_matrix, rotx, roty, rotz
 
 
 @dataclass(frozen=True)
@@ -72,3 +72,24 @@ class Pose:
 
     def inverse(self) -> Pose:
         return Pose.from_matrix(np.linalg.inv(self.matrix()))
+
+
+POSE_AXES = ("x", "y", "z", "rx", "ry", "rz")
+
+
+def deviated(pose: Pose, offsets: dict[str, float]) -> Pose:
+    """`pose` moved by `offsets` (axis -> [m] or [rad], POSE_AXES; missing axes 0), all along the world's axes.
+
+    The translation adds (x, y, z) to the position; the rotation Rz(rz) Ry(ry) Rx(rx) turns the pose
+    about its own origin. For the small deviations of a tolerance the order hardly matters; it is
+    fixed so that a draw gives one pose.
+    """
+    unknown = set(offsets) - set(POSE_AXES)
+    if unknown:
+        raise ValueError(f"unknown axes {sorted(unknown)}: a pose deviates along {', '.join(POSE_AXES)}")
+    d = {axis: float(offsets.get(axis, 0.0)) for axis in POSE_AXES}
+    turn = rotz(d["rz"]) @ roty(d["ry"]) @ rotx(d["rx"])
+    T = pose.matrix()
+    T[:3, :3] = turn[:3, :3] @ T[:3, :3]
+    T[:3, 3] += (d["x"], d["y"], d["z"])
+    return Pose.from_matrix(T)

@@ -52,6 +52,13 @@ class DeclareKind(StrEnum):
     FRAME = "frame"
 
 
+class Distribution(StrEnum):
+    """How a tolerance's deviation is drawn: uniform within +-amount, or normal with sigma = amount."""
+
+    UNIFORM = "uniform"
+    NORMAL = "normal"
+
+
 class ObjectKind(StrEnum):
     OBSTACLE = "obstacle"
     FIXTURE = "fixture"
@@ -283,13 +290,32 @@ class GainsDecl:
 
 
 @dataclass(frozen=True)
+class VaryItem:
+    """One varied coordinate: `x 2 mm`, `rz normal 1 deg` (axis None for a const's `vary 0.2 mm`)."""
+
+    axis: str | None  # x y z rx ry rz
+    distribution: Distribution
+    amount: Expr
+    span: Span
+
+
+@dataclass(frozen=True)
+class Vary:
+    """A tolerance: `vary x 2 mm, y 2 mm, rz 3 deg` after a frame's or an object's pose, `vary 0.2 mm` after a const."""
+
+    items: tuple[VaryItem, ...]
+    span: Span
+
+
+@dataclass(frozen=True)
 class Declare:
-    """const / let / frame NAME = expr."""
+    """const / let / frame NAME = expr [vary ...]."""
 
     kind: DeclareKind
     name: str
     value: Expr
     span: Span
+    vary: Vary | None = None
 
 
 @dataclass(frozen=True)
@@ -307,6 +333,7 @@ class ObjectDecl:
     at: Expr
     options: tuple[ObjectOption, ...]
     span: Span
+    vary: Vary | None = None  # the pose's tolerance on the real cell
 
 
 @dataclass(frozen=True)

@@ -13,7 +13,7 @@ goes on from after an error.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 
 from cosmos_lang.lang import ast, flow, loops, plan, statements
@@ -28,10 +28,12 @@ from cosmos_lang.setpoints.task import ControllerConfig
 
 class Compiler:
     def __init__(self, filename: str, source: str, root: Path | None, params: ArmParams | None = None,
-                 flags: tuple[str, ...] = ()):
-        """`flags`: labels set by an earlier run on the same arm (the REPL), known here as flags."""
+                 flags: tuple[str, ...] = (), deviations: Mapping[str, float] | None = None):
+        """`flags`: labels set by an earlier run on the same arm (the REPL), known here as flags.
+        `deviations`: a sweep trial's drawn value per tolerance label (lang/tolerances.py; none: nominal)."""
         params = params if params is not None else load_arm_params()
-        self.ctx = CompileContext(filename, source, root, params, compile_statements=self.statements)
+        self.ctx = CompileContext(filename, source, root, params, compile_statements=self.statements,
+                                  deviations=dict(deviations or {}))
         for label in flags:
             self.ctx.globals.names[label] = Binding(BindingKind.FLAG, None, Span("<earlier input>", 1, 1, 1, 1))
             self.ctx.flags.append(label)
@@ -63,6 +65,7 @@ class Compiler:
             fixtures=tuple(ctx.fixtures),
             instructions=tuple(ctx.instructions),
             flags=tuple(ctx.flags),
+            tolerances=tuple(ctx.tolerances),
         )
 
     def _once_per_statement(self) -> list[CompileError]:

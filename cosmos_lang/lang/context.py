@@ -8,7 +8,7 @@ over statements (`compile_statements`), so the statement modules need not import
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -82,6 +82,8 @@ class CompileContext:
     start_q: tuple[float, ...] = field(init=False)  # [rad]
     gains: TaskGains = field(default_factory=TaskGains)
     rates: tuple[float, float] = (1000.0, 250.0)  # (servo, parameters) [Hz]
+    tolerances: list[plan.Tolerance] = field(default_factory=list)  # the `vary`s, in order
+    deviations: Mapping[str, float] = field(default_factory=dict)  # a sweep trial's: tolerance label -> SI (none: nominal)
 
     # where the compiler is
     globals: Scope = field(default_factory=Scope)

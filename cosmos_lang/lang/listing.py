@@ -194,4 +194,15 @@ def listing(p: plan.Plan) -> str:
     ]
     for k, i in enumerate(p.instructions):
         rows.append(f"{k:>{width}}  {instruction_text(i):<90}  {i.span.filename}:{i.span.line}")
+    if p.tolerances:
+        rows.append(f"{counted(len(p.tolerances), 'tolerance')} (`cosmos sweep` draws them per trial; `cosmos run` uses the nominal values):")
+        rows += [f"  {tolerance_text(t):<92}  {t.span.filename}:{t.span.line}" for t in p.tolerances]
     return "\n".join(rows)
+
+
+def tolerance_text(t: plan.Tolerance) -> str:
+    """`block.x: the object's pose, uniform within +-2 mm` / `... normal, sigma 1 deg`."""
+    amount = U.in_unit(t.amount, t.unit)
+    spread = f"uniform within +-{amount:g}" if t.distribution == "uniform" else f"normal, sigma {amount:g}"
+    where = {"object": "the object's pose in the world", "frame": "the frame", "const": "the const"}[t.target_kind.value]
+    return f"{t.label}: {where}, {spread}{(' ' + t.unit) if t.unit else ''}"

@@ -24,6 +24,7 @@ import numpy as np
 
 from cosmos_lang.geometry.pose import Pose
 from cosmos_lang.geometry.shapes import PlacedShape
+from cosmos_lang.lang.ast import Distribution
 from cosmos_lang.lang.plan_json import from_plain, to_plain
 from cosmos_lang.lang.source import Span, code_of, statement_code
 from cosmos_lang.setpoints.compliance import Compliance
@@ -362,6 +363,36 @@ Instruction = Union[Segment, Capture, Branch, Jump, Expect, Print, SetVariable, 
 
 
 # ---------------------------------------------------------------- the plan
+class TargetKind(StrEnum):
+    """What a tolerance varies: an object's pose in the world, or a frame's or a const's value in the program."""
+
+    OBJECT = "object"
+    FRAME = "frame"
+    CONST = "const"
+
+
+@dataclass(frozen=True)
+class Tolerance:
+    """One coordinate's range on the real cell (`vary`): drawn per trial by `cosmos sweep`, nominal otherwise.
+
+    A pose's deviation is a translation along the world's axes (x y z) and a rotation about them
+    (rx ry rz) at the pose's origin; a const's is added to its value.
+    """
+
+    target: str  # the object's, frame's or const's name
+    target_kind: TargetKind
+    axis: str | None  # x y z rx ry rz (None: a const)
+    distribution: Distribution
+    amount: float  # half-width (uniform) or sigma (normal), SI [m, rad, or the const's unit]
+    unit: str  # the unit values are shown in ("mm", "deg", the const's display unit; "" for a number)
+    span: Span
+
+    @property
+    def label(self) -> str:
+        """The name a sweep gives the drawn value: `block.x`, `clearance`."""
+        return self.target if self.axis is None else f"{self.target}.{self.axis}"
+
+
 @dataclass(frozen=True)
 class ToolSpec:
     name: str
@@ -390,6 +421,7 @@ class Plan:
     fixtures: tuple[Fixture, ...]
     instructions: tuple[Instruction, ...]
     flags: tuple[str, ...]
+    tolerances: tuple[Tolerance, ...] = ()  # the program's `vary`s, in the order declared
 
     def segments(self) -> list[Segment]:
         return [i for i in self.instructions if isinstance(i, Segment)]

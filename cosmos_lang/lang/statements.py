@@ -10,6 +10,7 @@ import numpy as np
 
 from cosmos_lang.lang import ast, plan
 from cosmos_lang.lang import declarations as D
+from cosmos_lang.lang import tolerances as T
 from cosmos_lang.lang import units as U
 from cosmos_lang.lang.check import is_runtime_number
 from cosmos_lang.lang.context import CompileContext
@@ -52,11 +53,21 @@ def declaration(ctx: CompileContext, s: ast.Declare, scope: Scope) -> None:
             return
     try:
         value = declared_value(ctx, s, scope)
+        if s.vary is not None:
+            T.check_place(ctx.checker, s.vary.span, top_level=_top_level(ctx, scope))
+            found = T.tolerances(s.vary, s.name, plan.TargetKind(s.kind.value), value, ctx.checker, scope)
+            ctx.tolerances.extend(found)
+            value = T.deviated_value(value, found, ctx.deviations)
     except CompileError:
         if s.name not in scope.names:  # so that its uses do not repeat the error as 'unknown name'
             scope.names[s.name] = Binding(BindingKind(s.kind), Failed(), s.span, ctx.depth)
         raise
     ctx.declare(s.name, BindingKind(s.kind), value, s.span, scope)
+
+
+def _top_level(ctx: CompileContext, scope: Scope) -> bool:
+    """Whether a declaration is part of the program's setup: not in a procedure, a loop or a branch."""
+    return scope is ctx.globals and not ctx.calls and not ctx.loops and ctx.depth == 0
 
 
 def declared_value(ctx: CompileContext, s: ast.Declare, scope: Scope):
@@ -118,6 +129,11 @@ def object_declaration(ctx: CompileContext, s: ast.ObjectDecl, scope: Scope) -> 
     if ctx.depth:
         raise ctx.error("objects are declared outside branches that depend on the robot", s.span)
     value = D.object_decl(s, ctx.checker, scope)
+    if s.vary is not None:  # the plan keeps the declared pose: the world's deviates (lang/tolerances.py)
+        T.check_place(ctx.checker, s.vary.span, top_level=_top_level(ctx, scope))
+        if getattr(value, "moving", False):
+            raise ctx.error(f"'{s.name}' moves along its path: only a still object's pose varies", s.vary.span)
+        ctx.tolerances.extend(T.tolerances(s.vary, s.name, plan.TargetKind.OBJECT, None, ctx.checker, scope))
     ctx.declare(s.name, BindingKind.OBJECT, value, s.span, scope)
     if isinstance(value, plan.Fixture):
         ctx.fixtures.append(value)

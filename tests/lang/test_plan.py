@@ -109,7 +109,10 @@ def test_the_listing_numbers_instructions_and_names_their_source_lines():
     assert "9 instructions, 4 motion segments" in lines[0]
     assert lines[2].split()[:2] == ["1", "line"] and "until force z in tool > 3 N as landed" in lines[2]
     assert lines[3].split()[:4] == ["2", "unless", "landed", "goto"]
-    assert all(line.rstrip().rsplit(":", 1)[-1].isdigit() for line in lines[1:])
+    assert all(line.rstrip().rsplit(":", 1)[-1].isdigit() for line in lines[1:10])
+    # then its tolerances, each with its line
+    assert lines[10].startswith("2 tolerances")
+    assert lines[11].split()[:2] == ["block.x:", "the"] and "uniform within +-3 mm" in lines[11] and lines[11].endswith(":20")
 
 
 def test_the_listing_shows_turn_accel_and_profile_when_given(compile_ok):

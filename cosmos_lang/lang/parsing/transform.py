@@ -73,21 +73,43 @@ class ToAst(Transformer):
 
     # ------------------------------------------------------------ names
     def const_decl(self, meta, items):
-        return ast.Declare(ast.DeclareKind.CONST, str(items[0]), items[1], self._span(meta))
+        return ast.Declare(ast.DeclareKind.CONST, str(items[0]), items[1], self._span(meta), _vary(items[2:]))
 
     def let_decl(self, meta, items):
         return ast.Declare(ast.DeclareKind.LET, str(items[0]), items[1], self._span(meta))
 
     def frame_decl(self, meta, items):
-        return ast.Declare(ast.DeclareKind.FRAME, str(items[0]), items[1], self._span(meta))
+        return ast.Declare(ast.DeclareKind.FRAME, str(items[0]), items[1], self._span(meta), _vary(items[2:]))
+
+    # ------------------------------------------------------------ tolerances
+    def pose_vary(self, meta, items):
+        return ast.Vary(tuple(items), self._span(meta))
+
+    def value_vary(self, meta, items):
+        return ast.Vary((self._vary_item(meta, None, items),), self._span(meta))
+
+    def pose_vary_item(self, meta, items):
+        return self._vary_item(meta, items[0], items[1:])
+
+    def _vary_item(self, meta, axis, items) -> ast.VaryItem:
+        distribution = items[0] if len(items) == 2 else ast.Distribution.UNIFORM
+        return ast.VaryItem(axis, distribution, items[-1], self._span(meta))
+
+    def uniform_distribution(self, meta, items):
+        return ast.Distribution.UNIFORM
+
+    def normal_distribution(self, meta, items):
+        return ast.Distribution.NORMAL
 
     def assign(self, meta, items):
         return ast.Assign(str(items[0]), items[1], self._span(meta))
 
     # ------------------------------------------------------------ objects
     def object_decl(self, meta, items):
-        kind, name, parts, at, *options = items
-        return ast.ObjectDecl(kind, str(name), parts, at, tuple(options), self._span(meta))
+        kind, name, parts, at, *rest = items
+        vary = _vary(rest[:1])
+        options = rest[1:] if vary is not None else rest
+        return ast.ObjectDecl(kind, str(name), parts, at, tuple(options), self._span(meta), vary)
 
     def obstacle_kind(self, meta, items):
         return ast.ObjectKind.OBSTACLE
@@ -388,3 +410,8 @@ class ToAst(Transformer):
 
     def clearance_reading(self, meta, items):
         return ast.ClearanceReading(self._span(meta))
+
+
+def _vary(items) -> ast.Vary | None:
+    """The declaration's `vary` clause, if it has one (it comes right after the value or the pose)."""
+    return items[0] if items and isinstance(items[0], ast.Vary) else None

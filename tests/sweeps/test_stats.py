@@ -1,0 +1,56 @@
+"""Success rates and their Wilson intervals, failure modes, effects (cosmos_lang/sweeps/stats.py)."""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+from hypothesis import given
+from hypothesis import strategies as st
+
+from cosmos_lang.sweeps.stats import Z_95, effect, failure_modes, wilson
+from cosmos_lang.sweeps.trial import TrialOutcome, TrialRow
+
+
+@given(st.integers(1, 5000).flatmap(lambda n: st.tuples(st.integers(0, n), st.just(n))))
+def test_wilson_bounds_solve_the_score_equation(kn):
+    """Wilson's bounds are the p where the observed rate is z standard errors (at p) away: (k/n - p)^2 = z^2 p (1-p) / n."""
+    k, n = kn
+    r = wilson(k, n)
+    assert 0.0 <= r.low <= k / n <= r.high <= 1.0
+    for p in (r.low, r.high):
+        if p in (0.0, 1.0) and (k in (0, n)):
+            continue  # at k = 0 (k = n) the lower (upper) bound is 0 (1) exactly, a root too
+        assert (k / n - p) ** 2 == pytest.approx(Z_95**2 * p * (1 - p) / n, rel=1e-9, abs=1e-15)
+
+
+def test_wilson_at_published_values():
+    # Brown, Cai and DasGupta (2001), and any table of the Wilson interval: 0 of 10 -> [0, 0.2775]; 5 of 10 -> [0.2366, 0.7634]
+    assert wilson(0, 10).high == pytest.approx(0.27753, abs=5e-5) and wilson(0, 10).low == 0.0
+    assert (wilson(5, 10).low, wilson(5, 10).high) == pytest.approx((0.23659, 0.76341), abs=5e-5)
+    assert wilson(10, 10).high == 1.0
+    assert math.isnan(wilson(0, 0).low) and wilson(0, 0).describe() == "no trials yet"
+    with pytest.raises(ValueError):
+        wilson(3, 2)
+
+
+def _row(i, ok, line=None, reason="", **values):
+    return TrialRow(i, i, TrialOutcome.SUCCESS if ok else TrialOutcome.FAILED, line, reason, values=values)
+
+
+def test_failure_modes_group_by_line_and_reason_most_frequent_first():
+    rows = [_row(0, True), _row(1, False, 20, "expect"), _row(2, False, 35, "stop"), _row(3, False, 35, "stop"),
+            _row(4, False, 20, "guard"), _row(5, False, 35, "stop")]
+    modes = failure_modes(rows, keep=2)
+    assert [(m.line, m.reason, m.count) for m in modes] == [(35, "stop", 3), (20, "expect", 1), (20, "guard", 1)]
+    assert modes[0].first_trials == (2, 3)
+
+
+def test_an_effect_bins_equal_counts_and_finds_a_threshold():
+    values = [i / 10 for i in range(40)]  # 0 .. 3.9
+    ok = [v < 2.0 for v in values]
+    e = effect("x", values, ok, bins=4)
+    assert [r.trials for r in e.rates] == [10, 10, 10, 10]
+    assert [r.rate for r in e.rates] == [1.0, 1.0, 0.0, 0.0] and e.spread == 1.0
+    assert e.edges[0] == 0.0 and e.edges[-1] == 3.9
+    assert effect("constant", [1.0] * 5, [True] * 5) is None
