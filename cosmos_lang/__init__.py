@@ -65,14 +65,16 @@ def load_recording(path):
 
 
 def sweep(path=None, *, n: int = 100, jobs: int = 1, seed: int = 0, plant: str = "realistic", model: str = "auto",
-          observer: str = "auto", out=None, keep_failures: int = 3, resume=None, on_row=None):
+          observer: str = "auto", out=None, keep_failures: int = 3, resume=None, on_row=None, ray=None):
     """Run a program `n` times, trial i on the plant drawn from (`seed`, i) with its tolerances (`vary`) drawn too;
     returns a `cosmos_lang.sweeps.runner.SweepResult` (its rows, `success` with the 95 % Wilson interval, `summary`).
 
     The files go to `out` (a new or empty folder; default: sweeps/<program>-<date>-<time>): trials.jsonl,
     trials.csv, summary.json, report.png, failures/ (docs/sweeps.md). `jobs` worker processes (1: in this
     process). `resume` (a sweep's folder, instead of `path`) runs the trials it has not finished. `on_row(row,
-    rows)` is called after each trial is on disk. A bad program raises `CompileError`, bad options `CosmosError`.
+    rows)` is called after each trial is on disk. `ray`: run the trials on Ray instead (an address, or "" for
+    RAY_ADDRESS or a local Ray started for the sweep; `jobs` actors, 0 for one per CPU). A bad program raises
+    `CompileError`, bad options `CosmosError`.
     """
     from cosmos_lang.sweeps.runner import new_settings, run_sweep
     from cosmos_lang.sweeps.store import SweepError, SweepFolder, default_folder
@@ -86,6 +88,6 @@ def sweep(path=None, *, n: int = 100, jobs: int = 1, seed: int = 0, plant: str =
             raise SweepError("give a program to sweep (or resume= a sweep's folder)")
         settings = new_settings(path, n, seed=seed, plant=plant, model=model, observer=observer, keep_failures=keep_failures)
         folder = SweepFolder.create(out if out is not None else default_folder(path), settings)
-    if jobs < 1:
+    if jobs < (0 if ray is not None else 1):
         raise SweepError(f"jobs must be >= 1, got {jobs}")
-    return run_sweep(folder, jobs=jobs, on_row=on_row)
+    return run_sweep(folder, jobs=jobs, on_row=on_row, backend="local" if ray is None else "ray", ray_address=ray or None)

@@ -26,7 +26,8 @@ RANKS = {  # the pipeline's order: source -> AST -> check -> plan -> control -> 
     "plant": 6,
     "recording": 7,
     "runtime": 8,
-    "validation": 9, "bench": 9, "plots": 9, "sweeps": 9,
+    "validation": 9, "plots": 9, "sweeps": 9,
+    "bench": 10,  # times the stages before it, the sweeps' backends too
     "viz": 10,
     "repl": 11,
     "cli": 12,

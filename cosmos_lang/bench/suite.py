@@ -128,7 +128,9 @@ def run_bench(repeats: int = 7, task_repeats: int = 5) -> list[BenchRow]:
         BenchRow("speed-up over the peer", peer_us / full_us, "x", None),
         BenchRow("real-time factor of the 10 s task", rtf_median, "sim s / wall s", None, ">= 40", bool(rtf_median >= 40)),
     ]
-    return rows + contact_rows(max(3, repeats // 2)) + program_rows(step_us, full_us, max(3, task_repeats // 2))
+    from cosmos_lang.bench.sweep_rows import sweep_rows  # (a module of its own: it imports the sweeps)
+
+    return rows + contact_rows(max(3, repeats // 2)) + program_rows(step_us, full_us, max(3, task_repeats // 2)) + sweep_rows()
 
 
 # A task program as `cosmos run` executes it: guarded approach, a 10 N press, a slide (as programs/04).

@@ -44,6 +44,10 @@ def add_parser(commands) -> None:
                         help="the plant each trial draws: realistic (the default), a plant file (.toml, docs/plant.md), or ideal "
                         "(the controller's own model, exact sensors: then only the program's tolerances vary)")
     add_controller_options(parser)
+    parser.add_argument("--ray", metavar="ADDRESS", nargs="?", const="",
+                        help="run the trials on Ray: the cluster at ADDRESS (or RAY_ADDRESS), or without one a local Ray "
+                        "started for the sweep; --jobs actors (default: one per CPU of the cluster). Needs the extra: "
+                        "pip install 'cosmos-lang[ray]' (docs/sweeps.md)")
     parser.add_argument("--out", metavar="DIR", help="the sweep's folder, new or empty (default: sweeps/<program>-<date>-<time>)")
     parser.add_argument("--keep-failures", metavar="K", type=int, default=3,
                         help="recordings kept of each failure mode's first K trials (default: 3)")
@@ -57,9 +61,13 @@ def add_parser(commands) -> None:
 def run(args: argparse.Namespace) -> int:
     from cosmos_lang.lang.source import CompileError, CompileErrors
 
-    jobs = args.jobs if args.jobs is not None else (os.cpu_count() or 1)
-    if jobs < 1:
-        raise CosmosError(f"--jobs must be >= 1, got {jobs}")
+    if args.jobs is not None and args.jobs < 1:
+        raise CosmosError(f"--jobs must be >= 1, got {args.jobs}")
+    if args.ray is not None:
+        from cosmos_lang.sweeps.ray_backend import import_ray
+
+        import_ray()  # missing: say so before anything is written
+    jobs = args.jobs if args.jobs is not None else (0 if args.ray is not None else (os.cpu_count() or 1))
     try:
         if args.rerun:
             return _rerun(args)
@@ -98,9 +106,10 @@ def _sweep(args: argparse.Namespace, folder, jobs: int) -> int:
     out = console()
     settings = folder.settings
     done_before = len(folder.rows())
+    ray = args.ray is not None
     if not args.quiet:
         say_if_compiling("sweep")
-        where = f"{jobs} worker processes" if jobs > 1 else "this process"
+        where = ("Ray" + (f" at {args.ray}" if args.ray else "")) if ray else f"{jobs} worker processes" if jobs > 1 else "this process"
         print(f"cosmos sweep: {settings.n} trials of {settings.program} on the {Path(settings.plant).stem} plant "
               f"(seed {settings.seed}), {done_before} done before; {where}; results in {folder.path}", file=sys.stderr, flush=True)
 
@@ -123,8 +132,14 @@ def _sweep(args: argparse.Namespace, folder, jobs: int) -> int:
             print(f"trial {row.index} (seed {row.seed}): {what}; {len(rows)}/{settings.n} done, success {rate.describe()}",
                   flush=True)
 
+    def on_start(session) -> None:
+        if not args.quiet:
+            how = "started" if session.started_here else "joined"
+            print(f"cosmos sweep: Ray {how} in {session.start_s:.1f} s; {session.workers} workers", file=sys.stderr, flush=True)
+
     try:
-        result = run_sweep(folder, jobs=jobs, on_row=on_row)
+        result = run_sweep(folder, jobs=jobs, on_row=on_row, backend="ray" if ray else "local", ray_address=args.ray or None,
+                           on_start=on_start)
     finally:
         if progress is not None:
             progress.stop()

@@ -27,27 +27,26 @@ def pending_recording(folder: Path, index: int) -> Path:
     return folder / FAILURES / f".pending-{index:05d}.npz"
 
 
-def one_trial(prepared: Prepared, settings: SweepSettings, folder: Path, index: int) -> tuple[TrialRow, Path | None]:
-    """Trial `index`: its row, and the recording it left if it did not succeed."""
-    left: list[Path] = []
-
-    def keep(recording) -> None:
-        left.append(recording.save(pending_recording(folder, index)))
-
+def one_trial(prepared: Prepared, settings: SweepSettings, folder: Path, index: int,
+              full_modes: frozenset = frozenset()) -> tuple[TrialRow, Path | None]:
+    """Trial `index`: its row, and the recording it left if it did not succeed (not for a mode in `full_modes`,
+    whose recordings the sweep has kept enough of: writing one costs a good part of a second)."""
     seed = trial_seed(settings.seed, index)
     inputs = trial_inputs(prepared, index)
     if inputs.compile_error is not None:
         return compile_failure_row(index, seed, inputs.compile_error, inputs.values), None
-    row = run_trial(inputs.plan, prepared.plant_spec, index, seed, object_poses=inputs.object_poses, values=inputs.values,
-                    record_failure=keep)
-    return row, (left[0] if left else None)
+    row, recording = run_trial(inputs.plan, prepared.plant_spec, index, seed, object_poses=inputs.object_poses,
+                               values=inputs.values)
+    if row.succeeded or recording is None or row.mode in full_modes or settings.keep_failures == 0:
+        return row, None
+    return row, recording.save(pending_recording(folder, index))
 
 
-def run_here(settings: SweepSettings, folder: Path, indices: Iterable[int]) -> Iterator[tuple[TrialRow, Path | None]]:
-    """The trials one after the other in this process."""
+def run_here(settings: SweepSettings, folder: Path, indices: Iterable[int], full_modes: set) -> Iterator[tuple[TrialRow, Path | None]]:
+    """The trials one after the other in this process (`full_modes`: as the sweep fills them)."""
     prepared = prepare(settings)
     for index in indices:
-        yield one_trial(prepared, settings, folder, index)
+        yield one_trial(prepared, settings, folder, index, frozenset(full_modes))
 
 
 _WORKER: tuple[Prepared, SweepSettings, Path] | None = None
@@ -59,14 +58,15 @@ def _start_worker(settings: SweepSettings, folder: str) -> None:
     _WORKER = (prepare(settings), settings, Path(folder))
 
 
-def _work(index: int) -> tuple[dict, str | None]:
+def _work(index: int, full_modes: frozenset) -> tuple[dict, str | None]:
     prepared, settings, folder = _WORKER
-    row, left = one_trial(prepared, settings, folder, index)
+    row, left = one_trial(prepared, settings, folder, index, full_modes)
     return row.to_json(), None if left is None else str(left)
 
 
-def run_pool(settings: SweepSettings, folder: Path, indices: Iterable[int], jobs: int) -> Iterator[tuple[TrialRow, Path | None]]:
-    """The trials in `jobs` worker processes, in the order they finish.
+def run_pool(settings: SweepSettings, folder: Path, indices: Iterable[int], jobs: int,
+             full_modes: set) -> Iterator[tuple[TrialRow, Path | None]]:
+    """The trials in `jobs` worker processes, in the order they finish (`full_modes`: as the sweep fills them).
 
     At most 2 x `jobs` trials are handed out ahead, so a stop loses little work. A worker that dies
     (the pool breaks) takes its trials with it: the pool is started again and they are run again;
@@ -81,7 +81,7 @@ def run_pool(settings: SweepSettings, folder: Path, indices: Iterable[int], jobs
             while todo or running:
                 while todo and len(running) < 2 * jobs:
                     index = todo.pop()
-                    running[pool.submit(_work, index)] = index
+                    running[pool.submit(_work, index, frozenset(full_modes))] = index
                 done, _ = wait(running, return_when=FIRST_COMPLETED)
                 for future in done:
                     index = running.pop(future)

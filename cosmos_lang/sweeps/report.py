@@ -8,7 +8,7 @@ import os
 from pathlib import Path
 from typing import Sequence
 
-from cosmos_lang.sweeps.stats import Effect, FailureMode, effects, failure_modes, wilson
+from cosmos_lang.sweeps.stats import Effect, FailureMode, boundaries, effects, failure_modes, wilson
 from cosmos_lang.sweeps.store import CSV, REPORT, SUMMARY, SweepFolder
 from cosmos_lang.sweeps.trial import TrialOutcome, TrialRow
 
@@ -36,6 +36,7 @@ def summary(folder: SweepFolder, rows: Sequence[TrialRow], *, wall_s: float, int
                           for m in modes],
         "expects": [{**e, "pass_rate": wilson(e["passed"], e["met"]).to_dict()} for _, e in sorted(expects.items())],
         "effects": [e.to_dict() for e in effects(rows)],
+        "boundaries": [b.to_dict() | {"text": b.describe()} for b in boundaries(rows)],
         "simulated_s": sum(r.simulated_s for r in rows),
         "wall_s": {"sweep": wall_s, "trials": sum(r.wall_s for r in rows)},
     }  # fmt: skip
@@ -72,8 +73,20 @@ def write_reports(folder: SweepFolder, rows: Sequence[TrialRow], *, wall_s: floa
     folder.write_json(SUMMARY, data)
     _write_text(folder.path / CSV, trials_csv(rows))
     if rows:
-        _plot(folder.path / REPORT, data, effects(sorted(rows, key=lambda r: r.index))[:SHOWN_EFFECTS])
+        _plot(folder.path / REPORT, data, _telling(sorted(rows, key=lambda r: r.index)))
     return data
+
+
+def _telling(rows: Sequence[TrialRow]) -> list[tuple[Effect, list[float]]]:
+    """(effect, the cuts to mark) of the quantities with the most telling boundaries (a tolerance's size |d| < c
+    is marked at -c and c), at most SHOWN_EFFECTS."""
+    by_name = {e.name: e for e in effects(rows)}
+    shown: dict[str, list[float]] = {}
+    for b in boundaries(rows):
+        name = b.name.strip("|")
+        if name in by_name and name not in shown and len(shown) < SHOWN_EFFECTS:
+            shown[name] = [-b.cut, b.cut] if b.name.startswith("|") else [b.cut]
+    return [(by_name[name], cuts) for name, cuts in shown.items()]
 
 
 def _write_text(path: Path, text: str) -> None:
@@ -82,7 +95,7 @@ def _write_text(path: Path, text: str) -> None:
     os.replace(temporary, path)
 
 
-def _plot(path: Path, data: dict, shown: Sequence[Effect]) -> None:
+def _plot(path: Path, data: dict, shown: Sequence[tuple[Effect, list[float]]]) -> None:
     import matplotlib
 
     matplotlib.use("Agg")
@@ -99,16 +112,18 @@ def _plot(path: Path, data: dict, shown: Sequence[Effect]) -> None:
     s = data["success"]
     ax.set_title(f"{s['successes']}/{s['trials']} succeeded\n95 %: {100 * s['low_95']:.0f}-{100 * s['high_95']:.0f} %", fontsize=9)
     ax.set_xlabel("trials")
-    for ax, e in zip(axes[0][1:], shown):
+    for ax, (e, cuts) in zip(axes[0][1:], shown):
         centres = [(a + b) / 2 for a, b in zip(e.edges, e.edges[1:])]
         rates = [r.rate for r in e.rates]
         low = [r.rate - r.low for r in e.rates]
         high = [r.high - r.rate for r in e.rates]
         ax.errorbar(centres, rates, yerr=[low, high], fmt="o-", capsize=3)
+        for cut in cuts:
+            ax.axvline(cut, color="tab:gray", linestyle="--", linewidth=1)
         ax.set_ylim(-0.05, 1.05)
         ax.set_xlabel(e.name, fontsize=8)
         ax.set_ylabel("success rate")
-        ax.set_title("per bin (equal counts), 95 % intervals", fontsize=8)
+        ax.set_title("per bin (equal counts), 95 % intervals;\n--: the boundary (summary.json)", fontsize=8)
     fig.suptitle(Path(data["program"]).name, fontsize=10)
     fig.tight_layout()
     temporary = path.with_name(f".{path.name}.{os.getpid()}.part.png")

@@ -66,8 +66,10 @@ def new_settings(program: str | Path, n: int, *, seed: int = 0, plant: str = "re
 
 
 def run_sweep(folder: SweepFolder, *, jobs: int = 1, on_row: Callable[[TrialRow, dict[int, TrialRow]], None] | None = None,
-              backend: str = "local", ray_address: str | None = None) -> SweepResult:
-    """Run the trials of `folder` not finished yet, with `jobs` workers (1: in this process) or on Ray.
+              backend: str = "local", ray_address: str | None = None, on_start=None) -> SweepResult:
+    """Run the trials of `folder` not finished yet, with `jobs` workers (1: in this process) or on Ray
+    (`backend` "ray": `ray_address`, or RAY_ADDRESS, or a local Ray started for the sweep; `jobs` actors,
+    0: one per CPU of the cluster; `on_start(session)` once Ray is up).
 
     `on_row(row, rows)` is called after each trial is on disk. A KeyboardInterrupt (a signal) stops the
     sweep: the result says `interrupted`, and the reports cover the trials finished.
@@ -77,21 +79,25 @@ def run_sweep(folder: SweepFolder, *, jobs: int = 1, on_row: Callable[[TrialRow,
     rows = folder.rows()
     todo = [i for i in range(settings.n) if i not in rows]
     kept = _kept_per_mode(folder, rows)
+    full = {mode for mode, count in kept.items() if count >= settings.keep_failures}  # workers need not record these
     started = time.perf_counter()
     result = SweepResult(folder.path, settings, rows)
     if backend == "ray":
         from cosmos_lang.sweeps.ray_backend import run_ray
 
-        trials = run_ray(settings, folder.path, todo, ray_address)
+        trials = run_ray(settings, folder.path, todo, ray_address, jobs=None if jobs <= 0 else jobs, on_start=on_start,
+                         full_modes=full)
     elif jobs <= 1:
-        trials = run_here(settings, folder.path, todo)
+        trials = run_here(settings, folder.path, todo, full)
     else:
-        trials = run_pool(settings, folder.path, todo, jobs)
+        trials = run_pool(settings, folder.path, todo, jobs, full)
     try:
         for row, left in trials:
             folder.append(row)
             rows[row.index] = row
             _keep_or_drop(folder, row, left, kept)
+            if not row.succeeded and kept.get(row.mode, 0) >= settings.keep_failures:
+                full.add(row.mode)
             if on_row is not None:
                 on_row(row, rows)
     except KeyboardInterrupt:
@@ -137,9 +143,8 @@ def _drop_pending(folder: SweepFolder) -> None:
 
 def rerun(folder: SweepFolder, index: int, record: Path | None = None) -> tuple[TrialRow, TrialRow | None]:
     """Trial `index` of the sweep in `folder` run again alone: (its row now, its row in the sweep, if it ran)."""
-    from cosmos_lang.runtime.api import run_plan
     from cosmos_lang.sweeps.prepared import trial_inputs
-    from cosmos_lang.sweeps.trial import compile_failure_row, row_of, trial_seed
+    from cosmos_lang.sweeps.trial import compile_failure_row, run_trial, trial_seed
 
     settings = folder.settings
     if not 0 <= index < settings.n:
@@ -149,11 +154,10 @@ def rerun(folder: SweepFolder, index: int, record: Path | None = None) -> tuple[
     inputs = trial_inputs(prepared, index)
     if inputs.compile_error is not None:
         return compile_failure_row(index, seed, inputs.compile_error, inputs.values), folder.rows().get(index)
-    started = time.perf_counter()
-    result, recording = run_plan(inputs.plan, plant_spec=prepared.plant_spec, seed=seed, object_poses=inputs.object_poses)
-    if record is not None:
+    row, recording = run_trial(inputs.plan, prepared.plant_spec, index, seed, object_poses=inputs.object_poses,
+                               values=inputs.values)
+    if record is not None and recording is not None:
         from cosmos_lang.recording.files import Existing
 
         recording.save(record, existing=Existing.NEXT_FREE)
-    row = row_of(index, seed, result, recording.meta, time.perf_counter() - started, inputs.values)
     return row, folder.rows().get(index)

@@ -129,11 +129,11 @@ def compile_failure_row(index: int, seed: int, error, values: dict) -> TrialRow:
     return TrialRow(index, seed, TrialOutcome.FAILED, error.span.line, "does not compile", error.message, values=values)
 
 
-def run_trial(plan, plant_spec, index: int, seed: int, *, object_poses=None, values=None, record_failure=None) -> TrialRow:
-    """Run trial `index` of `plan` on `plant_spec` drawn from `seed`; its row, whatever happens in it.
+def run_trial(plan, plant_spec, index: int, seed: int, *, object_poses=None, values=None):
+    """Run trial `index` of `plan` on `plant_spec` drawn from `seed`: (its row, its recording or None), whatever
+    happens in it. The row's `wall_s` is the run's own time (building the arm, calibrating it, the task).
 
     `object_poses`, `values`: the tolerances' draw, applied and as the row shows it (sweeps/prepared.py).
-    `record_failure(recording)`, if given, is called with the recording of a trial that did not succeed.
     A KeyboardInterrupt (a signal) is not a trial's outcome: it propagates, and the trial is not recorded.
     """
     from cosmos_lang.runtime.api import run_plan
@@ -145,10 +145,8 @@ def run_trial(plan, plant_spec, index: int, seed: int, *, object_poses=None, val
     except KeyboardInterrupt:
         raise
     except Exception as error:  # noqa: BLE001 - one trial's bug must not end the sweep
-        return replace(fault_row(index, seed, error, time.perf_counter() - started), values=dict(values or {}))
+        return replace(fault_row(index, seed, error, time.perf_counter() - started), values=dict(values or {})), None
+    wall_s = time.perf_counter() - started
     if result.status == RunStatus.INTERRUPTED:
         raise KeyboardInterrupt(result.message)
-    row = row_of(index, seed, result, recording.meta, time.perf_counter() - started, values)
-    if not row.succeeded and record_failure is not None:
-        record_failure(recording)
-    return row
+    return row_of(index, seed, result, recording.meta, wall_s, values), recording

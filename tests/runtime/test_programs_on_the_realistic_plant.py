@@ -23,7 +23,8 @@ PEG = ("the peg lurches sideways with the joints' stick-slip under the force axi
 FAILING = {
     **{("05_peg_in_hole.cos", seed): PEG for seed in (1, 2, 3)},
     **{("06_procedures_and_loops.cos", seed): PEG for seed in SEEDS},
-    **{("07_spiral_search.cos", seed): PEG + "; or the spiral's steps on the block's top trip its 40 N guard" for seed in SEEDS},
+    **{("07_spiral_search.cos", seed): "the spiral's step over the hole drops the peg while it moves sideways: the "
+       "wall's impact trips the 40 N guard" for seed in (1, 2)},
     ("08_polishing_contour.cos", 2): "the circle's radius is 0.5 mm off at its first expect (0.5 mm allowed)",
 }
 MARGINAL = {("06_procedures_and_loops.cos", 5), ("08_polishing_contour.cos", 2)}

@@ -8,7 +8,7 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from cosmos_lang.sweeps.stats import Z_95, effect, failure_modes, wilson
+from cosmos_lang.sweeps.stats import Z_95, boundaries, boundary, effect, failure_modes, wilson
 from cosmos_lang.sweeps.trial import TrialOutcome, TrialRow
 
 
@@ -54,3 +54,27 @@ def test_an_effect_bins_equal_counts_and_finds_a_threshold():
     assert [r.rate for r in e.rates] == [1.0, 1.0, 0.0, 0.0] and e.spread == 1.0
     assert e.edges[0] == 0.0 and e.edges[-1] == 3.9
     assert effect("constant", [1.0] * 5, [True] * 5) is None
+
+
+def test_a_boundary_is_the_cut_that_best_splits_success_from_failure():
+    values = [-9.5 + 0.5 * k for k in range(30)]  # -9.5 .. 5
+    ok = [v > -6.2 for v in values]
+    b = boundary("table.z [mm]", values, ok)
+    assert (b.cut, b.success_side, b.balanced_accuracy, b.separated) == (-6.25, "above", 1.0, True)
+    assert (b.above.successes, b.above.trials, b.below.successes, b.below.trials) == (23, 23, 0, 7)
+    assert "table.z [mm] > -6.25" in b.describe() and "chance" not in b.describe()
+    # a quantity unrelated to the outcome: the best cut is hardly better than the commoner outcome, and flagged as chance
+    noise = boundary("noise", [float(k) for k in range(20)], [k % 2 == 0 for k in range(20)])
+    assert noise is None or (not noise.separated and "may be chance" in noise.describe())
+    assert boundary("noise", [float(k) for k in range(8)], [True] * 4 + [False] * 4) is None  # too few for 5 a side
+    # a rare success counts: 8 of 80 succeed, all at small values (accuracy alone would say "always fails")
+    rare = boundary("d", [float(k) for k in range(80)], [k < 8 for k in range(80)])
+    assert rare.success_side == "below" and rare.cut == 7.5 and rare.below.rate == 1.0 and rare.above.rate == 0.0
+
+
+def test_a_tolerance_is_also_judged_by_its_size():
+    rows = [_row(i, abs(d) < 1.0, None if abs(d) < 1.0 else 20, "stop", **{"block.x [mm]": d})
+            for i, d in enumerate([-2.9, -2.5, -2.0, -1.7, -1.4, -0.8, -0.6, -0.3, 0.1, 0.2, 0.5, 0.7, 1.3, 1.6, 1.9, 2.2, 2.5, 2.8])]
+    best = boundaries(rows)[0]
+    assert best.name == "|block.x [mm]|" and best.success_side == "below" and best.balanced_accuracy == 1.0
+    assert 0.7 < best.cut < 1.3
