@@ -43,7 +43,7 @@ KEYWORDS = (
     "tool", "start", "at", "rates", "servo", "parameters",
     "gains", "bandwidth", "ratio", "stiffness", "damping", "rotation",
     # objects
-    "size", "radius", "length", "height", "influence", "repel", "moving", "velocity", "path",
+    "size", "radius", "length", "height", "influence", "repel", "moving", "velocity", "path", "friction",
     # tolerances
     "vary", "uniform", "normal",
     # procedures

@@ -36,6 +36,7 @@ class ObjectOptionKind(StrEnum):
     REPEL = "repel"
     VELOCITY = "velocity"  # moving velocity (vx, vy, vz)
     PATH = "path"  # moving path t0, F0, t1, F1, ...
+    FRICTION = "friction"  # a fixture's coefficient of sliding friction, and its tolerance
 
 
 class AxisSpecKind(StrEnum):
@@ -245,6 +246,7 @@ class ObjectOption:
     kind: ObjectOptionKind
     values: tuple[Expr, ...]  # path: time, frame, time, frame, ...
     span: Span
+    vary: "Vary | None" = None  # friction's tolerance
 
 
 @dataclass(frozen=True)

@@ -153,10 +153,18 @@ def object_decl(decl: ast.ObjectDecl, checker: Checker, scope: Scope):
         pose = Pose() if part.at is None else checker.expect_frame(checker.eval(part.at, scope), "a part's `at`", part.at.span)
         parts.append(PlacedShape(_shape(part.shape, checker, scope), pose))
     pose = checker.expect_frame(checker.eval(decl.at, scope), f"the {decl.kind}'s `at`", decl.at.span)
+    friction = [o for o in decl.options if o.kind is ast.ObjectOptionKind.FRICTION]
     if decl.kind is ast.ObjectKind.FIXTURE:
-        if decl.options:
-            raise checker.error("a fixture does not repel or move", decl.options[0].span, "make it an obstacle for that")
-        return plan.Fixture(decl.name, tuple(parts), pose)
+        others = [o for o in decl.options if o.kind is not ast.ObjectOptionKind.FRICTION]
+        if others:
+            raise checker.error("a fixture does not repel or move", others[0].span, "make it an obstacle for that")
+        if len(friction) > 1:
+            raise checker.error("`friction` is given twice", friction[1].span)
+        mu = fixture_friction(friction[0], checker, scope) if friction else None
+        return plan.Fixture(decl.name, tuple(parts), pose, mu)
+    if friction:
+        raise checker.error("an obstacle is avoided, not touched: friction is a fixture's", friction[0].span,
+                            "make it a fixture to give its friction")
     rho0, repulsion, motion, seen = DEFAULT_RHO0_M, None, None, set()
     for option in decl.options:
         kind = "moving" if option.kind in (ast.ObjectOptionKind.VELOCITY, ast.ObjectOptionKind.PATH) else option.kind
@@ -183,6 +191,14 @@ def object_decl(decl: ast.ObjectDecl, checker: Checker, scope: Scope):
     else:  # the default: 50 N at 20 mm, or at a fifth of a smaller influence distance
         force, at = DEFAULT_REPULSION[0], min(DEFAULT_REPULSION[1], 0.2 * rho0)
     return Obstacle(decl.name, tuple(parts), pose, rho0_m=rho0, eta=eta_for(force, at, rho0), motion=motion)
+
+
+MAX_FRICTION = 5.0  # a coefficient of sliding friction; rubber on rough concrete is about 1
+
+
+def fixture_friction(option: ast.ObjectOption, checker: Checker, scope: Scope) -> float:
+    """A fixture's coefficient of sliding friction (> 0, at most MAX_FRICTION)."""
+    return checker.expect_positive(checker.eval(option.values[0], scope), U.NONE, "the friction", option.values[0].span, MAX_FRICTION)
 
 
 def _velocity(value, checker: Checker, span) -> tuple[float, float, float]:

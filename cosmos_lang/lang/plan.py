@@ -16,7 +16,7 @@ string stay as they were, and a dataclass given the string holds the member.
 from __future__ import annotations
 
 import json
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from enum import StrEnum
 from typing import Union
 
@@ -366,7 +366,8 @@ Instruction = Union[Segment, Capture, Branch, Jump, Expect, Print, SetVariable, 
 class TargetKind(StrEnum):
     """What a tolerance varies: an object's pose in the world, or a frame's or a const's value in the program."""
 
-    OBJECT = "object"
+    OBJECT = "object"  # its pose
+    FRICTION = "friction"  # a fixture's friction
     FRAME = "frame"
     CONST = "const"
 
@@ -389,8 +390,22 @@ class Tolerance:
 
     @property
     def label(self) -> str:
-        """The name a sweep gives the drawn value: `block.x`, `clearance`."""
+        """The name a sweep gives the drawn value: `block.x`, `block.friction`, `gap`."""
+        if self.target_kind is TargetKind.FRICTION:
+            return f"{self.target}.friction"
         return self.target if self.axis is None else f"{self.target}.{self.axis}"
+
+
+@dataclass(frozen=True)
+class AsBuilt:
+    """The cell as a sweep's trial builds it, where it differs from the program's declarations (lang/tolerances.py):
+    still objects placed off their declared pose, fixtures of another friction. The program keeps its declarations."""
+
+    poses: dict = field(default_factory=dict)  # object name -> Pose in the world
+    friction: dict = field(default_factory=dict)  # fixture name -> coefficient of sliding friction
+
+    def __bool__(self) -> bool:
+        return bool(self.poses or self.friction)
 
 
 @dataclass(frozen=True)
@@ -406,6 +421,7 @@ class Fixture:
     name: str
     parts: tuple[PlacedShape, ...]
     pose: Pose
+    friction: float | None = None  # its coefficient of sliding friction (None: the simulation's default, 1)
 
 
 @dataclass(frozen=True)

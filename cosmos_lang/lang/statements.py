@@ -129,11 +129,16 @@ def object_declaration(ctx: CompileContext, s: ast.ObjectDecl, scope: Scope) -> 
     if ctx.depth:
         raise ctx.error("objects are declared outside branches that depend on the robot", s.span)
     value = D.object_decl(s, ctx.checker, scope)
-    if s.vary is not None:  # the plan keeps the declared pose: the world's deviates (lang/tolerances.py)
+    # the plan keeps the declared pose and friction: the world's deviate (lang/tolerances.py)
+    if s.vary is not None:
         T.check_place(ctx.checker, s.vary.span, top_level=_top_level(ctx, scope))
         if getattr(value, "moving", False):
             raise ctx.error(f"'{s.name}' moves along its path: only a still object's pose varies", s.vary.span)
         ctx.tolerances.extend(T.tolerances(s.vary, s.name, plan.TargetKind.OBJECT, None, ctx.checker, scope))
+    for option in s.options:
+        if option.vary is not None:
+            T.check_place(ctx.checker, option.vary.span, top_level=_top_level(ctx, scope))
+            ctx.tolerances.extend(T.tolerances(option.vary, s.name, plan.TargetKind.FRICTION, value.friction, ctx.checker, scope))
     ctx.declare(s.name, BindingKind.OBJECT, value, s.span, scope)
     if isinstance(value, plan.Fixture):
         ctx.fixtures.append(value)

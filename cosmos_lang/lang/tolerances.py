@@ -31,6 +31,8 @@ def tolerances(vary: ast.Vary, target: str, kind: plan.TargetKind, value, checke
                 raise checker.error(f"'{target}' is not a number: only a number varies by an amount", item.span,
                                     "a pose varies per axis: `frame f = ... vary x 2 mm`")
             dim, what = value.dim, f"the tolerance of '{target}'"
+        elif kind is plan.TargetKind.FRICTION:  # `value`: the nominal coefficient
+            dim, what = U.NONE, f"the tolerance of {target}'s friction"
         else:
             if kind is plan.TargetKind.FRAME and not isinstance(value, Frame):
                 raise checker.error(f"'{target}' is known only at run time (captured with `here`): it cannot vary", item.span)
@@ -39,6 +41,9 @@ def tolerances(vary: ast.Vary, target: str, kind: plan.TargetKind, value, checke
             seen[item.axis] = item.span
             dim, what = AXIS_DIM[item.axis], f"the tolerance of '{target}' along {item.axis}"
         amount = checker.expect_positive(checker.eval(item.amount, scope), dim, what, item.amount.span, MAX_AMOUNT.get(dim))
+        if kind is plan.TargetKind.FRICTION and amount >= value and item.distribution is ast.Distribution.UNIFORM:
+            raise checker.error(f"the friction {value:g} would vary down to {value - amount:g}", item.amount.span,
+                                "a friction stays > 0: vary it by less than its value (a normal draw is cut at a tenth of it)")
         found.append(plan.Tolerance(target, kind, item.axis, item.distribution, amount, U.display_unit(dim), item.span))
     return tuple(found)
 
@@ -62,11 +67,22 @@ def deviated_value(value, found: tuple[plan.Tolerance, ...], deviations: Mapping
     return value  # pragma: no cover - `tolerances` accepts no other value
 
 
-def deviated_objects(tolerances_: tuple[plan.Tolerance, ...], deviations: Mapping[str, float], poses: Mapping[str, object]) -> dict:
-    """name -> the world pose of each varied object on this trial (`poses`: the declared ones)."""
-    by_object: dict[str, dict[str, float]] = {}
-    for t in tolerances_:
-        if t.target_kind is plan.TargetKind.OBJECT and t.label in deviations:
-            by_object.setdefault(t.target, {})[t.axis] = deviations[t.label]
-    return {name: deviated(poses[name], offsets) for name, offsets in by_object.items()}
+FRICTION_FLOOR = 0.1  # a drawn friction is at least this fraction of the nominal one (a normal draw's tail)
+
+
+def as_built(p: plan.Plan, deviations: Mapping[str, float]) -> plan.AsBuilt:
+    """The cell of this trial: each varied object's world pose, each varied fixture's friction."""
+    declared = {o.name: o for o in (*p.obstacles, *p.fixtures)}
+    offsets: dict[str, dict[str, float]] = {}
+    friction: dict[str, float] = {}
+    for t in p.tolerances:
+        if t.label not in deviations:
+            continue
+        if t.target_kind is plan.TargetKind.OBJECT:
+            offsets.setdefault(t.target, {})[t.axis] = deviations[t.label]
+        elif t.target_kind is plan.TargetKind.FRICTION:
+            nominal = declared[t.target].friction
+            friction[t.target] = max(FRICTION_FLOOR * nominal, nominal + deviations[t.label])
+    poses = {name: deviated(declared[name].pose, d) for name, d in offsets.items()}
+    return plan.AsBuilt(poses, friction)
 

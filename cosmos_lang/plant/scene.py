@@ -42,6 +42,7 @@ class SceneObject:
     pose: Pose = Pose()
     moving: bool = False
     rgba: tuple[float, float, float, float] = OBSTACLE_RGBA
+    friction: float | None = None  # its geoms' sliding friction, which then decides every contact with them (None: 1)
 
     def __post_init__(self) -> None:
         if not _NAME.match(self.name):
@@ -121,7 +122,11 @@ def _add_object(spec: mujoco.MjSpec, obj: SceneObject) -> None:
         name=f"obj_{obj.name}", pos=list(obj.pose.position_m), quat=list(obj.pose.quat_wxyz), mocap=obj.moving
     )
     for k, placed in enumerate(obj.parts):
-        add_geom(spec, body, f"obj_{obj.name}_{k}", placed, placed.pose.matrix(), arm=False, rgba=obj.rgba)
+        geom = add_geom(spec, body, f"obj_{obj.name}_{k}", placed, placed.pose.matrix(), arm=False, rgba=obj.rgba)
+        if obj.friction is not None:
+            # MuJoCo mixes two geoms' friction by the larger, unless one has the higher priority: then its own
+            geom.friction = [obj.friction, geom.friction[1], geom.friction[2]]
+            geom.priority = 1
 
 
 def _one_line(exc: Exception) -> str:

@@ -23,7 +23,7 @@ from cosmos_lang.runtime.outcome import RunResult
 def run_plan(plan: Plan, *, record: str | Path | None = None, existing: Existing = Existing.REPLACE,
              duration_limit_s: float = DEFAULT_DURATION_LIMIT_S, realtime: bool = False, speed: float | None = None,
              on_tick=None, on_print=None, observers=(), plant_spec: PlantSpec = IDEAL,
-             seed: int = 0, object_poses=None) -> tuple[RunResult, Recording]:
+             seed: int = 0, as_built=None) -> tuple[RunResult, Recording]:
     """Execute `plan`; the recording is written to `record` (if given) whatever the outcome.
 
     The file is written atomically (whole or not at all). `existing` says what to do if `record` exists:
@@ -33,13 +33,13 @@ def run_plan(plan: Plan, *, record: str | Path | None = None, existing: Existing
     `speed`: simulated seconds per wall-clock second (None: as fast as it goes; `realtime` is 1.0).
     `observers`: objects with `tick(t_s, recorder)`, called every servo tick (a live view).
     `plant_spec`, `seed`: the simulated arm (docs/plant.md; default: the ideal plant) and its random effects.
-    `object_poses`: name -> `Pose` of still objects the simulation places off their declared pose (a sweep's trial).
+    `as_built`: a `lang.plan.AsBuilt`, the cell where it differs from the program's declarations (a sweep's trial).
     """
     # which run this is: two runs of one program differ here, whatever their files are called
     stamp = RunStamp(datetime.now(timezone.utc).isoformat(timespec="milliseconds"), os.getpid(), socket.gethostname())
     executor = Executor(plan, duration_limit_s=duration_limit_s, realtime=realtime, speed=speed, on_tick=on_tick,
                         on_print=on_print, observers=observers, stamp=stamp, plant_spec=plant_spec, seed=seed,
-                        object_poses=object_poses)
+                        as_built=as_built)
     result, recording = executor.run()
     if record is not None:
         with _signals_held():

@@ -3,15 +3,13 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field, replace
-from typing import Mapping
 
 import numpy as np
 
 from cosmos_lang.control.avoidance import Avoidance
 from cosmos_lang.control.disturbance_observer import DisturbanceObserver
 from cosmos_lang.control.osc import OperationalSpaceController
-from cosmos_lang.geometry.pose import Pose
-from cosmos_lang.lang.plan import Plan
+from cosmos_lang.lang.plan import AsBuilt, Plan
 from cosmos_lang.plant.plant import Plant
 from cosmos_lang.plant.plant_draw import PlantDraw, realise
 from cosmos_lang.plant.plant_spec import IDEAL, PlantSpec
@@ -39,16 +37,16 @@ class Setup:
     interface: PlantInterface | None = None  # the run's, once a servo loop has made it (carried across executors)
     observer: DisturbanceObserver | None = None  # and the controller's, if it has one
     identification: Identification | None = None  # what a calibration measured (plan.controller.identify_model)
-    object_poses: Mapping[str, Pose] = field(default_factory=dict)  # objects placed off their declared pose (a sweep's trial)
+    as_built: AsBuilt = field(default_factory=AsBuilt)  # the cell where it differs from the declarations (a sweep's trial)
 
 
 def build(plan: Plan, params: ArmParams | None = None, plant_spec: PlantSpec = IDEAL, seed: int = 0,
-          object_poses: Mapping[str, Pose] | None = None) -> Setup:
+          as_built: AsBuilt | None = None) -> Setup:
     """The simulated PUMA with the program's tool, obstacles (repulsive) and fixtures (touchable), at its start.
 
-    `object_poses`: where named still objects really are, when not where the program declares them (a
-    sweep's trial of a program with tolerances, lang/tolerances.py): the simulation places them there, the
-    controller's avoidance keeps the declared poses (what the program knows of the cell).
+    `as_built`: the cell where it is not as the program declares it (a sweep's trial of a program with
+    tolerances, lang/tolerances.py): still objects placed elsewhere, fixtures of another friction. The
+    simulation is built so; the controller's avoidance keeps the declared poses (what the program knows).
 
     The controller's model is `params` (default: the parameter file), or, with the plan's controller
     `identify_model`, `params` with the friction and weight a calibration measured on the arm
@@ -57,13 +55,14 @@ def build(plan: Plan, params: ArmParams | None = None, plant_spec: PlantSpec = I
     """
     params = params if params is not None else load_arm_params()
     tool = sized_tool(params, plan.tool.name, **dict(plan.tool.options))
-    object_poses = dict(object_poses or {})
-    fixtures = tuple(SceneObject(f.name, f.parts, f.pose, rgba=FIXTURE_RGBA) for f in plan.fixtures)
-    objects = tuple(replace(o, pose=object_poses[o.name]) if o.name in object_poses else o
-                    for o in scene_objects(plan.obstacles) + fixtures)
-    unknown = set(object_poses) - {o.name for o in objects if not o.moving}
+    as_built = as_built if as_built is not None else AsBuilt()
+    poses, friction = as_built.poses, as_built.friction
+    fixtures = tuple(SceneObject(f.name, f.parts, f.pose, rgba=FIXTURE_RGBA, friction=friction.get(f.name, f.friction))
+                     for f in plan.fixtures)
+    objects = tuple(replace(o, pose=poses[o.name]) if o.name in poses else o for o in scene_objects(plan.obstacles) + fixtures)
+    unknown = (set(poses) - {o.name for o in objects if not o.moving}) | (set(friction) - {f.name for f in plan.fixtures})
     if unknown:
-        raise ValueError(f"no still object named {', '.join(sorted(unknown))} to place")
+        raise ValueError(f"no still object or fixture named {', '.join(sorted(unknown))} to build")
     scene, draw = realise(Scene(params=params, tool=tool, objects=objects), plant_spec, seed)
     plant = Plant(scene)
     plant.reset(q=np.array(plan.start_q_rad))
@@ -73,4 +72,4 @@ def build(plan: Plan, params: ArmParams | None = None, plant_spec: PlantSpec = I
     controller = OperationalSpaceController(arm, plan.controller)
     avoidance = Avoidance(arm, plan.obstacles, plan.controller)
     return Setup(plan, params, scene, plant, arm, controller, avoidance, plant_spec, int(seed), draw, identification=calibration,
-                 object_poses=object_poses)
+                 as_built=as_built)

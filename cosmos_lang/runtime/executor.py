@@ -78,7 +78,7 @@ class Executor:
         stamp: RunStamp | None = None,
         plant_spec: PlantSpec = IDEAL,
         seed: int = 0,
-        object_poses=None,
+        as_built=None,
     ):
         if not duration_limit_s > 0:
             raise CosmosError(f"the duration limit must be > 0 s, got {duration_limit_s}")
@@ -87,7 +87,7 @@ class Executor:
         if speed is not None and not speed > 0:
             raise CosmosError(f"the speed must be > 0, got {speed}")
         self.plan = plan
-        self.setup = setup if setup is not None else build(plan, params, plant_spec, seed, object_poses)
+        self.setup = setup if setup is not None else build(plan, params, plant_spec, seed, as_built)
         self.loop = ServoLoop(self.setup.plant, self.setup.controller, self.setup.avoidance, plan.obstacles,
                               interface=self.setup.interface, observer=self.setup.observer)
         self.setup.interface, self.setup.observer = self.loop.interface, self.loop.observer
@@ -267,9 +267,10 @@ class Executor:
             wrist = setup.interface.wrist if setup.interface is not None else None
             if wrist is not None:
                 meta["wrist_sensor_bias"] = [float(b) for b in wrist.bias]
-        if setup.object_poses:  # objects the simulation placed off their declared pose (a sweep's trial)
-            meta["object_poses"] = {name: {"position_m": list(p.position_m), "quat_wxyz": list(p.quat_wxyz)}
-                                    for name, p in setup.object_poses.items()}
+        if setup.as_built:  # the cell where the simulation differs from the program's declarations (a sweep's trial)
+            meta["as_built"] = {"poses": {name: {"position_m": list(p.position_m), "quat_wxyz": list(p.quat_wxyz)}
+                                          for name, p in setup.as_built.poses.items()},
+                                "friction": dict(setup.as_built.friction)}
         if setup.identification is not None:  # what the controller's calibration measured (its model)
             meta["identified"] = setup.identification.to_dict()
         return meta

@@ -35,7 +35,7 @@ def one_trial(prepared: Prepared, settings: SweepSettings, folder: Path, index: 
     inputs = trial_inputs(prepared, index)
     if inputs.compile_error is not None:
         return compile_failure_row(index, seed, inputs.compile_error, inputs.values), None
-    row, recording = run_trial(inputs.plan, prepared.plant_spec, index, seed, object_poses=inputs.object_poses,
+    row, recording = run_trial(inputs.plan, prepared.plant_spec, index, seed, as_built=inputs.as_built,
                                values=inputs.values)
     if row.succeeded or recording is None or row.mode in full_modes or settings.keep_failures == 0:
         return row, None

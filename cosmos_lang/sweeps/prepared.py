@@ -19,11 +19,12 @@ class Prepared:
 
 @dataclass(frozen=True)
 class TrialInputs:
-    """What trial i runs: the plan (the nominal one, or compiled with its frames' and consts' draws), where the
-    varied objects really are, and the drawn values as its row shows them."""
+    """What trial i runs: the plan (the nominal one, or compiled with its frames' and consts' draws), the cell as
+    built (where the varied objects really are, the varied fixtures' friction), and the drawn values as its row
+    shows them."""
 
     plan: object  # None when the program does not compile with this draw
-    object_poses: dict
+    as_built: object  # lang.plan.AsBuilt: the varied objects' poses, the varied fixtures' friction
     values: dict
     compile_error: Exception | None = None  # lang.source.CompileError: a frame out of reach, ...
 
@@ -61,11 +62,12 @@ def trial_inputs(prepared: Prepared, index: int) -> TrialInputs:
     with it: a varied frame out of reach, say; the trial fails there)."""
     from cosmos_lang.lang.api import compile_file
     from cosmos_lang.lang.source import CompileError
-    from cosmos_lang.lang.tolerances import deviated_objects
+    from cosmos_lang.lang.plan import AsBuilt
+    from cosmos_lang.lang.tolerances import as_built
 
     plan, settings = prepared.plan, prepared.settings
     if not plan.tolerances:
-        return TrialInputs(plan, {}, {})
+        return TrialInputs(plan, AsBuilt(), {})
     tolerances = plan.tolerances
     drawn = draw(tolerances, tolerance_rng(settings.seed, index))
     values = shown(tolerances, drawn)
@@ -73,6 +75,5 @@ def trial_inputs(prepared: Prepared, index: int) -> TrialInputs:
         try:
             plan = _for_plant(compile_file(settings.program, deviations=drawn), prepared.plant_spec, settings)
         except CompileError as error:  # CompileErrors is one too: its first error says where
-            return TrialInputs(None, {}, values, error)
-    declared = {o.name: o.pose for o in (*plan.obstacles, *plan.fixtures)}
-    return TrialInputs(plan, deviated_objects(tolerances, drawn, declared), values)
+            return TrialInputs(None, AsBuilt(), values, error)
+    return TrialInputs(plan, as_built(plan, drawn), values)

@@ -154,7 +154,7 @@ def rerun(folder: SweepFolder, index: int, record: Path | None = None) -> tuple[
     inputs = trial_inputs(prepared, index)
     if inputs.compile_error is not None:
         return compile_failure_row(index, seed, inputs.compile_error, inputs.values), folder.rows().get(index)
-    row, recording = run_trial(inputs.plan, prepared.plant_spec, index, seed, object_poses=inputs.object_poses,
+    row, recording = run_trial(inputs.plan, prepared.plant_spec, index, seed, as_built=inputs.as_built,
                                values=inputs.values)
     if record is not None and recording is not None:
         from cosmos_lang.recording.files import Existing

@@ -129,11 +129,11 @@ def compile_failure_row(index: int, seed: int, error, values: dict) -> TrialRow:
     return TrialRow(index, seed, TrialOutcome.FAILED, error.span.line, "does not compile", error.message, values=values)
 
 
-def run_trial(plan, plant_spec, index: int, seed: int, *, object_poses=None, values=None):
+def run_trial(plan, plant_spec, index: int, seed: int, *, as_built=None, values=None):
     """Run trial `index` of `plan` on `plant_spec` drawn from `seed`: (its row, its recording or None), whatever
     happens in it. The row's `wall_s` is the run's own time (building the arm, calibrating it, the task).
 
-    `object_poses`, `values`: the tolerances' draw, applied and as the row shows it (sweeps/prepared.py).
+    `as_built`, `values`: the tolerances' draw, applied (a `lang.plan.AsBuilt`) and as the row shows it.
     A KeyboardInterrupt (a signal) is not a trial's outcome: it propagates, and the trial is not recorded.
     """
     from cosmos_lang.runtime.api import run_plan
@@ -141,7 +141,7 @@ def run_trial(plan, plant_spec, index: int, seed: int, *, object_poses=None, val
 
     started = time.perf_counter()
     try:
-        result, recording = run_plan(plan, plant_spec=plant_spec, seed=seed, object_poses=object_poses)
+        result, recording = run_plan(plan, plant_spec=plant_spec, seed=seed, as_built=as_built)
     except KeyboardInterrupt:
         raise
     except Exception as error:  # noqa: BLE001 - one trial's bug must not end the sweep

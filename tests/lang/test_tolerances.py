@@ -87,3 +87,19 @@ def test_a_rotation_turns_about_the_poses_origin_along_the_worlds_axis(axis, ang
     k = "xyz".index(axis[1])
     assert turn[:, k] == pytest.approx(np.eye(3)[k], abs=1e-12)  # the world's axis is the turn's axis
     assert np.degrees(np.arccos(np.clip((np.trace(turn) - 1) / 2, -1, 1))) == pytest.approx(np.degrees(abs(angle)), abs=1e-6)
+
+
+def test_a_fixtures_friction_and_its_tolerance(compile_ok, error_of):
+    from cosmos_lang.lang.plan import TargetKind
+    from cosmos_lang.lang.tolerances import as_built
+
+    p = compile_ok("fixture t box size(100 mm, 100 mm, 10 mm) at trans(500 mm, 0 mm, 0 mm) vary x 1 mm friction 0.5 vary normal 0.1\n")
+    assert p.fixtures[0].friction == 0.5
+    assert [(t.label, t.target_kind, t.unit) for t in p.tolerances] == [("t.x", TargetKind.OBJECT, "mm"), ("t.friction", TargetKind.FRICTION, "")]
+    built = as_built(p, {"t.x": 0.001, "t.friction": -0.2})
+    assert built.friction == {"t": pytest.approx(0.3)} and built.poses["t"].position_m == pytest.approx((0.501, 0.0, 0.0))
+    assert as_built(p, {"t.friction": -3.0}).friction["t"] == pytest.approx(0.05)  # a tenth of the nominal at least
+    assert "an obstacle is avoided, not touched" in error_of("obstacle o sphere radius 10 mm at world friction 0.5").message
+    assert "would vary down to -0.1" in error_of("fixture t sphere radius 10 mm at world friction 0.5 vary 0.6").message
+    assert "greater than zero" in error_of("fixture t sphere radius 10 mm at world friction 0").message
+    assert "given twice" in error_of("fixture t sphere radius 10 mm at world friction 0.5 friction 0.4").message

@@ -79,7 +79,7 @@ def test_a_trial_that_raises_is_a_fault_not_a_crashed_sweep(monkeypatch, tmp_pat
     real = api.run_plan
 
     def sometimes_broken(plan, **options):
-        if options["object_poses"]["table"].position_m[2] < 0.2275:  # the table more than 2.5 mm low
+        if options["as_built"].poses["table"].position_m[2] < 0.2275:  # the table more than 2.5 mm low
             raise RuntimeError("a bug")
         return real(plan, **options)
 

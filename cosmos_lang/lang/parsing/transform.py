@@ -141,6 +141,9 @@ class ToAst(Transformer):
     def influence_option(self, meta, items):
         return ast.ObjectOption(ast.ObjectOptionKind.INFLUENCE, tuple(items), self._span(meta))
 
+    def friction_option(self, meta, items):
+        return ast.ObjectOption(ast.ObjectOptionKind.FRICTION, (items[0],), self._span(meta), _vary(items[1:]))
+
     def repel_option(self, meta, items):
         return ast.ObjectOption(ast.ObjectOptionKind.REPEL, tuple(items), self._span(meta))
 
