@@ -42,7 +42,7 @@ comply in tool on tool with z force 10 N limit 15 mm/s, x stiffness 0 /s^2 dampi
 expect seated
 depart 80 mm speed 100 mm/s
 """
-TRIALS = 4  # per backend: 2 rounds of 2 workers
+TRIALS = 6  # per backend: 3 rounds of 2 workers (fewer, and one long trial decides the makespan)
 
 
 def _pool_throughput(folder: SweepFolder, jobs: int, indices: list[int]) -> tuple[float, float, list[TrialRow]]:
