@@ -17,14 +17,15 @@ def add_parser(commands) -> None:
     parser = commands.add_parser(
         "sweep",
         help="a program's success rate over many trials on varied plants",
-        description="Run a .cos program N times, trial i on the plant drawn from the sweep's seed and i (the "
-        "realistic plant by default: model errors, encoder resolution, sensor noise and bias, delay; docs/plant.md), "
-        "and report how often it meets every `expect`: the success rate with its 95 % Wilson interval, the failure "
-        "modes grouped by source line and reason, and how success varies with each drawn quantity. Results go to "
-        "--out DIR: trials.jsonl (one line per trial, written as each ends), trials.csv, summary.json, report.png, "
-        "and failures/ (the recordings of the first failures of each mode, for cosmos replay and cosmos plot). "
-        "A stopped sweep (Ctrl-C, SIGTERM, SIGHUP) keeps every finished trial; --resume DIR runs the others. "
-        "docs/sweeps.md.",
+        description="Run a .cos program N times, trial i on its own draw of the plant (the realistic plant by\n"
+        "default: model errors, encoder resolution, sensor noise and bias, delay; docs/plant.md) and of the\n"
+        "program's tolerances (`vary`: a part's pose or friction, a frame, a const; docs/sweeps.md), and report\n"
+        "how often it meets every `expect`: the success rate with its 95 % Wilson interval, the failure modes\n"
+        "by source line and reason, and what each drawn quantity does to success (bins, and the boundary).\n"
+        "Results go to --out DIR: trials.jsonl (one line per trial, written as it ends), trials.csv,\n"
+        "summary.json, report.png, and failures/ (recordings of each failure mode's first trials, for\n"
+        "cosmos replay and cosmos plot). A stopped sweep (Ctrl-C, SIGTERM, SIGHUP) keeps every finished\n"
+        "trial; --resume DIR runs the others.",
         epilog="examples:\n"
         "  cosmos sweep programs/05_peg_in_hole.cos -n 200            200 trials on 200 realistic plants\n"
         "  cosmos sweep prog.cos -n 50 --jobs 1 --out sweeps/try      one trial at a time, in this process\n"
@@ -39,7 +40,7 @@ def add_parser(commands) -> None:
     parser.add_argument("--jobs", metavar="J", type=int, default=None,
                         help="worker processes (default: one per core; 1 runs the trials in this process)")
     parser.add_argument("--seed", metavar="S", type=int, default=0,
-                        help="the sweep's seed: trial i's plant is drawn from (S, i) (default: 0)")
+                        help="the sweep's seed: trial i's plant and tolerances are drawn from (S, i) (default: 0)")
     parser.add_argument("--plant", metavar="PLANT", default="realistic",
                         help="the plant each trial draws: realistic (the default), a plant file (.toml, docs/plant.md), or ideal "
                         "(the controller's own model, exact sensors: then only the program's tolerances vary)")

@@ -47,13 +47,16 @@ def _indices(rows: Sequence[TrialRow], mode: FailureMode) -> list[int]:
 
 
 def trials_csv(rows: Sequence[TrialRow]) -> str:
-    """One row per trial in index order; a column per varied quantity and two per `expect` (passed, observed)."""
+    """One row per trial in index order; a column per varied quantity and two per `expect` (passed, observed).
+
+    Every cell is a function of the trial alone, so a sweep gives the same file on every backend, byte for
+    byte: the wall-clock time, which is not, stays in trials.jsonl."""
     rows = sorted(rows, key=lambda r: r.index)
     names = sorted({name for r in rows for name in r.values})
     expect_lines = sorted({e["line"] for r in rows for e in r.expects})
     out = io.StringIO()
     writer = csv.writer(out, lineterminator="\n")
-    writer.writerow(["index", "seed", "outcome", "line", "reason", "detail", "simulated_s", "wall_s", *names,
+    writer.writerow(["index", "seed", "outcome", "line", "reason", "detail", "simulated_s", *names,
                      *(f"expect_{line}_{part}" for line in expect_lines for part in ("passed", "observed"))])
     for r in rows:
         by_line = {e["line"]: e for e in r.expects}
@@ -62,7 +65,7 @@ def trials_csv(rows: Sequence[TrialRow]) -> str:
             e = by_line.get(line)
             expect_cells += ["", ""] if e is None else [int(bool(e["passed"])), e["observed"]]
         writer.writerow([r.index, r.seed, r.outcome.value, "" if r.line is None else r.line, r.reason, r.detail,
-                         repr(r.simulated_s), repr(r.wall_s), *(repr(r.values[n]) if n in r.values else "" for n in names),
+                         repr(r.simulated_s), *(repr(r.values[n]) if n in r.values else "" for n in names),
                          *expect_cells])
     return out.getvalue()
 

@@ -27,6 +27,7 @@ def test_ray_runs_the_same_trials_as_local_workers(tmp_path):
     assert on_ray.complete and sorted(on_ray.rows) == list(range(6))
     for i, row in local.rows.items():
         assert on_ray.rows[i].same_run(row), (on_ray.rows[i], row)
+    assert (on_ray.folder / "trials.csv").read_bytes() == (local.folder / "trials.csv").read_bytes()
     kept = [p for m in on_ray.summary["failure_modes"] for p in m["recordings"]]
     assert kept and all(Path(p).is_file() for p in kept)  # the recordings came back from the actors
 

@@ -56,6 +56,7 @@ def test_worker_processes_give_the_same_rows_as_one_process(in_process, tmp_path
     assert sorted(pooled.rows) == sorted(in_process.rows)
     for i, row in in_process.rows.items():
         assert pooled.rows[i].same_run(row), (pooled.rows[i], row)
+    assert (pooled.folder / CSV).read_bytes() == (in_process.folder / CSV).read_bytes()
 
 
 def test_a_stopped_sweep_resumes_with_no_trial_lost_or_run_twice(in_process, tmp_path):
