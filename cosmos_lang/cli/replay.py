@@ -70,8 +70,10 @@ def _serve(recording, args) -> int:
         print(f"Meshcat replay of {Path(args.recording)}: {view.url}", flush=True)
         if args.no_wait:
             return EXIT_OK
-        print("serving on 127.0.0.1 only; Ctrl-C to stop", flush=True)
         try:
+            # the line first inside the block: a signal that comes as soon as it is read (before this thread runs
+            # on, on a busy machine) still ends serving the way it should
+            print("serving on 127.0.0.1 only; Ctrl-C to stop", flush=True)
             stop = threading.Event()  # never set: serving ends with a signal (Ctrl-C, SIGTERM, SIGHUP; cli/interrupts.py)
             while not stop.wait(1.0):
                 pass
