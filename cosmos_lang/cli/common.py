@@ -128,6 +128,11 @@ def say_if_calibrating(command: str, config) -> None:
         print(f"cosmos {command}: {CALIBRATING}...", file=sys.stderr, flush=True)
 
 
+def print_compile_errors(error) -> None:
+    """A `CompileError` on stderr, each of its errors if it is a `CompileErrors` (file:line:col, caret, hint)."""
+    print("\n".join(e.format() for e in getattr(error, "errors", [error])), file=sys.stderr)
+
+
 def input_problem(path: str | Path) -> str | None:
     """What is wrong with `path` as a program to read (the compiler's own words), or None if it is a regular file.
 

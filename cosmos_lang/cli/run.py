@@ -10,7 +10,7 @@ from dataclasses import replace
 from pathlib import Path
 
 from cosmos_lang.cli.common import (add_controller_options, add_plant_options, console, controller_from_args, input_problem,
-                                   plant_from_args, say_if_calibrating, say_if_compiling)
+                                   plant_from_args, print_compile_errors, say_if_calibrating, say_if_compiling)
 from cosmos_lang.errors import CosmosError
 from cosmos_lang.recording.files import Existing, check_destination, write_atomically
 
@@ -70,7 +70,7 @@ def default_recording_path(program: Path) -> Path:
 def run(args: argparse.Namespace) -> int:
     from cosmos_lang.cli.progress import Progress
     from cosmos_lang.lang.api import compile_file
-    from cosmos_lang.lang.source import CompileError, CompileErrors
+    from cosmos_lang.lang.source import CompileError
 
     program = Path(args.file)
     problem = input_problem(program)
@@ -91,11 +91,8 @@ def run(args: argparse.Namespace) -> int:
         return EXIT_USAGE
     try:
         plan = compile_file(program)
-    except CompileErrors as errors:
-        print("\n".join(e.format() for e in errors.errors), file=sys.stderr)
-        return EXIT_USAGE
     except CompileError as error:
-        print(error.format(), file=sys.stderr)
+        print_compile_errors(error)
         return EXIT_USAGE
     from cosmos_lang.runtime.controller_choice import choose
 

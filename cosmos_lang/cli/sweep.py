@@ -7,7 +7,7 @@ import os
 import sys
 from pathlib import Path
 
-from cosmos_lang.cli.common import add_controller_options, console, input_problem, say_if_compiling
+from cosmos_lang.cli.common import add_controller_options, console, input_problem, print_compile_errors, say_if_compiling
 from cosmos_lang.errors import CosmosError
 
 EXIT_OK, EXIT_USAGE, EXIT_INTERRUPTED = 0, 2, 130
@@ -60,7 +60,7 @@ def add_parser(commands) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from cosmos_lang.lang.source import CompileError, CompileErrors
+    from cosmos_lang.lang.source import CompileError
 
     if args.jobs is not None and args.jobs < 1:
         raise CosmosError(f"--jobs must be >= 1, got {args.jobs}")
@@ -73,11 +73,8 @@ def run(args: argparse.Namespace) -> int:
         if args.rerun:
             return _rerun(args)
         folder = _folder(args)
-    except CompileErrors as errors:
-        print("\n".join(e.format() for e in errors.errors), file=sys.stderr)
-        return EXIT_USAGE
     except CompileError as error:
-        print(error.format(), file=sys.stderr)
+        print_compile_errors(error)
         return EXIT_USAGE
     return _sweep(args, folder, jobs)
 
