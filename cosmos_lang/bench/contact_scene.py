@@ -12,7 +12,7 @@ from cosmos_lang.control.avoidance import Avoidance
 from cosmos_lang.control.osc import OperationalSpaceController
 from cosmos_lang.geometry import Box, Cone, Cylinder, PlacedShape, Pose, Sphere
 from cosmos_lang.plant import Plant, Scene, SceneObject
-from cosmos_lang.robot.puma560 import Puma560
+from cosmos_lang.robot.arm import Arm
 from cosmos_lang.runtime.obstacle_scene import scene_objects
 from cosmos_lang.runtime.two_rate import run_two_rate
 from cosmos_lang.setpoints import ControllerConfig, MotionLimits, StraightLine
@@ -40,7 +40,7 @@ class ContactTask:
     """The arm pressing 10 N on a table and sliding 10 cm, with n obstacles about; FIRAS on."""
 
     def __init__(self, n_obstacles: int):
-        arm = Puma560(TOOL)
+        arm = Arm(TOOL)
         tip = arm.tool_pose(Q_DOWN)[:3, 3]
         obstacles = ring_of_obstacles(tip, n_obstacles)
         table = SceneObject("table", (PlacedShape(Box((0.4, 0.4, 0.05))),), Pose((tip[0], tip[1], tip[2] - 0.05)))

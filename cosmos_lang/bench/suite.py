@@ -19,7 +19,7 @@ from cosmos_lang.control import kernel_layout as K
 from cosmos_lang.control.osc import OperationalSpaceController, setpoint_row
 from cosmos_lang.geometry.pose import Pose
 from cosmos_lang.plant import Plant, Scene
-from cosmos_lang.robot.puma560 import Puma560
+from cosmos_lang.robot.arm import Arm
 from cosmos_lang.runtime.two_rate import run_two_rate
 from cosmos_lang.setpoints.compliance import Compliance
 from cosmos_lang.setpoints import CartesianSample, CartesianTable, ControllerConfig, MotionLimits, StraightLine
@@ -49,7 +49,7 @@ def _median_us(fn, calls: int, repeats: int) -> float:
     return statistics.median(samples)
 
 
-def ten_second_task(arm: Puma560) -> CartesianTable:
+def ten_second_task(arm: Arm) -> CartesianTable:
     """Five 2 s legs of straight-line moves between two poses 15 cm and 20 deg apart."""
     start = Pose.from_matrix(arm.tool_pose(Q_START))
     other = Pose((start.position_m[0] + 0.1, start.position_m[1] + 0.1, start.position_m[2] - 0.05), start.quat_wxyz) @ Pose(
@@ -73,7 +73,7 @@ def ten_second_task(arm: Puma560) -> CartesianTable:
 
 
 def run_bench(repeats: int = 7, task_repeats: int = 5) -> list[BenchRow]:
-    arm = Puma560(TOOL)
+    arm = Arm(TOOL)
     plant = Plant(Scene(tool=TOOL))
     controller = OperationalSpaceController(arm, ControllerConfig())
     plant.reset(Q_START)

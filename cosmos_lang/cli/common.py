@@ -9,14 +9,16 @@ from pathlib import Path
 from rich.console import Console
 
 from cosmos_lang.errors import ModelError
-from cosmos_lang.robot.params import ArmParams, load_arm_params
+from cosmos_lang.robot.params import BUILT_IN_ARMS, DEFAULT_ARM, ArmParams, built_in_params_path, load_arm_params
 
 
 def add_model_options(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument(
-        "--params", metavar="FILE", help="arm parameter file (default: the shipped sim/puma560.toml)"
-    )
-    parser.add_argument("--tool", default="none", help="tool on the flange: none, peg, probe (default: none)")
+    arm = parser.add_mutually_exclusive_group()
+    arm.add_argument("--robot", metavar="NAME", choices=sorted(BUILT_IN_ARMS),
+                     help=f"a built-in arm: {', '.join(BUILT_IN_ARMS)} (default: {DEFAULT_ARM}; docs/robots.md)")
+    arm.add_argument("--params", metavar="FILE", help="an arm parameter file instead (the format of sim/puma560.toml)")
+    parser.add_argument("--tool", default="none", help="tool on the flange: none, peg, probe, or one the arm's file "
+                        "defines (the Panda's hand) (default: none)")
 
 
 def add_plant_options(parser: argparse.ArgumentParser) -> None:
@@ -69,7 +71,8 @@ def plant_from_args(args: argparse.Namespace):
 
 
 def load_params(args: argparse.Namespace) -> ArmParams:
-    params = load_arm_params(args.params)
+    robot = getattr(args, "robot", None)
+    params = load_arm_params(built_in_params_path(robot) if robot else args.params)
     params.tool(args.tool)  # an unknown tool is reported before any work
     return params
 
@@ -78,7 +81,7 @@ def console() -> Console:
     """A console for tables. Markup is off: our units are written in [brackets]."""
     out = Console(markup=False, highlight=False)
     # Wide enough for the tables when output goes to a file or a pipe (rich assumes 80 there).
-    return out if out.is_terminal else Console(markup=False, highlight=False, width=140)
+    return out if out.is_terminal else Console(markup=False, highlight=False, width=160)
 
 
 # The compiled functions every run calls from Python; the rest compile inside them. Their cache index files

@@ -31,7 +31,7 @@ def add_parser(commands) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from cosmos_lang.plant import Plant, Scene
-    from cosmos_lang.robot.puma560 import Puma560
+    from cosmos_lang.robot.arm import Arm
     from cosmos_lang.runtime.gravity_hold import hold_with_gravity_compensation
 
     if not (math.isfinite(args.seconds) and args.seconds > 0):
@@ -41,7 +41,7 @@ def run(args: argparse.Namespace) -> int:
     params = load_params(args)
     q = params.configuration(args.configuration)
     plant = Plant(Scene(params=params, tool=args.tool, friction=not args.no_friction, timestep_s=args.timestep))
-    arm = Puma560(tool=args.tool, params=params)
+    arm = Arm(tool=args.tool, params=params)
     result = hold_with_gravity_compensation(plant, arm, q, args.seconds)
 
     out = console()

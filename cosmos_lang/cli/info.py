@@ -32,9 +32,23 @@ def _placeholder_masses(params) -> list[int]:
     the dynamics; a later link carries its mass along the joints before it.
     """
     link = params.links[0]
-    com_in_joint_frame = link.X_distal @ np.array([*link.com_m, 1.0])  # joint frame {0}: z is the joint-1 axis
+    com_in_joint_frame = link.X_body_frame @ np.array([*link.com_m, 1.0])  # the body turns about its z, the joint-1 axis
     on_axis = np.hypot(com_in_joint_frame[0], com_in_joint_frame[1]) < 1e-9
     return [1] if link.mass_kg < PLACEHOLDER_MASS_KG and on_axis else []
+
+
+def _turn(quat_wxyz) -> str:
+    """", turned A deg about AXIS" for a tool point's rotation (its axis named when it is one of the flange's)."""
+    w, *xyz = quat_wxyz
+    sin_half = float(np.linalg.norm(xyz))
+    if sin_half < 1e-12:
+        return ""
+    axis = np.asarray(xyz) / sin_half
+    angle = float(np.degrees(2.0 * np.arctan2(sin_half, w)))
+    for k, name in enumerate("xyz"):
+        if abs(abs(axis[k]) - 1.0) < 1e-9:
+            return f", turned {angle * np.sign(axis[k]):.6g} deg about {name}"
+    return f", turned {angle:.6g} deg about ({', '.join(f'{a:.4g}' for a in axis)})"
 
 
 def run(args: argparse.Namespace) -> int:
@@ -42,7 +56,7 @@ def run(args: argparse.Namespace) -> int:
     tool = params.tool(args.tool)
     out = console()
     gravity = ", ".join(f"{g:g}" for g in params.gravity_m_s2)
-    out.print(f"{params.name}  ({params.dof} revolute joints, standard DH)", style="bold")
+    out.print(f"{params.name}  ({params.dof} revolute joints, {params.convention.value} DH)", style="bold")
     for label, value in (
         ("model file", params.source),
         ("timestep", f"{params.timestep_s * 1e3:g} ms, integrator {params.integrator}"),
@@ -52,8 +66,9 @@ def run(args: argparse.Namespace) -> int:
         out.print(f"{label:<12} {value}", soft_wrap=True)  # never break a path
 
     joints = Table(title="Joints (friction and rotor inertia as seen at the joint)", title_justify="left")
-    for header in ("joint", "q min [deg]", "q max [deg]", "torque limit [N m]", "armature [kg m^2]",
-                   "viscous [N m s/rad]", "Coulomb [N m]", "link mass [kg]"):
+    rates = any(link.rate_limit_rad_s is not None for link in params.links)  # a column only where the file gives them
+    for header in ("joint", "q min [deg]", "q max [deg]", *(["rate limit [deg/s]"] if rates else []), "torque limit [N m]",
+                   "armature [kg m^2]", "viscous [N m s/rad]", "Coulomb [N m]", "link mass [kg]"):
         joints.add_column(header, justify="right", no_wrap=True)
     placeholders = _placeholder_masses(params)
     for i, link in enumerate(params.links, start=1):
@@ -61,6 +76,7 @@ def run(args: argparse.Namespace) -> int:
             str(i),
             f"{np.degrees(link.q_min_rad):g}",
             f"{np.degrees(link.q_max_rad):g}",
+            *([] if not rates else ["-" if link.rate_limit_rad_s is None else f"{np.degrees(link.rate_limit_rad_s):g}"]),
             f"{link.torque_limit_Nm:g}",
             f"{link.armature_kgm2:.4f}",
             f"{link.viscous_Nms:.4f}",
@@ -88,6 +104,7 @@ def run(args: argparse.Namespace) -> int:
     for t in params.tools.values():
         mass, _, _ = t.mass_properties()
         point = ", ".join(f"{v:g}" for v in t.T_flange_tool_point.position_m)
-        tools.add_row(t.name, f"{mass:g}", f"({point})", t.description)
+        turned = _turn(t.T_flange_tool_point.quat_wxyz)
+        tools.add_row(t.name, f"{mass:g}", f"({point}){turned}", t.description)
     out.print(tools)
     return 0

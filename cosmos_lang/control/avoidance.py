@@ -26,7 +26,7 @@ from cosmos_lang.geometry.distance_shapes import kind_and_dims
 from cosmos_lang.geometry.pose import Pose
 from cosmos_lang.geometry.shapes import Box, Capsule, Cylinder, PlacedShape, Sphere
 from cosmos_lang.robot.kinematic_tree import T_last_body_flange, distal_in_body
-from cosmos_lang.robot.puma560 import Puma560
+from cosmos_lang.robot.arm import Arm
 from cosmos_lang.setpoints.obstacles import Obstacle, eta_for
 from cosmos_lang.setpoints.task import ControllerConfig
 
@@ -64,7 +64,7 @@ class AvoidanceTerms:
 class Avoidance:
     """FIRAS potentials of `obstacles` on every link of `arm`, and the joint-limit potential."""
 
-    def __init__(self, arm: Puma560, obstacles: Sequence[Obstacle], config: ControllerConfig | None = None, margin_m: float = 0.02):
+    def __init__(self, arm: Arm, obstacles: Sequence[Obstacle], config: ControllerConfig | None = None, margin_m: float = 0.02):
         config = config if config is not None else ControllerConfig()
         self.arm, self.obstacles, self.margin_m = arm, tuple(obstacles), margin_m
         self.placements = np.ascontiguousarray(tree_arrays(arm.model)[0])

@@ -15,11 +15,11 @@ import numpy as np
 import pinocchio as pin
 
 from cosmos_lang.robot.ik import inverse_kinematics
-from cosmos_lang.robot.puma560 import Puma560
+from cosmos_lang.robot.arm import Arm
 
 
 class TransposeJacobianPD:
-    def __init__(self, arm: Puma560, q_start_rad, T_goal: np.ndarray, kp_1_s2: float, kv_1_s: float):
+    def __init__(self, arm: Arm, q_start_rad, T_goal: np.ndarray, kp_1_s2: float, kv_1_s: float):
         self.arm, self.T_goal = arm, np.asarray(T_goal)
         J = arm.tool_jacobian(q_start_rad)
         Lambda = np.linalg.inv(J @ np.linalg.solve(arm.mass_matrix(q_start_rad), J.T))
@@ -33,7 +33,7 @@ class TransposeJacobianPD:
 
 
 class JointPD:
-    def __init__(self, arm: Puma560, q_start_rad, T_goal: np.ndarray, kp_1_s2: float, kv_1_s: float):
+    def __init__(self, arm: Arm, q_start_rad, T_goal: np.ndarray, kp_1_s2: float, kv_1_s: float):
         self.arm = arm
         self.q_goal = inverse_kinematics(arm, T_goal, q_start_rad)
         inertia = np.diag(arm.mass_matrix(q_start_rad))

@@ -48,7 +48,7 @@ import numpy as np
 import pinocchio as pin
 
 from cosmos_lang.robot.pinocchio_model import build_pinocchio_model
-from cosmos_lang.robot.puma560 import Puma560
+from cosmos_lang.robot.arm import Arm
 
 
 CONSISTENT_FRACTION = 0.1  # the command's Coulomb term within 10 % of the model's, along the motion: d^ learns
@@ -57,7 +57,7 @@ CONSISTENT_FRACTION = 0.1  # the command's Coulomb term within 10 % of the model
 class DisturbanceObserver:
     """d^, the arm's unmodelled acceleration [rad/s^2], and the torque that cancels it, one servo tick at a time."""
 
-    def __init__(self, arm: Puma560, bandwidth_rad_s: float, period_s: float, limit_fraction: float = 0.3,
+    def __init__(self, arm: Arm, bandwidth_rad_s: float, period_s: float, limit_fraction: float = 0.3,
                  coulomb_Nm=None, rest_band_rad_s: float = 0.01):
         if not (bandwidth_rad_s > 0 and period_s > 0 and 0 < limit_fraction <= 1):
             raise ValueError("the observer needs a bandwidth > 0 rad/s, a period > 0 s and a limit fraction in (0, 1]")

@@ -37,7 +37,7 @@ import pinocchio as pin
 from cosmos_lang.control import kernel_layout as K
 from cosmos_lang.control.parameter_kernel import assemble_terms
 from cosmos_lang.control.velocity_products import tree_arrays, velocity_product_tensor
-from cosmos_lang.robot.puma560 import Puma560
+from cosmos_lang.robot.arm import Arm
 from cosmos_lang.setpoints.task import ControllerConfig, TaskSpace
 
 _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
@@ -110,7 +110,7 @@ class ModelTerms(NamedTuple):
 class ParameterEvaluator:
     """Computes `ModelTerms` for one arm and controller configuration."""
 
-    def __init__(self, arm: Puma560, config: ControllerConfig):
+    def __init__(self, arm: Arm, config: ControllerConfig):
         self.model, self.data = arm.model, arm.model.createData()
         self.frame = arm.frame_ids.tool_point
         self.dof = arm.dof

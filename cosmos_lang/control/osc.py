@@ -32,7 +32,8 @@ import numpy as np
 from cosmos_lang.control import kernel_layout as K
 from cosmos_lang.control.model_terms import TASK_CODES, ModelTerms, ParameterEvaluator
 from cosmos_lang.control.servo_kernel import WORK_SIZE, servo_kernel
-from cosmos_lang.robot.puma560 import Puma560
+from cosmos_lang.errors import ModelError
+from cosmos_lang.robot.arm import Arm
 from cosmos_lang.setpoints.compliance import Compliance
 from cosmos_lang.setpoints.motion import CartesianSample, CartesianTable, GoalAttraction
 from cosmos_lang.setpoints.task import ControllerConfig
@@ -87,7 +88,10 @@ def table_rows(table: CartesianTable) -> np.ndarray:
 class OperationalSpaceController:
     """Khatib's operational-space controller for one arm, tool point and configuration."""
 
-    def __init__(self, arm: Puma560, config: ControllerConfig | None = None):
+    def __init__(self, arm: Arm, config: ControllerConfig | None = None):
+        if arm.dof != K.N_JOINTS:  # the compiled kernels' buffers are laid out for N_JOINTS (kernel_layout.py)
+            raise ModelError(f"the controller drives arms of {K.N_JOINTS} joints so far; {arm.name} has {arm.dof}",
+                             hint="its model loads (cosmos info --robot ...), but no program can run on it yet (docs/robots.md)")
         self.arm = arm
         self.config = cfg = config if config is not None else ControllerConfig()
         self._evaluator = ParameterEvaluator(arm, cfg)

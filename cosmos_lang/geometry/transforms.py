@@ -46,6 +46,19 @@ def dh_transform(q_rad: float, d_m: float, a_m: float, alpha_rad: float) -> np.n
     return rotz(q_rad) @ dh_fixed(d_m, a_m, alpha_rad)
 
 
+def modified_dh_fixed(d_m: float, a_m: float, alpha_rad: float) -> np.ndarray:
+    """Rx(alpha_{i-1}) Tx(a_{i-1}) Tz(d_i): the joint-independent part of a modified (Craig) DH link.
+
+    Rz(q_i) and Tz(d_i) commute, so A_i = Rx(alpha_{i-1}) Tx(a_{i-1}) Rz(q_i) Tz(d_i) is this, then Rz(q_i).
+    """
+    return rotx(alpha_rad) @ trans(x_m=a_m) @ trans(z_m=d_m)
+
+
+def modified_dh_transform(q_rad: float, d_m: float, a_m: float, alpha_rad: float) -> np.ndarray:
+    """Modified (Craig) DH A_i = Rx(alpha_{i-1}) Tx(a_{i-1}) Rz(q_i) Tz(d_i); a, alpha are the row's, of axis i-1."""
+    return rotx(alpha_rad) @ trans(x_m=a_m) @ rotz(q_rad) @ trans(z_m=d_m)
+
+
 def quat_from_matrix(R: np.ndarray) -> np.ndarray:
     """Unit quaternion (w, x, y, z) with w >= 0 from a rotation matrix (Shepperd's method)."""
     R = np.asarray(R, dtype=float)[:3, :3]

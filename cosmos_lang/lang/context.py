@@ -28,7 +28,7 @@ from cosmos_lang.lang.scope import Binding, BindingKind, Scope
 from cosmos_lang.lang.source import CompileError, Sources, Span
 from cosmos_lang.lang.values import Frame, Joints, Measured, Quantity, type_name
 from cosmos_lang.robot.params import ArmParams
-from cosmos_lang.robot.puma560 import Puma560
+from cosmos_lang.robot.arm import Arm
 from cosmos_lang.robot.tools import sized_tool
 from cosmos_lang.setpoints.compliance import Compliance
 from cosmos_lang.setpoints.obstacles import Obstacle
@@ -177,7 +177,7 @@ class CompileContext:
     def ensure_world(self) -> World:
         """The arm with its tool and the obstacles declared so far (built at the first motion)."""
         if self.world is None:
-            arm = Puma560(sized_tool(self.params, self.tool.name, **dict(self.tool.options)), self.params)
+            arm = Arm(sized_tool(self.params, self.tool.name, **dict(self.tool.options)), self.params)
             self.world = World(arm, np.array(self.start_q))
             for obstacle in self.obstacles:
                 self.world.add_obstacle(obstacle)

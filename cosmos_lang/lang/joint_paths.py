@@ -28,7 +28,7 @@ from cosmos_lang.geometry.rotations import exp_so3, exp_so3_many, log_so3
 from cosmos_lang.robot.analytic_ik import TWO_PI
 from cosmos_lang.robot.branch import BranchPath, Exit, PathFollower
 from cosmos_lang.robot.ik import closed_form_seeds
-from cosmos_lang.robot.puma560 import Puma560
+from cosmos_lang.robot.arm import Arm
 from cosmos_lang.setpoints.task import ControllerConfig
 
 ZONE_FRACTION = 0.5  # of the controller's joint-limit zone: the margin a path must keep from a limit
@@ -135,7 +135,7 @@ class _Followed:
 class PathLimits:
     """The joint-limit check of straight-line motions for `arm` under the controller `config`."""
 
-    def __init__(self, arm: Puma560, config: ControllerConfig | None = None):
+    def __init__(self, arm: Arm, config: ControllerConfig | None = None):
         config = config if config is not None else ControllerConfig()
         self.arm = arm
         self.margin_rad = ZONE_FRACTION * config.joint_limit_zone_rad if config.joint_limit_avoidance else 0.0

@@ -17,7 +17,7 @@ from cosmos_lang.geometry.distance_shapes import kind_and_dims
 from cosmos_lang.geometry.pose import Pose
 from cosmos_lang.lang.joint_paths import JointLimitHit, PathLimits
 from cosmos_lang.robot.ik import reach
-from cosmos_lang.robot.puma560 import Puma560
+from cosmos_lang.robot.arm import Arm
 from cosmos_lang.setpoints.obstacles import Obstacle
 from cosmos_lang.setpoints.task import ControllerConfig
 
@@ -39,7 +39,7 @@ class World:
     start of the next one's branch, and the IK's first guess for its goal.
     """
 
-    def __init__(self, arm: Puma560, start_q: np.ndarray, controller: ControllerConfig | None = None):
+    def __init__(self, arm: Arm, start_q: np.ndarray, controller: ControllerConfig | None = None):
         self.arm, self.obstacles, self.seed = arm, [], np.array(start_q, dtype=float)
         self._local: list[tuple[Obstacle, int, np.ndarray, np.ndarray, np.ndarray]] = []
         self._limits = PathLimits(arm, controller)

@@ -72,7 +72,7 @@ def add_arm(spec: mujoco.MjSpec, params: ArmParams, tool: Tool, *, friction: boo
         )
         for k, placed in enumerate(link.shapes):
             add_geom(spec, body, f"{link.name}_{k}", placed, distal_in_body(link, placed.pose), arm=True)
-        body.add_site(name=f"frame{i}", **_place(link.X_distal))
+        body.add_site(name=f"frame{i}", **_place(link.X_body_frame))
         spec.add_actuator(
             name=f"{link.name}_motor",
             target=f"{link.name}_joint",

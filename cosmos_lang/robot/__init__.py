@@ -2,11 +2,15 @@
 
 from cosmos_lang.robot.params import ArmParams, Link, Tool, load_arm_params
 
-__all__ = ["ArmParams", "Link", "Puma560", "Tool", "load_arm_params"]
+__all__ = ["Arm", "ArmParams", "Link", "Puma560", "Tool", "load_arm_params"]
 
 
 def __getattr__(name: str):
     # pinocchio loads only when the model is asked for, so `import cosmos_lang.robot` stays cheap.
+    if name == "Arm":
+        from cosmos_lang.robot.arm import Arm
+
+        return Arm
     if name == "Puma560":
         from cosmos_lang.robot.puma560 import Puma560
 

@@ -27,7 +27,7 @@ from typing import Callable
 import numpy as np
 
 from cosmos_lang.robot.analytic_ik import puma_branch_table, puma_solutions
-from cosmos_lang.robot.puma560 import Puma560
+from cosmos_lang.robot.arm import Arm
 
 MAX_STEP_RAD = np.radians(1.0)  # [rad] the most a joint may turn between neighbouring samples
 OVERSHOOT_RAD = np.radians(0.01)  # [rad] the most a joint may go beyond the samples between two of them
@@ -78,7 +78,7 @@ def nearest(candidates: np.ndarray, q_near: np.ndarray) -> np.ndarray | None:
 class PathFollower:
     """The closed-form solutions along `pose_at(s)` ((n,) -> (n, 4, 4) T_world_tool) for `arm`."""
 
-    def __init__(self, arm: Puma560, pose_at: Callable[[np.ndarray], np.ndarray]):
+    def __init__(self, arm: Arm, pose_at: Callable[[np.ndarray], np.ndarray]):
         q0 = np.zeros(arm.dof)
         self.arm, self.pose_at = arm, pose_at
         self._T_tool_6 = np.linalg.inv(np.linalg.inv(arm.fkine(q0)) @ arm.tool_pose(q0))

@@ -121,6 +121,6 @@ def _moved_mass(link: Link, change: np.ndarray) -> dict:
     mass, com_body, _ = inertial_in_body(link)
     new_mass = max(0.1 * mass, mass + float(change[0]))
     new_com_body = (mass * com_body + np.asarray(change[1:4])) / new_mass
-    X = link.X_distal
+    X = link.X_body_frame
     com_dh = X[:3, :3].T @ (new_com_body - X[:3, 3])
     return {"mass_kg": new_mass, "com_m": tuple(float(c) for c in com_dh)}

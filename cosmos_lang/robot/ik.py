@@ -9,7 +9,7 @@ import pinocchio as pin
 
 from cosmos_lang.errors import CosmosError
 from cosmos_lang.robot.analytic_ik import puma_solutions
-from cosmos_lang.robot.puma560 import Puma560
+from cosmos_lang.robot.arm import Arm
 
 MAX_STEP_RAD = 0.3  # a Newton step larger than this leaves the region where the linearisation holds
 
@@ -22,7 +22,7 @@ def _pose_error(model, data, frame, q, target: pin.SE3) -> np.ndarray:
 
 
 def inverse_kinematics(
-    arm: Puma560, T_world_tool: np.ndarray, q_seed_rad, *, tolerance: float = 1e-10, max_iterations: int = 200
+    arm: Arm, T_world_tool: np.ndarray, q_seed_rad, *, tolerance: float = 1e-10, max_iterations: int = 200
 ) -> np.ndarray:
     """Joint angles [rad] near `q_seed_rad` that put the tool point at `T_world_tool` (4, 4).
 
@@ -57,7 +57,7 @@ def inverse_kinematics(
     raise CosmosError(f"inverse kinematics did not converge (pose error {np.sqrt(cost):.2e})")
 
 
-def configuration_seeds(arm: Puma560) -> list[np.ndarray]:
+def configuration_seeds(arm: Arm) -> list[np.ndarray]:
     """Seeds covering the PUMA's eight arm/elbow/wrist configurations around its named poses."""
     seeds = [arm.named(name) for name in ("qn", "qr", "qs", "qz")]
     for q1, (q2, q3), q5 in itertools.product((0.0, np.pi), ((0.8, -3.0), (0.8, 0.0), (2.3, -3.0), (2.3, 0.0)), (0.8, -0.8)):
@@ -65,7 +65,7 @@ def configuration_seeds(arm: Puma560) -> list[np.ndarray]:
     return seeds
 
 
-def closed_form_seeds(arm: Puma560, T_world_tool: np.ndarray, q_near_rad) -> list[np.ndarray]:
+def closed_form_seeds(arm: Arm, T_world_tool: np.ndarray, q_near_rad) -> list[np.ndarray]:
     """The closed-form solutions for `T_world_tool` within the limits, nearest `q_near_rad` first."""
     q0 = arm.named("qn")
     T_6_tool = np.linalg.inv(arm.fkine(q0)) @ arm.tool_pose(q0)
@@ -75,7 +75,7 @@ def closed_form_seeds(arm: Puma560, T_world_tool: np.ndarray, q_near_rad) -> lis
     return sorted(solutions, key=lambda q: float(np.linalg.norm(q - np.asarray(q_near_rad))))
 
 
-def reach(arm: Puma560, T_world_tool: np.ndarray, q_seed_rad, *, tolerance: float = 1e-9) -> np.ndarray | None:
+def reach(arm: Arm, T_world_tool: np.ndarray, q_seed_rad, *, tolerance: float = 1e-9) -> np.ndarray | None:
     """Joint angles for `T_world_tool`: from the seed if it converges there, else the closed-form
     solution nearest the seed (polished numerically); None if there is none within the limits."""
     def seeds():  # lazily: the first usually converges

@@ -8,6 +8,7 @@ checks it. Both the MuJoCo plant and the pinocchio model are built from the
 from __future__ import annotations
 
 from dataclasses import dataclass
+from enum import StrEnum
 from functools import lru_cache
 from pathlib import Path
 from types import MappingProxyType
@@ -18,24 +19,35 @@ import numpy as np
 from cosmos_lang.errors import ModelError
 from cosmos_lang.geometry.pose import Pose
 from cosmos_lang.geometry.shapes import Box, Capsule, Cone, Cylinder, PlacedShape, Sphere, capsule_between, combined_inertia
-from cosmos_lang.geometry.transforms import dh_fixed
+from cosmos_lang.geometry.transforms import dh_fixed, modified_dh_fixed
 from cosmos_lang.resources import sim_file
 from cosmos_lang.robot.toml_reader import Table, load_toml
 
 INTEGRATORS = ("Euler", "RK4", "implicit", "implicitfast")
 
 
+class DHConvention(StrEnum):
+    """Where a DH row puts frame {i}, the frame a link's data is given in."""
+
+    STANDARD = "standard"  # A_i = Rz(q_i) Tz(d_i) Tx(a_i) Rx(alpha_i): {i} at the distal end of link i (the PUMA's)
+    MODIFIED = "modified"  # Craig: A_i = Rx(alpha_{i-1}) Tx(a_{i-1}) Rz(q_i) Tz(d_i): {i} on joint i (Franka's)
+
+
 @dataclass(frozen=True)
 class Link:
-    """One link: its DH row, inertial data in DH frame {i}, motor, limits, shapes."""
+    """One link: its DH row, inertial data in DH frame {i}, motor, limits, shapes.
+
+    With joint-side friction and armature given (the motor side unknown, as for the Panda), the
+    motor values are those at the joint and `gear_ratio` is 1.
+    """
 
     name: str
     d_m: float
-    a_m: float
-    alpha_rad: float
+    a_m: float  # standard: a_i; modified: a_{i-1}, the row's own (Craig's table)
+    alpha_rad: float  # standard: alpha_i; modified: alpha_{i-1}
     mass_kg: float
     com_m: tuple[float, float, float]  # in frame {i}
-    inertia_kgm2: tuple[float, float, float]  # principal, about the COM, frame {i} axes
+    inertia_kgm2: tuple[float, ...]  # about the COM, frame {i} axes: 3 principal, or 6: xx yy zz xy xz yz
     rotor_inertia_kgm2: float  # Jm, at the motor
     gear_ratio: float  # G
     viscous_motor_Nms: float  # B, at the motor [N m s/rad]
@@ -44,11 +56,34 @@ class Link:
     q_max_rad: float
     torque_limit_Nm: float
     shapes: tuple[PlacedShape, ...]  # collision shapes in frame {i}
+    convention: DHConvention = DHConvention.STANDARD
+    rate_limit_rad_s: float | None = None  # the joint's published velocity limit, if known
 
     @property
     def X_distal(self) -> np.ndarray:
-        """X_i = Tz(d_i) Tx(a_i) Rx(alpha_i): frame {i} seen from link i's joint frame."""
+        """Standard DH: X_i = Tz(d_i) Tx(a_i) Rx(alpha_i), frame {i} seen from link i's joint frame."""
         return dh_fixed(self.d_m, self.a_m, self.alpha_rad)
+
+    @property
+    def X_body_frame(self) -> np.ndarray:
+        """(4, 4) DH frame {i}, where the link's data is given, in the link's body (its joint frame turned by q_i)."""
+        return self.X_distal if self.convention is DHConvention.STANDARD else np.eye(4)
+
+    @property
+    def X_previous_frame_joint(self) -> np.ndarray:
+        """(4, 4) joint i's frame at q_i = 0 in DH frame {i-1}: the same frame (standard), or Rx Tx Tz (modified)."""
+        if self.convention is DHConvention.STANDARD:
+            return np.eye(4)
+        return modified_dh_fixed(self.d_m, self.a_m, self.alpha_rad)
+
+    @property
+    def inertia_matrix_kgm2(self) -> np.ndarray:
+        """(3, 3) the inertia about the COM in frame {i} axes."""
+        I = self.inertia_kgm2
+        if len(I) == 3:
+            return np.diag(I)
+        xx, yy, zz, xy, xz, yz = I
+        return np.array([[xx, xy, xz], [xy, yy, yz], [xz, yz, zz]])
 
     @property
     def armature_kgm2(self) -> float:
@@ -92,13 +127,17 @@ class ArmParams:
     collision_midphase: bool
     links: tuple[Link, ...]
     base_shapes: tuple[PlacedShape, ...]  # in the world frame
-    T_6_flange: Pose
+    T_6_flange: Pose  # the flange in the last DH frame {n} (frame {6} on the PUMA)
     configurations_rad: Mapping[str, tuple[float, ...]]
     tools: Mapping[str, Tool]
 
     @property
     def dof(self) -> int:
         return len(self.links)
+
+    @property
+    def convention(self) -> DHConvention:
+        return self.links[0].convention
 
     def tool(self, name: str | Tool | None) -> Tool:
         """The tool called `name` (None means the bare flange); a `Tool` value is itself."""
@@ -124,8 +163,21 @@ class ArmParams:
         return np.array(self.configurations_rad[name])
 
 
+# The arms that ship with COSMOS, by the name a program or `--robot` gives them: their parameter files in sim/.
+BUILT_IN_ARMS = MappingProxyType({"puma560": "puma560.toml", "panda": "panda.toml"})
+DEFAULT_ARM = "puma560"
+
+
 def default_params_path() -> Path:
-    return sim_file("puma560.toml")
+    return sim_file(BUILT_IN_ARMS[DEFAULT_ARM])
+
+
+def built_in_params_path(name: str) -> Path:
+    """The parameter file of the built-in arm called `name` (puma560, panda); an unknown name is a `ModelError`."""
+    if name not in BUILT_IN_ARMS:
+        raise ModelError(f"unknown robot {name!r}", hint=f"the built-in robots are: {', '.join(BUILT_IN_ARMS)}; "
+                         "for another arm, name its parameter file (docs/robots.md)")
+    return sim_file(BUILT_IN_ARMS[name])
 
 
 @lru_cache(maxsize=8)
@@ -144,7 +196,10 @@ def _parse(top: Table) -> ArmParams:
     integrator = plant.string("integrator", "implicitfast")
     if integrator not in INTEGRATORS:
         raise plant.error(f"unknown integrator {integrator!r}", "integrator", hint=f"use one of {', '.join(INTEGRATORS)}")
-    links = tuple(_parse_link(t) for t in top.tables("link"))
+    convention_name = top.string("dh_convention", DHConvention.STANDARD.value)
+    if convention_name not in {c.value for c in DHConvention}:
+        raise top.error(f"unknown DH convention {convention_name!r}", "dh_convention", hint="standard or modified (Craig)")
+    links = tuple(_parse_link(t, DHConvention(convention_name)) for t in top.tables("link"))
     if not links:
         raise top.error("no [[link]] entries", hint="describe each link in a [[link]] table")
     dof = len(links)
@@ -185,49 +240,82 @@ def _solimp(plant: Table) -> tuple[float, ...]:
     return (dmin, dmax, width, midpoint, power)
 
 
-def _parse_link(t: Table) -> Link:
-    inertia = t.vector("inertia_kgm2", 3)
-    mass = t.number("mass_kg", positive=True)
-    if min(inertia) <= 0:
+def _parse_inertia(t: Table) -> tuple[float, ...]:
+    """3 principal moments or a full tensor [xx, yy, zz, xy, xz, yz] [kg m^2], checked to be a rigid body's."""
+    raw = t.data.get("inertia_kgm2")
+    inertia = t.vector("inertia_kgm2", 6 if isinstance(raw, list) and len(raw) == 6 else 3)
+    if len(inertia) == 3:
+        moments = np.array(inertia)
+    else:
+        xx, yy, zz, xy, xz, yz = inertia
+        moments = np.linalg.eigvalsh(np.array([[xx, xy, xz], [xy, yy, yz], [xz, yz, zz]]))
+    if min(moments) <= 0:
         raise t.error("principal moments of inertia must be > 0", "inertia_kgm2")
-    a, b, c = sorted(inertia)
+    a, b, c = sorted(float(m) for m in moments)
     if a + b < c * (1 - 1e-12):
         raise t.error(
-            f"principal moments {inertia} break the triangle inequality ({a} + {b} < {c}): no rigid body has them",
+            f"principal moments ({a:.6g}, {b:.6g}, {c:.6g}) break the triangle inequality ({a:.6g} + {b:.6g} < {c:.6g}): "
+            "no rigid body has them",
             "inertia_kgm2",
             hint="raise the smaller moments (docs/model.md explains the fix used for link 3)",
         )
-    q_min, q_max = np.radians(t.vector("q_limits_deg", 2))
+    return inertia
+
+
+def _parse_limits(t: Table) -> tuple[float, float]:
+    """[q_min, q_max] from q_limits_deg or q_limits_rad (as a datasheet gives them)."""
+    if "q_limits_rad" in t.data:
+        key, (q_min, q_max) = "q_limits_rad", t.vector("q_limits_rad", 2)
+    else:
+        key, (q_min, q_max) = "q_limits_deg", np.radians(t.vector("q_limits_deg", 2))
     if not q_min < q_max:
-        raise t.error("the lower limit must be below the upper one", "q_limits_deg")
-    tc_pos, tc_neg = t.vector("coulomb_motor_Nm", 2)
+        raise t.error("the lower limit must be below the upper one", key)
+    return float(q_min), float(q_max)
+
+
+def _parse_drive(t: Table) -> dict:
+    """The motor's data (rotor inertia, gear ratio, friction at the motor), or the same seen at the joint (G = 1)."""
+    if "gear_ratio" in t.data:
+        tc_pos, tc_neg = t.vector("coulomb_motor_Nm", 2)
+        return dict(rotor_inertia_kgm2=t.number("rotor_inertia_kgm2", nonnegative=True), gear_ratio=t.number("gear_ratio"),
+                    viscous_motor_Nms=t.number("viscous_motor_Nms", nonnegative=True), coulomb_motor_Nm=(tc_pos, tc_neg))
+    for key in ("rotor_inertia_kgm2", "viscous_motor_Nms", "coulomb_motor_Nm"):
+        if key in t.data:
+            raise t.error(f"{key} is a motor's value: it needs the gear_ratio", key,
+                          hint="give gear_ratio, or the values at the joint: armature_kgm2, viscous_Nms, coulomb_Nm")
+    coulomb = t.number("coulomb_Nm", nonnegative=True)
+    return dict(rotor_inertia_kgm2=t.number("armature_kgm2", 0.0, nonnegative=True), gear_ratio=1.0,
+                viscous_motor_Nms=t.number("viscous_Nms", nonnegative=True), coulomb_motor_Nm=(coulomb, -coulomb))
+
+
+def _parse_link(t: Table, convention: DHConvention) -> Link:
+    q_min, q_max = _parse_limits(t)
+    rate_limit = t.number("rate_limit_rad_s", positive=True) if "rate_limit_rad_s" in t.data else None
     return Link(
         name=t.string("name"),
         d_m=t.number("d_m"),
         a_m=t.number("a_m"),
         alpha_rad=float(np.radians(t.number("alpha_deg"))),
-        mass_kg=mass,
+        mass_kg=t.number("mass_kg", positive=True),
         com_m=t.vector("com_m", 3),
-        inertia_kgm2=inertia,
-        rotor_inertia_kgm2=t.number("rotor_inertia_kgm2", nonnegative=True),
-        gear_ratio=t.number("gear_ratio"),
-        viscous_motor_Nms=t.number("viscous_motor_Nms", nonnegative=True),
-        coulomb_motor_Nm=(tc_pos, tc_neg),
-        q_min_rad=float(q_min),
-        q_max_rad=float(q_max),
+        inertia_kgm2=_parse_inertia(t),
+        **_parse_drive(t),
+        q_min_rad=q_min,
+        q_max_rad=q_max,
         torque_limit_Nm=t.number("torque_limit_Nm", positive=True),
         shapes=tuple(_parse_shape(s) for s in t.tables("shapes")),
+        convention=convention,
+        rate_limit_rad_s=rate_limit,
     )
 
 
 def _parse_tool(name: str, t: Table) -> Tool:
     parts = tuple(_parse_shape(p, with_mass=True) for p in t.tables("parts"))
-    return Tool(
-        name=name,
-        description=t.string("description", ""),
-        parts=parts,
-        T_flange_tool_point=Pose(t.vector("tool_point_m", 3)),
-    )
+    try:
+        tool_point = Pose(t.vector("tool_point_m", 3), t.vector("tool_point_quat_wxyz", 4, [1.0, 0.0, 0.0, 0.0]))
+    except ValueError as exc:
+        raise t.error(str(exc), "tool_point_quat_wxyz") from None
+    return Tool(name=name, description=t.string("description", ""), parts=parts, T_flange_tool_point=tool_point)
 
 
 def _parse_shape(t: Table, with_mass: bool = False) -> PlacedShape:

@@ -57,13 +57,13 @@ def build_pinocchio_model(params: ArmParams, tool: Tool, T_6_tool_point: Pose | 
         return model.addFrame(pin.Frame(name, last_joint, last_frame, pin.SE3(T_body), pin.FrameType.OP_FRAME))
 
     ids = FrameIds(
-        frame6=add_frame("frame6", links[-1].X_distal),
+        frame6=add_frame("frame6", links[-1].X_body_frame),
         flange=add_frame("flange", T_body_flange),
         tool_point=add_frame(
             "tool_point",
             T_body_flange @ tool.T_flange_tool_point.matrix()
             if T_6_tool_point is None
-            else links[-1].X_distal @ T_6_tool_point.matrix(),
+            else links[-1].X_body_frame @ T_6_tool_point.matrix(),
         ),
     )
     return model, ids

@@ -15,7 +15,7 @@ from cosmos_lang.plant.plant_draw import PlantDraw, realise
 from cosmos_lang.plant.plant_spec import IDEAL, PlantSpec
 from cosmos_lang.plant.scene import FIXTURE_RGBA, Scene, SceneObject
 from cosmos_lang.robot.params import ArmParams, load_arm_params
-from cosmos_lang.robot.puma560 import Puma560
+from cosmos_lang.robot.arm import Arm
 from cosmos_lang.robot.tools import sized_tool
 from cosmos_lang.runtime.identification import Identification, identified
 from cosmos_lang.runtime.obstacle_scene import move_obstacles, scene_objects
@@ -28,7 +28,7 @@ class Setup:
     params: ArmParams
     scene: Scene
     plant: Plant
-    arm: Puma560
+    arm: Arm
     controller: OperationalSpaceController
     avoidance: Avoidance
     plant_spec: PlantSpec = IDEAL
@@ -68,7 +68,7 @@ def build(plan: Plan, params: ArmParams | None = None, plant_spec: PlantSpec = I
     plant.reset(q=np.array(plan.start_q_rad))
     move_obstacles(plant, plan.obstacles, 0.0)  # where the moving ones are at the start
     calibration = identified(params, tool, plant_spec, seed) if plan.controller.identify_model else None
-    arm = Puma560(tool, params if calibration is None else calibration.params(params))
+    arm = Arm(tool, params if calibration is None else calibration.params(params))
     controller = OperationalSpaceController(arm, plan.controller)
     avoidance = Avoidance(arm, plan.obstacles, plan.controller)
     return Setup(plan, params, scene, plant, arm, controller, avoidance, plant_spec, int(seed), draw, identification=calibration,

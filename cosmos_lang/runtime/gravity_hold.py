@@ -12,7 +12,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from cosmos_lang.plant.plant import Plant
-from cosmos_lang.robot.puma560 import Puma560
+from cosmos_lang.robot.arm import Arm
 from cosmos_lang.runtime.torque_loop import run_torque_law
 
 
@@ -28,7 +28,7 @@ class HoldResult:
         return self.q_final_rad - self.q_start_rad
 
 
-def hold_with_gravity_compensation(plant: Plant, arm: Puma560, q_rad, duration_s: float) -> HoldResult:
+def hold_with_gravity_compensation(plant: Plant, arm: Arm, q_rad, duration_s: float) -> HoldResult:
     """Release the arm at rest at `q_rad` and command the model's gravity torque every step."""
     q_start = np.asarray(q_rad, dtype=float)
     plant.reset(q_start)

@@ -22,7 +22,7 @@ from cosmos_lang.plant.scene import Scene
 from cosmos_lang.robot.identified import (JointFriction, fit_friction, fit_gravity, gravity_parameters, gravity_regressor,
                                           identified_params)
 from cosmos_lang.robot.params import ArmParams, Tool
-from cosmos_lang.robot.puma560 import Puma560
+from cosmos_lang.robot.arm import Arm
 from cosmos_lang.runtime.plant_interface import PlantInterface
 from cosmos_lang.runtime.servo_loop import servo_steps
 
@@ -94,7 +94,7 @@ def _ramp(s0: float, s1: float, rate: float, dt: float) -> tuple[np.ndarray, np.
 class _Session:
     """The arm on its plant under the calibration's joint PD, one servo tick at a time."""
 
-    def __init__(self, arm: Puma560, plant: Plant, interface: PlantInterface, steps: int):
+    def __init__(self, arm: Arm, plant: Plant, interface: PlantInterface, steps: int):
         self.arm, self.plant, self.interface, self.steps = arm, plant, interface, steps
         self.period_s = interface.period_s
         links = arm.params.links
@@ -152,7 +152,7 @@ def identify(params: ArmParams, tool: Tool, spec: PlantSpec, seed: int, *, servo
     steps = servo_steps(plant, servo_rate_hz)
     interface = PlantInterface(plant, spec, seed, period_s=steps * plant.timestep_s, rate_filter_hz=rate_filter_hz,
                                gear_ratios=[link.gear_ratio for link in params.links])
-    arm = Puma560(tool, params)
+    arm = Arm(tool, params)
     session = _Session(arm, plant, interface, steps)
     rates, halves, regressors, gravity_torques = [], [], [], []
     data = arm.model.createData()

@@ -21,7 +21,7 @@ from cosmos_lang.control.osc import setpoint_row, table_rows
 from cosmos_lang.geometry.pose import Pose
 from cosmos_lang.lang import plan
 from cosmos_lang.lang.plan import SegmentKind
-from cosmos_lang.robot.puma560 import Puma560
+from cosmos_lang.robot.arm import Arm
 from cosmos_lang.runtime.targets import resolve_pose
 from cosmos_lang.errors import SimulationError
 from cosmos_lang.setpoints.jerk_limited import AxisState, stop_from
@@ -109,7 +109,7 @@ def goal_motion(start: Pose, target: Pose, limits) -> SegmentMotion:
     return SegmentMotion(SegmentKind.GOAL, setpoint_row(pole)[None, :], 0.0, target, distance / limits.v_max_m_s + GOAL_MARGIN_S)
 
 
-def joint_motion(arm: Puma560, q_start, q_target, limits, profile: Profile, period_s: float) -> SegmentMotion:
+def joint_motion(arm: Arm, q_start, q_target, limits, profile: Profile, period_s: float) -> SegmentMotion:
     """q(t) = q0 + s(t) (q1 - q0), s timed by the largest joint travel; tracked through its Cartesian image."""
     q0, q1 = np.asarray(q_start, dtype=float), np.asarray(q_target, dtype=float)
     travel = float(np.max(np.abs(q1 - q0)))
@@ -196,7 +196,7 @@ def path_motion(segments, start: Pose, captured: dict[str, Pose], period_s: floa
 
 
 def segment_motion(
-    segment: plan.Segment, arm: Puma560, start: Pose, q_start, hold: Pose, captured: dict[str, Pose], period_s: float
+    segment: plan.Segment, arm: Arm, start: Pose, q_start, hold: Pose, captured: dict[str, Pose], period_s: float
 ) -> SegmentMotion:
     """The motion of `segment` starting at the tool pose `start` (joints `q_start`); a dwell holds `hold`."""
     match segment.kind:

@@ -18,7 +18,7 @@ from cosmos_lang.control.avoidance import Avoidance
 from cosmos_lang.control.osc import OperationalSpaceController
 from cosmos_lang.geometry import Box, Cone, Cylinder, PlacedShape, Pose, Sphere
 from cosmos_lang.plant import Plant, Scene
-from cosmos_lang.robot.puma560 import Puma560
+from cosmos_lang.robot.arm import Arm
 from cosmos_lang.runtime.obstacle_scene import scene_objects
 from cosmos_lang.runtime.two_rate import run_two_rate
 from cosmos_lang.setpoints import GoalAttraction
@@ -33,14 +33,14 @@ DURATION_S = 5.0
 DROP_M = 0.03  # the obstacle's centre is this far above the straight path of the tool point
 
 
-def start_and_goal(arm: Puma560) -> tuple[np.ndarray, np.ndarray]:
+def start_and_goal(arm: Arm) -> tuple[np.ndarray, np.ndarray]:
     T0 = arm.tool_pose(Q_START)
     T1 = T0.copy()
     T1[1, 3] += TRAVEL_M
     return T0, T1
 
 
-def scenarios(arm: Puma560) -> dict[str, Obstacle]:
+def scenarios(arm: Arm) -> dict[str, Obstacle]:
     """A box, a cylinder, a cone, a composite and a moving sphere, each across the way."""
     T0, T1 = start_and_goal(arm)
     mid = 0.5 * (T0[:3, 3] + T1[:3, 3]) + np.array([-0.05, 0.0, DROP_M])  # over the peg, off centre

@@ -16,7 +16,7 @@ import numpy as np
 from cosmos_lang.control.osc import OperationalSpaceController
 from cosmos_lang.lang.api import compile_source
 from cosmos_lang.plant.plant import Plant
-from cosmos_lang.robot.puma560 import Puma560
+from cosmos_lang.robot.arm import Arm
 from cosmos_lang.runtime.build import build
 from cosmos_lang.runtime.executor import Executor
 from cosmos_lang.validation.plant_choice import current, plan_controller
@@ -104,7 +104,7 @@ def _segments(run: Run, first_line: int, last_line: int) -> np.ndarray:
 def torque_step_ratio(rec, mask: np.ndarray, tool: str) -> tuple[float, int]:
     """Largest |tau_k+1 - tau_k| / limit over the ticks of `mask` (unsaturated command), and its joint (1-based)."""
     tau = rec.tau_unsaturated_Nm[mask]
-    steps = np.abs(np.diff(tau, axis=0)) / Puma560(tool).torque_limit
+    steps = np.abs(np.diff(tau, axis=0)) / Arm(tool).torque_limit
     joint = int(np.argmax(steps.max(axis=0)))
     return float(steps.max()), joint + 1
 

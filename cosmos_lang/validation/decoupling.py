@@ -17,7 +17,7 @@ from cosmos_lang.control.baselines import JointPD, TransposeJacobianPD
 from cosmos_lang.control.osc import OperationalSpaceController
 from cosmos_lang.geometry.pose import Pose
 from cosmos_lang.plant import Scene
-from cosmos_lang.robot.puma560 import Puma560
+from cosmos_lang.robot.arm import Arm
 from cosmos_lang.runtime.torque_loop import run_torque_law
 from cosmos_lang.runtime.two_rate import run_two_rate
 from cosmos_lang.setpoints import CartesianSample, TaskGains, TaskSpace
@@ -114,7 +114,7 @@ def baseline_steps(
     configurations_deg: Iterable, law: Callable[..., object], axes: Iterable[int] = range(6), *, friction: bool = False
 ) -> StepSet:
     """The same steps with a baseline torque law (`TransposeJacobianPD` or `JointPD`)."""
-    arm = Puma560(TOOL)
+    arm = Arm(TOOL)
     plant = plant_of(Scene(tool=TOOL, friction=friction))
     limit = arm.torque_limit
     results = []

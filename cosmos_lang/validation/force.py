@@ -17,7 +17,7 @@ from cosmos_lang.control.osc import OperationalSpaceController
 from cosmos_lang.geometry import Box, PlacedShape, Pose
 from cosmos_lang.geometry.rotations import log_so3
 from cosmos_lang.plant import Plant, Scene, SceneObject
-from cosmos_lang.robot.puma560 import Puma560
+from cosmos_lang.robot.arm import Arm
 from cosmos_lang.runtime.two_rate import run_two_rate
 from cosmos_lang.validation.decoupling import SETTLE_S
 from cosmos_lang.setpoints import CartesianSample, MotionLimits, StraightLine
@@ -30,7 +30,7 @@ Z_FORCE = (False, False, True, False, False, False)
 DOWN = (0.0, 1.0, 0.0, 0.0)  # Rx(pi): the frame's z points down
 
 
-def table_scene(tool: str, gap_m: float = 0.0) -> tuple[Puma560, Plant, np.ndarray]:
+def table_scene(tool: str, gap_m: float = 0.0) -> tuple[Arm, Plant, np.ndarray]:
     """The arm at Q_DOWN over a table whose top is `gap_m` below the tool point."""
     arm = controller_arm(tool)
     tip = arm.tool_pose(Q_DOWN)[:3, 3]
@@ -44,7 +44,7 @@ def press_compliance(tip: np.ndarray, force_N: float = FORCE_N) -> Compliance:
     return Compliance(frame=Pose(tuple(tip), DOWN), force_axes=Z_FORCE, wrench_N=(0, 0, force_N, 0, 0, 0))
 
 
-def hold_here(arm: Puma560, plant: Plant) -> CartesianSample:
+def hold_here(arm: Arm, plant: Plant) -> CartesianSample:
     return CartesianSample.at_rest(Pose.from_matrix(arm.tool_pose(plant.q)))
 
 

@@ -32,7 +32,7 @@ from cosmos_lang.lang.api import compile_source
 from cosmos_lang.lang.joint_paths import PathLimits, PathProblem
 from cosmos_lang.lang.physical import World
 from cosmos_lang.robot.ik import closed_form_seeds
-from cosmos_lang.robot.puma560 import Puma560
+from cosmos_lang.robot.arm import Arm
 from cosmos_lang.runtime import outcome as O
 from cosmos_lang.setpoints.motion import StraightLine
 from cosmos_lang.setpoints.task import ControllerConfig
@@ -115,7 +115,7 @@ class Figures:
     refused_run_reached_min_deviation_deg: float
 
 
-def random_motions(arm: Puma560, n: int, seed: int) -> list[Motion]:
+def random_motions(arm: Arm, n: int, seed: int) -> list[Motion]:
     rng = np.random.default_rng(seed)
     zone = ControllerConfig().joint_limit_zone_rad
     motions = []
@@ -137,17 +137,17 @@ def random_motions(arm: Puma560, n: int, seed: int) -> list[Motion]:
     return motions
 
 
-def _regular(arm: Puma560, q: np.ndarray) -> bool:
+def _regular(arm: Arm, q: np.ndarray) -> bool:
     """A start away from the wrist, elbow and shoulder singularities (10 deg, 10 deg, 100 mm)."""
     wrist = arm.fkine(q)[:3, 3]
     return abs(np.sin(q[4])) > np.sin(np.radians(10)) and abs(np.degrees(q[2]) + 87.3) > 10 and np.hypot(*wrist[:2]) > 0.25
 
 
-def _above_floor(arm: Puma560, q: np.ndarray) -> bool:
+def _above_floor(arm: Arm, q: np.ndarray) -> bool:
     return arm.tool_pose(q)[2, 3] > MIN_HEIGHT_M and arm.fkine(q)[2, 3] > MIN_HEIGHT_M
 
 
-def _gaps(arm: Puma560, limits: PathLimits, q0: np.ndarray, q: np.ndarray) -> tuple[float, float]:
+def _gaps(arm: Arm, limits: PathLimits, q0: np.ndarray, q: np.ndarray) -> tuple[float, float]:
     """(smallest distance of the joints `q` (n, 6) to a limit, to the check's range from `q0`) [rad]."""
     low, high = limits.bounds(q0)
     limit_gap = np.minimum(q - arm.q_min, arm.q_max - q).min()
@@ -155,7 +155,7 @@ def _gaps(arm: Puma560, limits: PathLimits, q0: np.ndarray, q: np.ndarray) -> tu
     return float(limit_gap), float(range_gap)
 
 
-def resolved_rate(arm: Puma560, limits: PathLimits, motion: Motion) -> Kinematic:
+def resolved_rate(arm: Arm, limits: PathLimits, motion: Motion) -> Kinematic:
     """The straight line tracked kinematically: q += J^-1 (v_d + K e) dt each servo period."""
     line = StraightLine(motion.start, motion.goal)
     table = line.tabulate(np.arange(0.0, line.duration_s + PERIOD_S, PERIOD_S))
@@ -191,7 +191,7 @@ def unchecked_line_plan(q_start_rad, goal: Pose) -> P.Plan:
     return dataclasses.replace(passing, start_q_rad=tuple(float(v) for v in q_start_rad), instructions=(segment,))
 
 
-def run_on_the_arm(arm: Puma560, limits: PathLimits, motion: Motion) -> Run:
+def run_on_the_arm(arm: Arm, limits: PathLimits, motion: Motion) -> Run:
     from cosmos_lang.runtime.api import run_plan  # the runtime: only for the subset that runs
 
     spec, seed = current()
@@ -208,7 +208,7 @@ def run_on_the_arm(arm: Puma560, limits: PathLimits, motion: Motion) -> Run:
 
 def experiment(n: int = 1000, seed: int = 12, sim_accepted: int = 100, sim_refused: int = 100, progress=None) -> tuple[Figures, list[Case]]:
     """The figures of `n` motions, `sim_accepted` + `sim_refused` of them also run on the arm (the first of each)."""
-    arm = Puma560(TOOL)
+    arm = Arm(TOOL)
     limits = PathLimits(arm)
     cases = []
     for i, motion in enumerate(random_motions(arm, n, seed)):

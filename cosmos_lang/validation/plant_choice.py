@@ -22,7 +22,7 @@ from cosmos_lang.plant.plant_draw import realise
 from cosmos_lang.plant.plant_spec import IDEAL, PlantSpec
 from cosmos_lang.plant.scene import Scene
 from cosmos_lang.robot.params import load_arm_params
-from cosmos_lang.robot.puma560 import Puma560
+from cosmos_lang.robot.arm import Arm
 from cosmos_lang.runtime.controller_choice import limit_filter_for
 from cosmos_lang.runtime.identification import identified
 from cosmos_lang.setpoints import ControllerConfig
@@ -75,13 +75,13 @@ def plan_controller(config: ControllerConfig) -> ControllerConfig:
                    velocity_limit_filter_hz=c.velocity_limit_filter_hz)
 
 
-def controller_arm(tool: str) -> Puma560:
+def controller_arm(tool: str) -> Arm:
     """The controller's model of the arm carrying `tool`: the parameter file, or its identification on the chosen arm."""
     params = load_arm_params()
     c = _CHOICE.get()
     if c.identify_model:
         params = identified(params, params.tool(tool), c.spec, c.seed).params(params)
-    return Puma560(tool, params)
+    return Arm(tool, params)
 
 
 def current() -> tuple[PlantSpec, int]:

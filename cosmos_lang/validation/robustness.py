@@ -22,7 +22,7 @@ from types import MappingProxyType
 from typing import Iterable
 
 from cosmos_lang.plant.plant_spec import PlantSpec
-from cosmos_lang.robot.puma560 import Puma560
+from cosmos_lang.robot.arm import Arm
 from cosmos_lang.validation import decoupling as D
 from cosmos_lang.validation import force as F
 from cosmos_lang.validation.plant_choice import choice, on_plant
@@ -47,7 +47,7 @@ def plant_with_error(kind: str, error: float) -> PlantSpec:
         raise ValueError(f"kind must be 'masses' or 'friction', got {kind!r}")
     factor = 1.0 + error
     overrides = {}
-    for link in Puma560(D.TOOL).params.links:
+    for link in Arm(D.TOOL).params.links:
         if kind == "masses":
             overrides[link.name] = {"mass_kg": link.mass_kg * factor,
                                     "inertia_kgm2": tuple(I * factor for I in link.inertia_kgm2)}

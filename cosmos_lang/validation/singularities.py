@@ -20,7 +20,7 @@ import pinocchio as pin
 
 from cosmos_lang.control.osc import OperationalSpaceController
 from cosmos_lang.plant import Scene
-from cosmos_lang.robot.puma560 import Puma560
+from cosmos_lang.robot.arm import Arm
 from cosmos_lang.runtime.two_rate import run_two_rate
 from cosmos_lang.setpoints import CartesianTable, ControllerConfig
 from cosmos_lang.setpoints.profiles import TimeScaling
@@ -56,7 +56,7 @@ class SingularityResult:
     min_sigma_1_kg: float  # smallest eigenvalue of the scaled J A^-1 J^T met on the way
 
 
-def joint_path_reference(arm: Puma560, q_start, q_end, times_s: np.ndarray) -> tuple[CartesianTable, np.ndarray]:
+def joint_path_reference(arm: Arm, q_start, q_end, times_s: np.ndarray) -> tuple[CartesianTable, np.ndarray]:
     """The tool-point reference of a minimum-jerk joint path, and the path itself (n, 6)."""
     timing = TimeScaling("minimum_jerk", MOVE_S, 1.0, 1.0)
     s, sd, sdd = timing.evaluate(times_s)
@@ -76,7 +76,7 @@ def joint_path_reference(arm: Puma560, q_start, q_end, times_s: np.ndarray) -> t
     return CartesianTable(times_s, positions, rotations, velocities, accelerations), q_ref
 
 
-def controllable_error(arm: Puma560, q_ref: np.ndarray, error_m: np.ndarray) -> np.ndarray:
+def controllable_error(arm: Arm, q_ref: np.ndarray, error_m: np.ndarray) -> np.ndarray:
     """|position error| with its component along near-singular translational directions removed."""
     out = np.empty(len(q_ref))
     for k, (q, e) in enumerate(zip(q_ref, error_m)):

@@ -217,7 +217,7 @@ def force_rows(quick: bool) -> list[Row]:
 
 
 def avoidance_rows(quick: bool) -> list[Row]:
-    arm = AV.Puma560(AV.TOOL)
+    arm = AV.Arm(AV.TOOL)
     rows = []
     cases = AV.scenarios(arm)
     for name in ("box", "moving") if quick else tuple(cases):

@@ -22,3 +22,21 @@ def test_a_real_mass_has_no_footnote(tmp_path, capsys):
     assert main(["info", "--params", str(heavy)]) == 0
     out = capsys.readouterr().out
     assert "placeholder" not in out and "*" not in out.split("Named configurations")[0]
+
+
+def test_the_panda_by_name_shows_its_seven_joints_rate_limits_and_the_hand(capsys):
+    assert main(["info", "--robot", "panda", "--tool", "hand"]) == 0
+    out = capsys.readouterr().out
+    assert "Franka Emika Panda  (7 revolute joints, modified DH)" in out
+    assert "rate limit [deg/s]" in out and "124.618" in out  # 2.175 rad/s
+    row7 = next(line for line in out.splitlines() if line.strip("│ ").startswith("7 "))
+    assert "166.003" in row7 and "12" in row7
+    assert "turned -45 deg about z" in out and "placeholder" not in out
+
+
+def test_robot_and_params_exclude_each_other(capsys, tmp_path):
+    try:
+        main(["info", "--robot", "panda", "--params", str(tmp_path / "x.toml")])
+    except SystemExit as stop:
+        assert stop.code == 2
+    assert "not allowed with argument" in capsys.readouterr().err

@@ -99,3 +99,36 @@ def test_unknown_tool_and_configuration_list_the_known_ones(params):
         params.tool("gripper")
     with pytest.raises(ModelError, match="qz, qr, qs, qn"):
         params.configuration("home")
+
+
+def broken_panda(tmp_path: Path, old: str, new: str) -> Path:
+    from cosmos_lang.robot.params import built_in_params_path
+
+    text = built_in_params_path("panda").read_text()
+    assert old in text, f"test set-up: {old!r} not in the Panda's file"
+    path = tmp_path / "panda.toml"
+    path.write_text(text.replace(old, new, 1))
+    return path
+
+
+@pytest.mark.parametrize(
+    "old, new, expected",
+    [
+        # a full tensor whose principal moments break the triangle inequality (xx + yy < zz)
+        ("inertia_kgm2 = [0.70337, 0.70661, 0.009117,", "inertia_kgm2 = [0.1, 0.1, 0.5,", r"link\[1\]\.inertia_kgm2: .*triangle inequality"),
+        ("inertia_kgm2 = [0.70337, 0.70661, 0.009117,", "inertia_kgm2 = [0.70337, 0.70661, -0.1,", r"link\[1\]\.inertia_kgm2: principal moments of inertia must be > 0"),
+        ("q_limits_rad = [-1.7628, 1.7628]", "q_limits_rad = [1.7628, -1.7628]", r"link\[2\]\.q_limits_rad: the lower limit"),
+        ("coulomb_Nm = 0.273075", "coulomb_motor_Nm = [0.3, -0.3]", r"link\[1\]\.coulomb_motor_Nm: .*needs the gear_ratio"),
+        ("coulomb_Nm = 0.273075", "coulomb_Nm = -1", r"link\[1\]\.coulomb_Nm: must be >= 0"),
+        ('\ndh_convention = "modified"', '\ndh_convention = "craig"', r"dh_convention: unknown DH convention 'craig'"),
+        ("tool_point_quat_wxyz = [0.9238795325112867, 0.0, 0.0, -0.3826834323650898]", "tool_point_quat_wxyz = [0, 0, 0, 0]",
+         r"tools\.hand\.tool_point_quat_wxyz: the quaternion .* has no direction"),
+    ],
+)
+def test_a_broken_panda_file_names_the_file_and_the_key(tmp_path, old, new, expected):
+    path = broken_panda(tmp_path, old, new)
+    with pytest.raises(ModelError) as info:
+        load_arm_params(path)
+    message = str(info.value)
+    assert message.startswith(str(path)), message
+    assert re.search(expected, message), message
