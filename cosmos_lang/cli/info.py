@@ -19,6 +19,9 @@ def add_parser(commands) -> None:
         "configurations and the tools.",
     )
     add_model_options(parser)
+    parser.add_argument("--parity", action="store_true",
+                        help="also build the plant (MuJoCo) and the controller's model (pinocchio) and compare them at "
+                        "20 random configurations: tool pose, Jacobian, mass matrix, bias torque (docs/robots.md)")
     parser.set_defaults(run=run)
 
 
@@ -64,6 +67,15 @@ def run(args: argparse.Namespace) -> int:
         ("tool", f"{tool.name}: {tool.description}"),
     ):
         out.print(f"{label:<12} {value}", soft_wrap=True)  # never break a path
+    if args.parity:
+        from cosmos_lang.plant.parity import parity_of  # MuJoCo and pinocchio load only when asked for
+        from cosmos_lang.plant.scene import Scene
+        from cosmos_lang.robot.arm import Arm
+
+        report = parity_of(Scene(params=params, tool=tool.name), Arm(tool.name, params))
+        out.print(f"{'parity':<12} {report.summary()}", soft_wrap=True)
+        if not report.ok:
+            out.print(f"{'':<12} worst: {report.worst.quantity} {report.worst.value:.3g} (limit {report.worst.limit:g})")
 
     joints = Table(title="Joints (friction and rotor inertia as seen at the joint)", title_justify="left")
     rates = any(link.rate_limit_rad_s is not None for link in params.links)  # a column only where the file gives them
@@ -107,4 +119,4 @@ def run(args: argparse.Namespace) -> int:
         turned = _turn(t.T_flange_tool_point.quat_wxyz)
         tools.add_row(t.name, f"{mass:g}", f"({point}){turned}", t.description)
     out.print(tools)
-    return 0
+    return 0 if not args.parity or report.ok else 1

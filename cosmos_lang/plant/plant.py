@@ -66,17 +66,17 @@ class Plant:
 
     @property
     def q(self) -> np.ndarray:
-        """(6,) joint angles [rad]."""
+        """(n,) joint angles [rad]."""
         return self._qpos.copy()
 
     @property
     def qd(self) -> np.ndarray:
-        """(6,) joint rates [rad/s]."""
+        """(n,) joint rates [rad/s]."""
         return self._qvel.copy()
 
     @property
     def applied_torque(self) -> np.ndarray:
-        """(6,) motor torques of the last step after clamping at the limits [N m]."""
+        """(n,) motor torques of the last step after clamping at the limits [N m]."""
         return self._data.actuator_force[: self.dof].copy()
 
     def reset(self, q=None, qd=None) -> None:
@@ -209,7 +209,7 @@ class Plant:
     # -- what the simulator knows (for validation) ---------------------------
 
     def site_pose(self, name: str) -> np.ndarray:
-        """(4, 4) world pose of a site (`frame1`..`frame6`, `ft_sensor`, `tool_point`)."""
+        """(4, 4) world pose of a site (`frame1`..`frame{n}`, `ft_sensor`, `tool_point`)."""
         return self._site_pose(self._id(mujoco.mjtObj.mjOBJ_SITE, name))
 
     def _site_pose(self, site: int) -> np.ndarray:
@@ -219,7 +219,7 @@ class Plant:
         return T
 
     def frame6_pose(self) -> np.ndarray:
-        """(4, 4) T_world_6 from the simulator."""
+        """(4, 4) the last DH frame ({6} on the PUMA) from the simulator."""
         return self.site_pose(f"frame{self.dof}")
 
     def tool_pose(self) -> np.ndarray:
@@ -227,19 +227,19 @@ class Plant:
         return self.site_pose(TOOL_POINT_SITE)
 
     def site_jacobian(self, name: str) -> np.ndarray:
-        """(6, 6) geometric Jacobian of a site's origin, world axes, rows [v; w]."""
+        """(6, n) geometric Jacobian of a site's origin, world axes, rows [v; w]."""
         jacp, jacr = np.zeros((3, self.model.nv)), np.zeros((3, self.model.nv))
         mujoco.mj_jacSite(self.model, self._data, jacp, jacr, self._id(mujoco.mjtObj.mjOBJ_SITE, name))
         return np.vstack([jacp, jacr])[:, : self.dof]
 
     def mass_matrix(self) -> np.ndarray:
-        """(6, 6) joint-space inertia at the current state, armature included [kg m^2]."""
+        """(n, n) joint-space inertia at the current state, armature included [kg m^2]."""
         M = np.zeros((self.model.nv, self.model.nv))
         mujoco.mj_fullM(self.model, self._data, M)
         return M[: self.dof, : self.dof]
 
     def bias_torque(self) -> np.ndarray:
-        """(6,) Coriolis + centrifugal + gravity torque at the current state [N m]."""
+        """(n,) Coriolis + centrifugal + gravity torque at the current state [N m]."""
         return self._data.qfrc_bias[: self.dof].copy()
 
     def energy(self) -> tuple[float, float]:

@@ -40,3 +40,9 @@ def test_robot_and_params_exclude_each_other(capsys, tmp_path):
     except SystemExit as stop:
         assert stop.code == 2
     assert "not allowed with argument" in capsys.readouterr().err
+
+
+def test_parity_compares_the_plant_and_the_model(capsys):
+    assert main(["info", "--robot", "panda", "--tool", "hand", "--parity"]) == 0
+    line = next(line for line in capsys.readouterr().out.splitlines() if line.startswith("parity"))
+    assert "plant and model agree at 20 random configurations" in line and "mass matrix (relative)" in line
