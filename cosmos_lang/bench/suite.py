@@ -82,7 +82,7 @@ def run_bench(repeats: int = 7, task_repeats: int = 5) -> list[BenchRow]:
     row = setpoint_row(CartesianSample(T[:3, 3], T[:3, :3], np.zeros(6), np.zeros(6)))
     q, qd = plant.q, np.full(6, 0.1)
     terms = controller.evaluate_parameters(q)
-    out = np.empty(K.OUT_SIZE)
+    out = np.empty(controller.layout.OUT_SIZE)
     run_two_rate(plant, controller, ten_second_task(arm), 0.05)  # compile and warm up
 
     scratch = mujoco.MjData(model)  # the bare step runs on a copy: it is a measurement, not the plant

@@ -86,13 +86,13 @@ def console() -> Console:
 
 # The compiled functions every run calls from Python; the rest compile inside them. Their cache index files
 # (numba's `<module>.<function>-<line>.py3X.nbi`, in __pycache__ beside the source or under NUMBA_CACHE_DIR)
-# say whether a run will compile first.
+# say whether a run will compile first. The servo is made per joint count (servo_kernel_for(n)): the PUMA's.
 ENTRY_KERNELS = (
-    ("cosmos_lang.control.servo_kernel", "servo_kernel"),
-    ("cosmos_lang.control.parameter_kernel", "assemble_terms"),
-    ("cosmos_lang.control.velocity_products", "velocity_product_tensor"),
-    ("cosmos_lang.control.avoidance_kernel", "firas_pairs"),
-    ("cosmos_lang.control.avoidance_kernel", "joint_limit_torque"),
+    ("cosmos_lang.control.servo_kernel", "servo_kernel_for", (6,)),
+    ("cosmos_lang.control.parameter_kernel", "assemble_terms", None),
+    ("cosmos_lang.control.velocity_products", "velocity_product_tensor", None),
+    ("cosmos_lang.control.avoidance_kernel", "firas_pairs", None),
+    ("cosmos_lang.control.avoidance_kernel", "joint_limit_torque", None),
 )
 COMPILING = "compiling the controller's kernels (first run after an install or an update; about a minute, more on a busy machine)"
 
@@ -102,8 +102,10 @@ def kernels_compiled() -> bool | None:
     import importlib
 
     try:
-        for module, name in ENTRY_KERNELS:
+        for module, name, factory_args in ENTRY_KERNELS:
             kernel = getattr(importlib.import_module(module), name)
+            if factory_args is not None:
+                kernel = kernel(*factory_args)
             cache = getattr(kernel, "_cache", None)
             if cache is None:  # NUMBA_DISABLE_JIT: plain Python, nothing compiles
                 continue

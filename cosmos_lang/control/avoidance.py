@@ -56,7 +56,7 @@ class AvoidanceTerms:
 
     q_rad: np.ndarray
     time_s: float
-    pairs: np.ndarray  # (MAX_PAIRS, PAIR_SIZE), the first `count` rows valid
+    pairs: np.ndarray  # (MAX_PAIRS, pair_size(n)), the first `count` rows valid
     count: int
     clearance_m: np.ndarray  # (n obstacles,) smallest link distance (inf: beyond the broad phase)
 
@@ -112,7 +112,7 @@ class Avoidance:
         """The parameter level: distances, closest points, normals and J_p^T n of the pairs in reach."""
         prims, obst = self._static if self._static is not None else self.primitives_at(t_s, pose_of)
         q = np.array(q_rad, dtype=float)
-        pairs, clearance = np.empty((MAX_PAIRS, A.PAIR_SIZE)), np.empty(len(self.obstacles))
+        pairs, clearance = np.empty((MAX_PAIRS, A.pair_size(self.arm.dof))), np.empty(len(self.obstacles))
         count = A.firas_pairs(q, self.placements, self.capsules, prims, obst, self.margin_m, pairs, clearance)
         return AvoidanceTerms(q, t_s, pairs, int(count), clearance)
 

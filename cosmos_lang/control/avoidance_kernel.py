@@ -26,7 +26,7 @@ from numba import njit
 
 from cosmos_lang.control.buffer_layout import Layout
 from cosmos_lang.control.chain_kernel import chain_frames
-from cosmos_lang.control.kernel_layout import N_JOINTS, SPACE
+from cosmos_lang.control.kernel_layout import SPACE
 from cosmos_lang.geometry.distance import capsule_distance
 
 # The rows of the kernels' 2-D arrays (one row per capsule, primitive, obstacle, pair).
@@ -56,7 +56,6 @@ OB_SIZE = OBSTACLE.size
 
 PAIR = Layout("pair row")  # output: a (link, obstacle) pair within reach
 PA_RHO = PAIR.add("rho")
-PA_G = PAIR.add("g", N_JOINTS)  # J_p^T n
 PA_ETA = PAIR.add("eta")
 PA_RHO0 = PAIR.add("rho0")
 PA_RATE = PAIR.add("drho_dt")
@@ -64,7 +63,13 @@ PA_LINK = PAIR.add("link")
 PA_OBST = PAIR.add("obstacle")
 PA_PA = PAIR.add("point_on_link", SPACE)
 PA_PB = PAIR.add("point_on_obstacle", SPACE)
-PAIR_SIZE = PAIR.size
+PA_G = PAIR.add("g", 0)  # J_p^T n, one per joint (n): the last block, so its offset is the same for every n
+PAIR_FIXED_SIZE = PAIR.size
+
+
+def pair_size(n: int) -> int:
+    """A pair row's length for an n-joint arm."""
+    return PAIR_FIXED_SIZE + n
 
 RHO_FLOOR = 1e-3  # [m] the force is held at its value here: bounded even in (unwanted) contact
 

@@ -7,12 +7,12 @@ bounds, so an offset typed by hand that overlaps its neighbour corrupts memory
 silently. Every layout is therefore built here from named sizes:
 
     terms = Layout("terms")
-    T_J = terms.add("J", TWIST, N_JOINTS)  # the offset of a 6 x n block
+    T_J = terms.add("J", TWIST, n)  # the offset of a 6 x n block
     TERMS_SIZE = terms.size
 
 `add` places each block right after the previous one and returns its offset,
-a plain int: module-level constants numba freezes into the compiled code as
-it does a literal. Blocks never overlap by construction;
+a plain int: module-level constants (or a closure's, kernel_layout.py) that
+numba freezes into the compiled code as it does a literal. Blocks never overlap by construction;
 `tests/control/test_kernel_layout.py` checks that, and the totals, anyway.
 """
 

@@ -38,7 +38,6 @@ from cosmos_lang.control.kernel_layout import (
     C_SEL,
     C_TSW,
     C_VLIM,
-    N_JOINTS,
     P_DT,
     P_GRAVITY,
     P_PTF,
@@ -55,7 +54,6 @@ from cosmos_lang.control.kernel_layout import (
     S_CONTACT,
     S_VLIM,
     SPACE,
-    T_AINV,
     T_J,
     T_LAM,
     TASK,
@@ -95,8 +93,13 @@ FA_CF = FORCE_AXES.add("c_frame", TWIST)
 FA_CW = FORCE_AXES.add("c_world", TWIST)
 FA_LIW = FORCE_AXES.add("Lambda_inv_world", TWIST, TWIST)
 FA_M = FORCE_AXES.add("system", TWIST, TWIST)
-FA_TMP = FORCE_AXES.add("A_inv_JT", N_JOINTS, TWIST)
-FORCE_AXES_SIZE = FORCE_AXES.size
+FA_TMP = FORCE_AXES.add("A_inv_JT", 0, TWIST)  # n x 6: the last block, so its offset is the same for every n
+FORCE_AXES_FIXED_SIZE = FORCE_AXES.size
+
+
+def force_axes_scratch_size(n: int) -> int:
+    """force_axes_decoupling's scratch for an n-joint arm: the fixed blocks, then A^-1 J^T (n x 6)."""
+    return FORCE_AXES_FIXED_SIZE + n * TWIST
 
 
 @njit(cache=True)
@@ -225,7 +228,8 @@ def external_force_decoupling(tool_wrench_world, weights, Rc, compliance, terms,
 
 
 @njit(cache=True)
-def force_axes_decoupling(tool_wrench_world, F_force_frame, weights, Rc, state, params, terms, task_dim, enabled, out, expected, scratch):
+def force_axes_decoupling(tool_wrench_world, F_force_frame, weights, Rc, state, params, terms, task_dim, enabled, out, expected,
+                          scratch, n_joints, T_AINV):
     """Keep what moves the force axes off the position axes (adds to `out` and `expected`).
 
     The force axes' commands and the contact's reaction on them leave a net wrench n (all of
@@ -243,15 +247,16 @@ def force_axes_decoupling(tool_wrench_world, F_force_frame, weights, Rc, state, 
     yet either; within that time its contact force has built up). Friction compensation is
     told the same motion (n + C), once the axes are wholly free: a joint the force axis drags
     is unstuck in free space, while no Coulomb push kicks a contact.
-    Adds C (world) into `out` and the free motion's wrench into `expected`.
+    Adds C (world) into `out` and the free motion's wrench into `expected`; `n_joints` is the arm's n,
+    `T_AINV` the offset of A^-1 in `terms`, `scratch` force_axes_scratch_size(n) floats.
     """
     if task_dim != 6 or not enabled:
         return
     n_f, n_w, r_f = scratch[FA_NF : FA_NF + TWIST], scratch[FA_NW : FA_NW + TWIST], scratch[FA_RF : FA_RF + TWIST]
-    c_f, c_w = scratch[FA_CF : FA_CF + TWIST], scratch[FA_CW : FA_CW + TWIST]  # scratch: FORCE_AXES_SIZE floats
+    c_f, c_w = scratch[FA_CF : FA_CF + TWIST], scratch[FA_CW : FA_CW + TWIST]
     Li_w = scratch[FA_LIW : FA_LIW + TWIST * TWIST].reshape((TWIST, TWIST))  # Lambda^-1 = J A^-1 J^T, world
     M = scratch[FA_M : FA_M + TWIST * TWIST].reshape((TWIST, TWIST))  # Lambda^-1 in the frame, then the system for c
-    tmp = scratch[FA_TMP : FA_TMP + N_JOINTS * TWIST].reshape((N_JOINTS, TWIST))
+    tmp = scratch[FA_TMP : FA_TMP + n_joints * TWIST].reshape((n_joints, TWIST))
     sensed_sq, force_axes = 0.0, False
     for b in range(0, 6, 3):  # n in the frame: (1 - w) (-sensed) + the force command
         for i in range(3):
@@ -269,17 +274,17 @@ def force_axes_decoupling(tool_wrench_world, F_force_frame, weights, Rc, state, 
     for b in range(0, 6, 3):
         for i in range(3):
             n_w[b + i] = Rc[i, 0] * n_f[b] + Rc[i, 1] * n_f[b + 1] + Rc[i, 2] * n_f[b + 2]
-    for j in range(6):  # tmp = A^-1 J^T
+    for j in range(n_joints):  # tmp = A^-1 J^T
         for c in range(6):
             acc = 0.0
-            for k in range(6):
-                acc += terms[T_AINV + N_JOINTS * j + k] * terms[T_J + N_JOINTS * c + k]
+            for k in range(n_joints):
+                acc += terms[T_AINV + n_joints * j + k] * terms[T_J + n_joints * c + k]
             tmp[j, c] = acc
     for r in range(6):
         for c in range(6):
             acc = 0.0
-            for j in range(6):
-                acc += terms[T_J + N_JOINTS * r + j] * tmp[j, c]
+            for j in range(n_joints):
+                acc += terms[T_J + n_joints * r + j] * tmp[j, c]
             Li_w[r, c] = acc
     for a in range(6):  # into the frame, block by block
         ba, ia = 3 * (a // 3), a % 3

@@ -1,20 +1,30 @@
 """Layouts of the flat float64 buffers the compiled kernels exchange.
 
 Every buffer is a 1-D C-contiguous float64 array; matrices are row-major.
-The blocks are placed by `buffer_layout.Layout` from the named sizes below,
-so a size changes in one place (the arm's joint count, issue 15: N_JOINTS);
-Python code builds the buffers with the offsets and the kernels read them.
+The blocks are placed by `buffer_layout.Layout` from the named sizes below.
+The arm's joint count n is one of them: `for_joints(n)` gives the layouts of
+an n-joint arm (`JointLayout`). In each buffer the blocks whose size does
+not depend on n come first, so their offsets are the same for every arm
+and are module constants here (T_BASIS, P_KP, S_SEL, O_ERR, ...); the first
+n-sized block starts at a fixed offset too (T_J, P_QPOST, S_TC, O_TAU). The
+offsets of the later n-sized blocks are the `JointLayout`'s attributes: the
+servo is compiled per n with them as constants (servo_kernel.servo_kernel_for),
+the parameter kernel reads them from the layout's `offsets` array (int64) at
+the indices I_* below. Python code builds the buffers with the offsets and
+the kernels read them.
 
-- terms (TERMS_SIZE), from the parameter level: J_tool (6 x n), J^T Lambda
-  (n x m, padded to n x 6), Q (n x n^2), g (n), N^T A (n x n), A^-1 (n x n),
-  diag A (n), tool-axis basis (2x3); for the pose estimator: q, tool position
-  (3) and rotation (3x3) where they were evaluated, the position Hessian
-  (3 x n x n), and Lambda (task rows, padded to 6x6; for the position task in
-  world translation axes).
-- params (PARAMS_SIZE), constant for a controller: gains, null space,
-  friction model (with the Coulomb term's slew per tick), limits, task mode, servo period, the tool's inertial data
-  for weight compensation, the force axes' velocity-limit gain and the coefficient of the low-pass their limits
-  watch the velocity through.
+- terms, from the parameter level: tool-axis basis (2x3); for the pose
+  estimator the tool position (3) and rotation (3x3) where they were
+  evaluated; Lambda (task rows, padded to 6x6; for the position task in world
+  translation axes); then J_tool (6 x n), J^T Lambda (n x m, padded to n x 6),
+  Q (n x n^2), g (n), N^T A (n x n), A^-1 (n x n), diag A (n), q where they
+  were evaluated (n), the position Hessian (3 x n x n).
+- params, constant for a controller: gains, null space, the Coulomb term's
+  smoothing and horizon, limits, task mode, servo period, the tool's inertial
+  data for weight compensation, the force axes' velocity-limit gain and the
+  coefficient of the low-pass their limits watch the velocity through; then
+  per joint the posture, viscous and Coulomb friction, the Coulomb term's slew
+  per tick and the torque limit.
 - row (ROW_SIZE), the motion setpoint of one tick: x_d (3), R_d (3x3),
   [v_d; w_d] (6), [a_d; alpha_d] (6), kind (track or attract), v_max, w_max.
 - compliance (COMPLIANCE_SIZE), constant within a segment: the compliance
@@ -22,76 +32,111 @@ Python code builds the buffers with the offsets and the kernels read them.
   selection (1 position, 0 force), stiffness, damping, maximum deviation,
   desired wrench and velocity limit; the force-loop gains; the switch time;
   whether sensed external forces are decoupled on the position axes.
-- state (STATE_SIZE), owned by the runtime, updated by the servo: per axis
-  the selection blend, the force integrator, the setpoint offset and the
-  desired wrench in effect (it fades with the blend when an axis returns to
-  position control); the sensor bias (sensor frame); how long the force axes
-  have sensed no contact [s]; per joint the Coulomb compensation in effect
+- state, owned by the runtime, updated by the servo: per axis the selection
+  blend, the force integrator, the setpoint offset and the desired wrench in
+  effect (it fades with the blend when an axis returns to position control);
+  the sensor bias (sensor frame); how long the force axes have sensed no
+  contact [s]; per axis how long a force axis has been pushing against
+  something (sensing at least 1 N in the sense of its desired wrench), net of
+  the ticks it has not [s]; per axis the low-passed velocity the force axes'
+  limits watch (frame axes); then per joint the Coulomb compensation in effect
   and the last tick's torque before friction compensation (the Coulomb term's
-  change per tick is limited by both) [N m]; per axis how long a force axis has
-  been pushing against something (sensing at least 1 N in the sense of its
-  desired wrench), net of the ticks it has not [s]; per axis the low-passed
-  velocity the force axes' limits watch (frame axes).
-- out (OUT_SIZE), one complete log line of a tick: tau, tau before
-  saturation, error, F* (task coordinates), q, qd, tool position and
-  rotation, sensed wrench (compliance frame), selection weights, obstacle
-  torque, sensed wrench (world axes, moment about the tool point).
+  change per tick is limited by both) [N m].
+- out, one complete log line of a tick: error, F* (task coordinates), tool
+  position and rotation, sensed wrench (compliance frame), selection weights,
+  sensed wrench (world axes, moment about the tool point); then tau, tau
+  before saturation, q, qd, obstacle torque.
 
-The runtime relies on three orders (tests/control/test_kernel_layout.py):
-tau first in out, the wrench in world axes last in it, a_d right after v_d.
+The runtime relies on two orders (tests/control/test_kernel_layout.py): the
+fixed-size blocks of out before its joint blocks, a_d right after v_d.
 """
+
+from dataclasses import dataclass, fields
+from functools import lru_cache
+
+import numpy as np
 
 from cosmos_lang.control.buffer_layout import Layout
 
 SPACE = 3  # a point or a direction in the world
 TWIST = 2 * SPACE  # [linear; angular]: a twist, a wrench, a pose error; the axes of a compliance frame
-N_JOINTS = 6  # n, the arm's joints (the PUMA 560)
 TASK = TWIST  # m of the largest task, the pose; the position (3) and position_axis (5) tasks use the first m
 AXIS_ROWS = 2  # position_axis: the two rotations normal to the tool axis
 
-TERMS = Layout("terms")
-T_J = TERMS.add("J_tool", TWIST, N_JOINTS)
-T_JTL = TERMS.add("JT_Lambda", N_JOINTS, TASK)
-T_Q = TERMS.add("Q", N_JOINTS, N_JOINTS * N_JOINTS)
-T_G = TERMS.add("g", N_JOINTS)
-T_NTA = TERMS.add("NT_A", N_JOINTS, N_JOINTS)
-T_AINV = TERMS.add("A_inv", N_JOINTS, N_JOINTS)
-T_ADIAG = TERMS.add("A_diag", N_JOINTS)
-T_BASIS = TERMS.add("axis_basis", AXIS_ROWS, SPACE)
-T_QC = TERMS.add("q_c", N_JOINTS)
-T_PC = TERMS.add("p_c", SPACE)
-T_RC = TERMS.add("R_c", SPACE, SPACE)
-T_H = TERMS.add("position_hessian", SPACE, N_JOINTS, N_JOINTS)
-T_LAM = TERMS.add("Lambda", TASK, TASK)
-TERMS_SIZE = TERMS.size
 
-PARAMS = Layout("params")
-P_KP = PARAMS.add("kp", TASK)
-P_KV = PARAMS.add("kv", TASK)
-P_KPKV = PARAMS.add("kp_over_kv", TASK)
-P_KVNULL = PARAMS.add("kv_null")
-P_KPPOST = PARAMS.add("kp_posture")
-P_QPOST = PARAMS.add("q_posture", N_JOINTS)
-P_B = PARAMS.add("viscous", N_JOINTS)
-P_TC = PARAMS.add("coulomb", N_JOINTS)
-P_VS = PARAMS.add("coulomb_smoothing")
-P_H = PARAMS.add("coulomb_horizon")
-P_SLEW = PARAMS.add("coulomb_slew", N_JOINTS)  # [N m per tick]
-P_TAULIM = PARAMS.add("torque_limit", N_JOINTS)
-P_QDLIM = PARAMS.add("joint_rate_limit")
-P_QDDAMP = PARAMS.add("joint_rate_damping")
-P_FRICTION = PARAMS.add("friction_compensation")
-P_TASK = PARAMS.add("task")
-P_DT = PARAMS.add("dt")
-P_TOOLMASS = PARAMS.add("tool_mass")
-P_TOOLCOM = PARAMS.add("tool_com_flange", SPACE)
-P_RTF = PARAMS.add("R_tool_flange", SPACE, SPACE)
-P_PTF = PARAMS.add("p_tool_flange", SPACE)
-P_GRAVITY = PARAMS.add("gravity", SPACE)
-P_VLIMGAIN = PARAMS.add("velocity_limit_gain")
-P_DECOUPLE = PARAMS.add("external_force_decoupling")
-P_VLIMALPHA = PARAMS.add("velocity_limit_alpha")  # the low-pass the velocity limits watch through (1: none)
-PARAMS_SIZE = PARAMS.size
+def _terms(n: int) -> Layout:
+    terms = Layout("terms")
+    terms.add("axis_basis", AXIS_ROWS, SPACE)
+    terms.add("p_c", SPACE)
+    terms.add("R_c", SPACE, SPACE)
+    terms.add("Lambda", TASK, TASK)
+    terms.add("J_tool", TWIST, n)  # the first joint block: its offset is the same for every n
+    terms.add("JT_Lambda", n, TASK)
+    terms.add("Q", n, n * n)
+    terms.add("g", n)
+    terms.add("NT_A", n, n)
+    terms.add("A_inv", n, n)
+    terms.add("A_diag", n)
+    terms.add("q_c", n)
+    terms.add("position_hessian", SPACE, n, n)
+    return terms
+
+
+def _params(n: int) -> Layout:
+    params = Layout("params")
+    for name, *shape in (
+        ("kp", TASK), ("kv", TASK), ("kp_over_kv", TASK), ("kv_null",), ("kp_posture",), ("coulomb_smoothing",),
+        ("coulomb_horizon",), ("joint_rate_limit",), ("joint_rate_damping",), ("friction_compensation",), ("task",),
+        ("dt",), ("tool_mass",), ("tool_com_flange", SPACE), ("R_tool_flange", SPACE, SPACE), ("p_tool_flange", SPACE),
+        ("gravity", SPACE), ("velocity_limit_gain",), ("external_force_decoupling",),
+        ("velocity_limit_alpha",),  # the low-pass the velocity limits watch through (1: none)
+        ("q_posture", n), ("viscous", n), ("coulomb", n),
+        ("coulomb_slew", n),  # [N m per tick]
+        ("torque_limit", n),
+    ):  # fmt: skip
+        params.add(name, *shape)
+    return params
+
+
+def _state(n: int) -> Layout:
+    state = Layout("state")
+    for name, *shape in (
+        ("selection_blend", TWIST), ("force_integral", TWIST), ("setpoint_offset", TWIST), ("sensor_bias", TWIST),
+        ("wrench_d_in_effect", TWIST), ("free_for_s",),
+        ("in_contact_for_s", TWIST),  # [s] per axis: a force axis pushing against something, net time
+        ("limit_velocity", TWIST),  # [m/s, rad/s] frame axes: the velocity the limits watch (low-passed)
+        ("coulomb_in_effect", n),  # [N m]
+        ("tau_before_friction", n),  # [N m], the last tick's
+    ):  # fmt: skip
+        state.add(name, *shape)
+    return state
+
+
+def _out(n: int) -> Layout:
+    out = Layout("out")
+    for name, *shape in (
+        ("error", TWIST), ("F_star", TASK), ("position", SPACE), ("rotation", SPACE, SPACE), ("wrench_frame", TWIST),
+        ("selection", TWIST), ("wrench_world", TWIST),
+        ("tau", n), ("tau_unsaturated", n), ("q", n), ("qd", n), ("obstacle_torque", n),
+    ):  # fmt: skip
+        out.add(name, *shape)
+    return out
+
+
+# The offsets that are the same for every n (the layouts of a 1-joint arm give them; the tests check n = 1..9).
+_ONE = {"T": _terms(1), "P": _params(1), "S": _state(1), "O": _out(1)}
+T_BASIS, T_PC, T_RC, T_LAM, T_J = (_ONE["T"][b].offset for b in ("axis_basis", "p_c", "R_c", "Lambda", "J_tool"))
+(P_KP, P_KV, P_KPKV, P_KVNULL, P_KPPOST, P_VS, P_H, P_QDLIM, P_QDDAMP, P_FRICTION, P_TASK, P_DT, P_TOOLMASS, P_TOOLCOM,
+ P_RTF, P_PTF, P_GRAVITY, P_VLIMGAIN, P_DECOUPLE, P_VLIMALPHA, P_QPOST) = (
+    _ONE["P"][b].offset for b in ("kp", "kv", "kp_over_kv", "kv_null", "kp_posture", "coulomb_smoothing", "coulomb_horizon",
+                                  "joint_rate_limit", "joint_rate_damping", "friction_compensation", "task", "dt",
+                                  "tool_mass", "tool_com_flange", "R_tool_flange", "p_tool_flange", "gravity",
+                                  "velocity_limit_gain", "external_force_decoupling", "velocity_limit_alpha", "q_posture"))
+S_SEL, S_INT, S_OFF, S_BIAS, S_FD, S_FREE, S_CONTACT, S_VLIM, S_TC = (
+    _ONE["S"][b].offset for b in ("selection_blend", "force_integral", "setpoint_offset", "sensor_bias", "wrench_d_in_effect",
+                                  "free_for_s", "in_contact_for_s", "limit_velocity", "coulomb_in_effect"))
+O_ERR, O_F, O_POS, O_ROT, O_WRENCH, O_SEL, O_WRENCH_WORLD, O_TAU = (
+    _ONE["O"][b].offset for b in ("error", "F_star", "position", "rotation", "wrench_frame", "selection", "wrench_world", "tau"))
 
 ROW = Layout("row")
 R_P = ROW.add("x_d", SPACE)
@@ -122,32 +167,78 @@ C_TSW = COMPLIANCE.add("switch_time")
 C_DECOUPLE = COMPLIANCE.add("decouple_external")
 COMPLIANCE_SIZE = COMPLIANCE.size
 
-STATE = Layout("state")
-S_SEL = STATE.add("selection_blend", TWIST)
-S_INT = STATE.add("force_integral", TWIST)
-S_OFF = STATE.add("setpoint_offset", TWIST)
-S_BIAS = STATE.add("sensor_bias", TWIST)
-S_FD = STATE.add("wrench_d_in_effect", TWIST)
-S_FREE = STATE.add("free_for_s")
-S_TC = STATE.add("coulomb_in_effect", N_JOINTS)  # [N m]
-S_TAUPREV = STATE.add("tau_before_friction", N_JOINTS)  # [N m], the last tick's
-S_CONTACT = STATE.add("in_contact_for_s", TWIST)  # [s] per axis: a force axis pushing against something, net time
-S_VLIM = STATE.add("limit_velocity", TWIST)  # [m/s, rad/s] frame axes: the velocity the limits watch (low-passed)
-STATE_SIZE = STATE.size
-
-OUT = Layout("out")
-O_TAU = OUT.add("tau", N_JOINTS)
-O_RAW = OUT.add("tau_unsaturated", N_JOINTS)
-O_ERR = OUT.add("error", TWIST)
-O_F = OUT.add("F_star", TASK)
-O_Q = OUT.add("q", N_JOINTS)
-O_QD = OUT.add("qd", N_JOINTS)
-O_POS = OUT.add("position", SPACE)
-O_ROT = OUT.add("rotation", SPACE, SPACE)
-O_WRENCH = OUT.add("wrench_frame", TWIST)
-O_SEL = OUT.add("selection", TWIST)
-O_OBST = OUT.add("obstacle_torque", N_JOINTS)
-O_WRENCH_WORLD = OUT.add("wrench_world", TWIST)
-OUT_SIZE = OUT.size
-
 TASK_POSE, TASK_POSITION, TASK_POSITION_AXIS = 0, 1, 2
+
+
+@dataclass(frozen=True)
+class JointLayout:
+    """The buffers of an n-joint arm: the layouts, their sizes, and the offsets that depend on n."""
+
+    n: int
+    TERMS: Layout
+    PARAMS: Layout
+    STATE: Layout
+    OUT: Layout
+    T_JTL: int
+    T_Q: int
+    T_G: int
+    T_NTA: int
+    T_AINV: int
+    T_ADIAG: int
+    T_QC: int
+    T_H: int
+    P_B: int
+    P_TC: int
+    P_SLEW: int
+    P_TAULIM: int
+    S_TAUPREV: int
+    O_RAW: int
+    O_Q: int
+    O_QD: int
+    O_OBST: int
+    TERMS_SIZE: int = 0  # the buffers' lengths (filled in from the layouts)
+    PARAMS_SIZE: int = 0
+    STATE_SIZE: int = 0
+    OUT_SIZE: int = 0
+
+    def __post_init__(self) -> None:
+        for name, layout in (("TERMS_SIZE", self.TERMS), ("PARAMS_SIZE", self.PARAMS), ("STATE_SIZE", self.STATE), ("OUT_SIZE", self.OUT)):
+            object.__setattr__(self, name, layout.size)
+
+    @property
+    def offsets(self) -> np.ndarray:
+        """(len(KERNEL_OFFSETS),) int64: n and the n-dependent offsets at the indices I_*, what the parameter kernel
+        reads (a new array; the servo is compiled with them as constants, servo_kernel.servo_kernel_for)."""
+        return np.array([getattr(self, name) for name in KERNEL_OFFSETS], dtype=np.int64)
+
+
+# What the kernels' `offsets` array holds, in order; the index constants I_<name> below are generated from it.
+KERNEL_OFFSETS = tuple(f.name for f in fields(JointLayout) if f.name == "n" or (f.name[:2] in ("T_", "P_", "S_", "O_") and not f.name.endswith("SIZE")))
+I_N, I_T_JTL, I_T_Q, I_T_G, I_T_NTA, I_T_AINV, I_T_ADIAG, I_T_QC, I_T_H, I_P_B, I_P_TC, I_P_SLEW, I_P_TAULIM, \
+    I_S_TAUPREV, I_O_RAW, I_O_Q, I_O_QD, I_O_OBST = range(len(KERNEL_OFFSETS))
+
+
+@lru_cache(maxsize=None)
+def for_joints(n: int) -> JointLayout:
+    """The layouts of an arm of `n` joints (n >= 1)."""
+    if not (isinstance(n, int) and n >= 1):
+        raise ValueError(f"an arm has at least one joint, got {n!r}")
+    terms, params, state, out = _terms(n), _params(n), _state(n), _out(n)
+    return JointLayout(
+        n, terms, params, state, out,
+        *(terms[b].offset for b in ("JT_Lambda", "Q", "g", "NT_A", "A_inv", "A_diag", "q_c", "position_hessian")),
+        *(params[b].offset for b in ("viscous", "coulomb", "coulomb_slew", "torque_limit")),
+        state["tau_before_friction"].offset,
+        *(out[b].offset for b in ("tau_unsaturated", "q", "qd", "obstacle_torque")),
+    )  # fmt: skip
+
+
+MAX_JOINTS_SEARCHED = 64
+
+
+def joints_of_terms(size: int) -> int:
+    """The n whose terms buffer has `size` floats (the size grows with n, so there is at most one)."""
+    for n in range(1, MAX_JOINTS_SEARCHED + 1):
+        if for_joints(n).TERMS_SIZE == size:
+            return n
+    raise ValueError(f"no arm of up to {MAX_JOINTS_SEARCHED} joints has a terms buffer of {size} floats")

@@ -50,9 +50,9 @@ class ModelTerms(NamedTuple):
     Immutable (a named tuple: it is made 250 times a second); its arrays are not to be modified.
     """
 
-    q_rad: np.ndarray  # (6,) where they were evaluated
+    q_rad: np.ndarray  # (n,) where they were evaluated
     task_dim: int  # m
-    packed: np.ndarray  # (TERMS_SIZE,)
+    packed: np.ndarray  # (for_joints(n).TERMS_SIZE,)
     Lambda: np.ndarray  # (m, m) end-effector kinetic energy matrix [kg, kg m^2], singular directions removed
     Phi_scaled: np.ndarray  # (m, m) J A^-1 J^T with the rotational rows scaled by the length scale
     singular_low_1_kg: float
@@ -70,31 +70,31 @@ class ModelTerms(NamedTuple):
         return x * x * (3.0 - 2.0 * x)
 
     def _block(self, name: str) -> np.ndarray:
-        return K.TERMS[name].view(self.packed)
+        return K.for_joints(len(self.q_rad)).TERMS[name].view(self.packed)
 
     @property
     def J_tool(self) -> np.ndarray:
-        """(6, 6) geometric Jacobian of the tool point, world axes, rows [v; w]."""
+        """(6, n) geometric Jacobian of the tool point, world axes, rows [v; w]."""
         return self._block("J_tool")
 
     @property
     def JT_Lambda(self) -> np.ndarray:
-        """(6, m) J^T Lambda: maps the unit-mass command F* to torque."""
+        """(n, m) J^T Lambda: maps the unit-mass command F* to torque."""
         return self._block("JT_Lambda")[:, : self.task_dim]
 
     @property
     def velocity_products(self) -> np.ndarray:
-        """(6, 36) Q: Q @ kron(qd, qd) = b - J^T Lambda J_dot qd [N m]."""
+        """(n, n^2) Q: Q @ kron(qd, qd) = b - J^T Lambda J_dot qd [N m]."""
         return self._block("Q")
 
     @property
     def gravity(self) -> np.ndarray:
-        """(6,) g(q): the torque that holds the arm [N m]."""
+        """(n,) g(q): the torque that holds the arm [N m]."""
         return self._block("g")
 
     @property
     def NT_A(self) -> np.ndarray:
-        """(6, 6) N^T A = A - J^T Lambda J."""
+        """(n, n) N^T A = A - J^T Lambda J."""
         return self._block("NT_A")
 
     @property
@@ -121,6 +121,8 @@ class ParameterEvaluator:
         self.low, self.high = config.singular_low_1_kg, config.singular_high_1_kg
         self._tree = tree_arrays(self.model)
         self._products = np.empty((self.dof, self.dof, self.dof))  # scratch, consumed by assemble_terms
+        self.layout = K.for_joints(self.dof)
+        self._offsets = self.layout.offsets
 
     def evaluate(self, q_rad: np.ndarray) -> ModelTerms:
         model, data, m = self.model, self.data, self.task_dim
@@ -132,12 +134,13 @@ class ParameterEvaluator:
         gravity = pin.computeGeneralizedGravity(model, data, q)
         products = self._products
         velocity_product_tensor(q, *self._tree, products)
-        buffer = np.empty(K.TERMS_SIZE + 2 * m * m)
-        packed = buffer[: K.TERMS_SIZE]
-        Phi = buffer[K.TERMS_SIZE : K.TERMS_SIZE + m * m].reshape(m, m)
-        Lambda = buffer[K.TERMS_SIZE + m * m :].reshape(m, m)
+        size = self.layout.TERMS_SIZE
+        buffer = np.empty(size + 2 * m * m)
+        packed = buffer[:size]
+        Phi = buffer[size : size + m * m].reshape(m, m)
+        Lambda = buffer[size + m * m :].reshape(m, m)
         assemble_terms(
             q, J_tool, tool.translation, tool.rotation, A, A_inv, gravity, products,
-            self.task, self.scale, self.low, self.high, packed, Phi, Lambda,
+            self.task, self.scale, self.low, self.high, packed, Phi, Lambda, self._offsets,
         )  # fmt: skip
         return ModelTerms(q, m, packed, Lambda, Phi, self.low, self.high)

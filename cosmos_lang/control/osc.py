@@ -31,8 +31,7 @@ import numpy as np
 
 from cosmos_lang.control import kernel_layout as K
 from cosmos_lang.control.model_terms import TASK_CODES, ModelTerms, ParameterEvaluator
-from cosmos_lang.control.servo_kernel import WORK_SIZE, servo_kernel
-from cosmos_lang.errors import ModelError
+from cosmos_lang.control.servo_kernel import servo_kernel_for, work_size
 from cosmos_lang.robot.arm import Arm
 from cosmos_lang.setpoints.compliance import Compliance
 from cosmos_lang.setpoints.motion import CartesianSample, CartesianTable, GoalAttraction
@@ -89,40 +88,39 @@ class OperationalSpaceController:
     """Khatib's operational-space controller for one arm, tool point and configuration."""
 
     def __init__(self, arm: Arm, config: ControllerConfig | None = None):
-        if arm.dof != K.N_JOINTS:  # the compiled kernels' buffers are laid out for N_JOINTS (kernel_layout.py)
-            raise ModelError(f"the controller drives arms of {K.N_JOINTS} joints so far; {arm.name} has {arm.dof}",
-                             hint="its model loads (cosmos info --robot ...), but no program can run on it yet (docs/robots.md)")
         self.arm = arm
+        self.layout = K.for_joints(arm.dof)  # the kernels' buffers for this arm's n joints
         self.config = cfg = config if config is not None else ControllerConfig()
         self._evaluator = ParameterEvaluator(arm, cfg)
         self._params = self._pack_params()
-        self._work = np.empty(WORK_SIZE)  # scratch for the compiled servo (not thread-safe: one controller per thread)
+        self._servo = servo_kernel_for(arm.dof)  # the tick compiled for this arm's joint count
+        self._work = np.empty(work_size(arm.dof))  # scratch for the compiled servo (not thread-safe: one controller per thread)
         self._position_row = self.compliance_row(Compliance.position())
 
     def _pack_params(self) -> np.ndarray:
         cfg, arm = self.config, self.arm
         gains, null = cfg.gains, cfg.null_space
         kp, kv = np.array(gains.kp_1_s2), np.array(gains.kv_1_s)
-        links = arm.params.links
-        p = np.zeros(K.PARAMS_SIZE)
+        links, L, n = arm.params.links, self.layout, arm.dof
+        p = np.zeros(L.PARAMS_SIZE)
         p[K.P_KP : K.P_KP + 6], p[K.P_KV : K.P_KV + 6] = kp, kv
         p[K.P_KPKV : K.P_KPKV + 6] = np.divide(kp, kv, out=np.zeros(6), where=kv > 0)
         p[K.P_KVNULL], p[K.P_KPPOST] = null.kv_1_s, null.kp_1_s2
         if null.q_posture_rad is not None:
-            p[K.P_QPOST : K.P_QPOST + 6] = null.q_posture_rad
-        p[K.P_B : K.P_B + 6] = [link.viscous_Nms for link in links]
-        p[K.P_TC : K.P_TC + 6] = [link.coulomb_Nm for link in links]
+            p[K.P_QPOST : K.P_QPOST + n] = null.q_posture_rad
+        p[L.P_B : L.P_B + n] = [link.viscous_Nms for link in links]
+        p[L.P_TC : L.P_TC + n] = [link.coulomb_Nm for link in links]
         p[K.P_VS], p[K.P_H] = cfg.coulomb_smoothing_rad_s, cfg.coulomb_horizon_s
         slew_1_s = np.inf if cfg.coulomb_slew_1_s is None else cfg.coulomb_slew_1_s
-        p[K.P_SLEW : K.P_SLEW + 6] = slew_1_s * np.asarray(arm.torque_limit) / cfg.servo_rate_hz
-        p[K.P_TAULIM : K.P_TAULIM + 6] = arm.torque_limit
+        p[L.P_SLEW : L.P_SLEW + n] = slew_1_s * np.asarray(arm.torque_limit) / cfg.servo_rate_hz
+        p[L.P_TAULIM : L.P_TAULIM + n] = arm.torque_limit
         p[K.P_QDLIM], p[K.P_QDDAMP] = cfg.joint_velocity_limit_rad_s, cfg.joint_velocity_damping_1_s
         p[K.P_FRICTION] = 1.0 if cfg.friction_compensation else 0.0
         p[K.P_TASK] = TASK_CODES[cfg.task]
         p[K.P_DT] = 1.0 / cfg.servo_rate_hz
         # the tool, for weight compensation of the wrist sensor (which sits at the flange)
         mass, com_flange, _ = arm.tool.mass_properties()
-        T_tool_flange = np.linalg.inv(np.linalg.inv(arm.flange_pose(np.zeros(6))) @ arm.tool_pose(np.zeros(6)))
+        T_tool_flange = np.linalg.inv(np.linalg.inv(arm.flange_pose(np.zeros(n))) @ arm.tool_pose(np.zeros(n)))
         p[K.P_TOOLMASS], p[K.P_TOOLCOM : K.P_TOOLCOM + 3] = mass, com_flange
         p[K.P_RTF : K.P_RTF + 9] = T_tool_flange[:3, :3].ravel()
         p[K.P_PTF : K.P_PTF + 3] = T_tool_flange[:3, 3]
@@ -162,7 +160,8 @@ class OperationalSpaceController:
         at rest out of contact); `state` (from `new_state`) is updated in place;
         `obstacle_torque` is added as it is.
         """
-        out = np.empty(K.OUT_SIZE)
+        L, n = self.layout, self.arm.dof
+        out = np.empty(L.OUT_SIZE)
         row = self.compliance_row(compliance) if compliance is not None else self._position_row
         saturated = self.servo_row(
             terms,
@@ -172,12 +171,12 @@ class OperationalSpaceController:
             setpoint_row(setpoint),
             row,
             self.new_state(compliance) if state is None else state,
-            np.zeros(6) if obstacle_torque is None else obstacle_torque,
+            np.zeros(n) if obstacle_torque is None else obstacle_torque,
             out,
         )
         return ServoOutput(
-            out[K.O_TAU : K.O_TAU + 6],
-            out[K.O_RAW : K.O_RAW + 6],
+            out[K.O_TAU : K.O_TAU + n],
+            out[L.O_RAW : L.O_RAW + n],
             saturated,
             out[K.O_POS : K.O_POS + 3],
             out[K.O_ROT : K.O_ROT + 9].reshape(3, 3),
@@ -188,8 +187,8 @@ class OperationalSpaceController:
         )
 
     def servo_row(self, terms, q_rad, qd_rad_s, wrench_raw, row, compliance_row, state, obstacle_torque, out) -> bool:
-        """`servo` on kernel buffers, writing the whole tick into `out` (OUT_SIZE): the runtime's fast path."""
-        return servo_kernel(
+        """`servo` on kernel buffers, writing the whole tick into `out` (layout.OUT_SIZE): the runtime's fast path."""
+        return self._servo(
             q_rad, qd_rad_s, wrench_raw, row, compliance_row, state, obstacle_torque, terms.packed, self._params, out, self._work
         )
 
@@ -214,8 +213,7 @@ class OperationalSpaceController:
         c[K.C_DECOUPLE] = 1.0 if compliance.decouple_external else 0.0
         return c
 
-    @staticmethod
-    def new_state(compliance: Compliance | None = None, previous: np.ndarray | None = None) -> np.ndarray:
+    def new_state(self, compliance: Compliance | None = None, previous: np.ndarray | None = None) -> np.ndarray:
         """A servo state for a segment run under `compliance`.
 
         From `previous` (the last segment's state) the selection blends on from where it was, a
@@ -225,13 +223,14 @@ class OperationalSpaceController:
         blend is per axis of the compliance frame: a selection change keeps the frame (end a
         compliance block with all axes position in the same frame).
         """
-        state = np.zeros(K.STATE_SIZE)
+        L, n = self.layout, self.arm.dof
+        state = np.zeros(L.STATE_SIZE)
         if previous is not None:
             for start in (K.S_SEL, K.S_INT, K.S_BIAS, K.S_FD, K.S_CONTACT, K.S_VLIM):
                 state[start : start + 6] = previous[start : start + 6]
             state[K.S_FREE] = previous[K.S_FREE]
-            for start in (K.S_TC, K.S_TAUPREV):
-                state[start : start + 6] = previous[start : start + 6]
+            for start in (K.S_TC, L.S_TAUPREV):
+                state[start : start + n] = previous[start : start + n]
         else:
             axes = (False,) * 6 if compliance is None else compliance.force_axes
             state[K.S_SEL : K.S_SEL + 6] = [0.0 if force else 1.0 for force in axes]
@@ -245,11 +244,11 @@ class OperationalSpaceController:
         """
         if np.max(np.abs(qd_rad_s)) > CREEP_RATE_RAD_S:
             raise ValueError("the sensor is zeroed only when the arm is static")
-        out = np.empty(K.OUT_SIZE)
+        out = np.empty(self.layout.OUT_SIZE)
         zero_state = state.copy()
         zero_state[K.S_BIAS : K.S_BIAS + 6] = 0.0
         sensor_frame = Compliance(frame=_tool_flange_pose(self._params), attached_to_tool=True)
-        self.servo_row(terms, q_rad, qd_rad_s, wrench_raw, self._hold_row(terms), self.compliance_row(sensor_frame), zero_state, np.zeros(6), out)
+        self.servo_row(terms, q_rad, qd_rad_s, wrench_raw, self._hold_row(terms), self.compliance_row(sensor_frame), zero_state, np.zeros(self.arm.dof), out)
         # with zero bias the sensed wrench (robot on environment, at the sensor, sensor axes) is the bias
         state[K.S_BIAS : K.S_BIAS + 6] = out[K.O_WRENCH : K.O_WRENCH + 6]
 

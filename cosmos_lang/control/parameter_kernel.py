@@ -15,19 +15,18 @@ import numpy as np
 from numba import njit
 
 from cosmos_lang.control.kernel_layout import (
-    N_JOINTS,
-    T_ADIAG,
-    T_AINV,
+    I_T_ADIAG,
+    I_T_AINV,
+    I_T_G,
+    I_T_H,
+    I_T_JTL,
+    I_T_NTA,
+    I_T_Q,
+    I_T_QC,
     T_BASIS,
-    T_G,
-    T_H,
     T_J,
-    T_JTL,
     T_LAM,
-    T_NTA,
     T_PC,
-    T_Q,
-    T_QC,
     T_RC,
     TASK,
     TASK_POSE,
@@ -157,15 +156,18 @@ def jacobian_rate_slices(J, out):
 
 @njit(cache=True)
 def assemble_terms(
-    q, J_tool, tool_position, tool_rotation, A, A_inv, gravity, products, task, scale, low, high, packed, Phi_out, Lambda
+    q, J_tool, tool_position, tool_rotation, A, A_inv, gravity, products, task, scale, low, high, packed, Phi_out, Lambda,
+    offsets,
 ):
     """Fill `packed` (servo layout), `Phi_out` (the scaled J A^-1 J^T) and `Lambda` (m x m) from the model.
 
     A and A_inv arrive with their upper triangles filled (pinocchio's convention); products[i, j, k]
     is the coefficient of qd_j qd_k in b_i (`velocity_products.py`); task is TASK_POSE,
-    TASK_POSITION or TASK_POSITION_AXIS.
+    TASK_POSITION or TASK_POSITION_AXIS; `offsets` is the arm's `JointLayout.offsets`.
     """
-    n = 6
+    n = q.shape[0]
+    T_JTL, T_Q, T_G, T_NTA = int(offsets[I_T_JTL]), int(offsets[I_T_Q]), int(offsets[I_T_G]), int(offsets[I_T_NTA])
+    T_AINV, T_ADIAG, T_QC, T_H = int(offsets[I_T_AINV]), int(offsets[I_T_ADIAG]), int(offsets[I_T_QC]), int(offsets[I_T_H])
     A_full, Ai = np.empty((n, n)), np.empty((n, n))
     for i in range(n):
         for j in range(n):
@@ -269,9 +271,11 @@ def assemble_terms(
     for r in range(m):
         for c in range(m):
             packed[T_LAM + TASK * r + c] = Lam[r, c]
+    for r in range(6):
+        for j in range(n):
+            packed[T_J + n * r + j] = J_tool[r, j]
     for i in range(n):
         for j in range(n):
-            packed[T_J + n * i + j] = J_tool[i, j]
             packed[T_AINV + n * i + j] = Ai[i, j]
             acc = 0.0
             for c in range(m):
@@ -303,4 +307,4 @@ def assemble_terms(
             packed[T_RC + 3 * r + c] = tool_rotation[r, c]
         for j in range(n):
             for k in range(n):
-                packed[T_H + N_JOINTS * N_JOINTS * r + N_JOINTS * j + k] = Jdot[r, j, k]
+                packed[T_H + n * n * r + n * j + k] = Jdot[r, j, k]

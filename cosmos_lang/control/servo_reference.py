@@ -56,8 +56,9 @@ class ServoTerms:
     Lambda: np.ndarray  # (m, m)
 
     @classmethod
-    def unpack(cls, packed: np.ndarray, m: int) -> ServoTerms:
-        b = K.TERMS.unpack(packed)
+    def unpack(cls, packed: np.ndarray, m: int, n: int | None = None) -> ServoTerms:
+        """The terms of an n-joint arm (default: the n whose layout has `packed`'s length)."""
+        b = K.for_joints(K.joints_of_terms(len(packed)) if n is None else n).TERMS.unpack(packed)
         return cls(
             b["J_tool"], b["JT_Lambda"][:, :m], b["Q"], b["g"], b["NT_A"], b["A_inv"], b["A_diag"], b["axis_basis"],
             b["q_c"], b["p_c"], b["R_c"], b["position_hessian"], b["Lambda"][:m, :m],
@@ -124,10 +125,11 @@ def attraction(e_world, x_dot, ratio, kv, v_max: float, w_max: float) -> np.ndar
 
 def servo_tick(q, qd, wrench_raw, row, compliance, state, obstacle_torque, terms, params) -> Tick:
     """One tick: the same inputs as `servo_kernel`, inputs untouched; the outputs as a `Tick`."""
-    P, X, C, S = K.PARAMS.unpack(params), K.ROW.unpack(row), K.COMPLIANCE.unpack(compliance), K.STATE.unpack(state)
+    layout = K.for_joints(len(q))
+    P, X, C, S = layout.PARAMS.unpack(params), K.ROW.unpack(row), K.COMPLIANCE.unpack(compliance), layout.STATE.unpack(state)
     task = int(P["task"])
     m = TASK_DIM[task]
-    T = ServoTerms.unpack(terms, m)
+    T = ServoTerms.unpack(terms, m, len(q))
     p, R = estimate_pose(q, T)
     x_dot = T.J @ qd
     error = pose_error(p, R, X["x_d"], X["R_d"], task, T.basis)

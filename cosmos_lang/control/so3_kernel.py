@@ -8,13 +8,18 @@ import numpy as np
 from numba import njit
 
 from cosmos_lang.control.buffer_layout import Layout
-from cosmos_lang.control.kernel_layout import N_JOINTS, SPACE, T_H, T_J, T_PC, T_QC, T_RC
+from cosmos_lang.control.kernel_layout import SPACE, T_J, T_PC, T_RC
 
 ESTIMATE = Layout("estimate_pose scratch")
-E_DQ = ESTIMATE.add("dq", N_JOINTS)  # q - q_c
 E_W = ESTIMATE.add("w", SPACE)  # J_w dq
 E_EXP = ESTIMATE.add("exp_w", SPACE, SPACE)  # exp([w])
-ESTIMATE_SIZE = ESTIMATE.size
+E_DQ = ESTIMATE.add("dq", 0)  # q - q_c (n): the last block, so its offset is the same for every n
+ESTIMATE_FIXED_SIZE = ESTIMATE.size
+
+
+def estimate_scratch_size(n: int) -> int:
+    """estimate_pose's scratch for an n-joint arm."""
+    return ESTIMATE_FIXED_SIZE + n
 
 
 @njit(cache=True)
@@ -51,27 +56,28 @@ def log3(R, out):
 
 
 @njit(cache=True)
-def estimate_pose(q, terms, position, rotation, scratch):
+def estimate_pose(q, terms, position, rotation, scratch, n, T_QC, T_H):
     """The operational position estimator of figure 2: the tool pose at q from the cached terms.
 
     Position to second order, p = p_c + J_v dq + 1/2 dq^T H dq (H the position Hessian, exact
     slices of J's derivative); orientation to first order, R = exp([J_w dq]) R_c. Exact at the
     evaluation point; off by O(dq^3) in position and O(dq^2) in angle in between (micrometres
-    at 250 Hz).
+    at 250 Hz). `n` joints, T_QC and T_H the offsets of q_c and the Hessian in `terms` (the arm's
+    `JointLayout`); `scratch` estimate_scratch_size(n) floats.
     """
-    dq, w = scratch[E_DQ : E_DQ + N_JOINTS], scratch[E_W : E_W + SPACE]  # scratch: ESTIMATE_SIZE floats
+    dq, w = scratch[E_DQ : E_DQ + n], scratch[E_W : E_W + SPACE]
     E = scratch[E_EXP : E_EXP + SPACE * SPACE].reshape((SPACE, SPACE))
-    for i in range(6):
+    for i in range(n):
         dq[i] = q[i] - terms[T_QC + i]
     w[:] = 0.0
     for r in range(3):
         acc, accw = 0.0, 0.0
-        for j in range(6):
-            acc += terms[T_J + N_JOINTS * r + j] * dq[j]
-            accw += terms[T_J + N_JOINTS * (r + SPACE) + j] * dq[j]
+        for j in range(n):
+            acc += terms[T_J + n * r + j] * dq[j]
+            accw += terms[T_J + n * (r + SPACE) + j] * dq[j]
             half = 0.0
-            for k in range(6):
-                half += terms[T_H + N_JOINTS * N_JOINTS * r + N_JOINTS * j + k] * dq[k]
+            for k in range(n):
+                half += terms[T_H + n * n * r + n * j + k] * dq[k]
             acc += 0.5 * half * dq[j]
         position[r] = terms[T_PC + r] + acc
         w[r] = accw

@@ -91,7 +91,7 @@ class Executor:
         self.loop = ServoLoop(self.setup.plant, self.setup.controller, self.setup.avoidance, plan.obstacles,
                               interface=self.setup.interface, observer=self.setup.observer)
         self.setup.interface, self.setup.observer = self.loop.interface, self.loop.observer
-        self.recorder = Recorder(plan.obstacles)
+        self.recorder = Recorder(plan.obstacles, self.setup.controller.layout)
         self.on_print = on_print
         self.on_result = on_result  # each SegmentResult and ExpectationResult as it comes (the REPL's report)
         self.settle = settle

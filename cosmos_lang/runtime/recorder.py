@@ -44,15 +44,16 @@ _T, _INSTRUCTION, _LINE, _PARAMETERS, _SATURATED, _SCALARS = 0, 1, 2, 3, 4, 5
 
 
 class Recorder:
-    def __init__(self, obstacles: tuple[Obstacle, ...], capacity: int = 4096):
+    def __init__(self, obstacles: tuple[Obstacle, ...], layout: K.JointLayout, capacity: int = 4096):
         self.obstacles = obstacles
+        self.layout = layout  # the servo's buffers for the arm's joints
         self.k = len(obstacles)
         self.n = 0
-        self._out = np.zeros((capacity, K.OUT_SIZE))
+        self._out = np.zeros((capacity, layout.OUT_SIZE))
         self._row = np.zeros((capacity, K.ROW_SIZE))
         self._force = np.zeros((capacity, 12))  # the compliance row's desired wrench and selection
         self._scalars = np.zeros((capacity, _SCALARS))
-        self._tau_applied = np.zeros((capacity, 6))
+        self._tau_applied = np.zeros((capacity, layout.n))
         self._clearance = np.zeros((capacity, self.k))
         self.events: list[dict] = []
 
@@ -89,13 +90,13 @@ class Recorder:
         """Ticks [start, stop) as the recording's channels (new arrays)."""
         stop = self.n if stop is None else stop
         out, row, s = self._out[start:stop], self._row[start:stop], self._scalars[start:stop]
-        n, k = len(out), self.k
+        n, k, L = len(out), self.k, self.layout
         c = {
             "time_s": s[:, _T].copy(),
-            "q_rad": out[:, K.O_Q : K.O_Q + 6].copy(),
-            "qd_rad_s": out[:, K.O_QD : K.O_QD + 6].copy(),
-            "tau_commanded_Nm": out[:, K.O_TAU : K.O_TAU + 6].copy(),
-            "tau_unsaturated_Nm": out[:, K.O_RAW : K.O_RAW + 6].copy(),
+            "q_rad": out[:, L.O_Q : L.O_Q + L.n].copy(),
+            "qd_rad_s": out[:, L.O_QD : L.O_QD + L.n].copy(),
+            "tau_commanded_Nm": out[:, K.O_TAU : K.O_TAU + L.n].copy(),
+            "tau_unsaturated_Nm": out[:, L.O_RAW : L.O_RAW + L.n].copy(),
             "tau_applied_Nm": self._tau_applied[start:stop].copy(),
             "saturated": s[:, _SATURATED] != 0.0,
             "position_m": out[:, K.O_POS : K.O_POS + 3].copy(),

@@ -72,7 +72,8 @@ class SegmentRunner:
         T = self.arm.tool_pose(q)
         self.sensed = Sensed(np.zeros(6), T[:3, 3].copy(), T[:3, :3].copy(), time_s=self.t,
                              obstacles={o.name: o for o in executor.plan.obstacles})
-        self.out = np.zeros(K.OUT_SIZE)
+        self.layout = self.controller.layout
+        self.out = np.zeros(self.layout.OUT_SIZE)
         self.hold = Pose.from_matrix(T)  # what a dwell holds: the last target reached, or where the arm is
         self.compliance: Compliance | None = None  # of the last segment (a selection blends out in its frame)
         self.rate_limit = RUNAWAY_FACTOR * self.controller.config.joint_velocity_limit_rad_s
@@ -96,8 +97,8 @@ class SegmentRunner:
         most = max(ticks, int(round(SETTLE_MAX_S / self.period_s)))
         for k in range(most):
             self._tick(-1, 0, row, crow)
-            qd = self.out[K.O_QD : K.O_QD + 6]
-            if not np.all(np.isfinite(self.out[: K.O_WRENCH_WORLD + 6])) or np.max(np.abs(qd)) > self.rate_limit:
+            qd = self.out[self.layout.O_QD : self.layout.O_QD + self.arm.dof]
+            if not np.all(np.isfinite(self.out)) or np.max(np.abs(qd)) > self.rate_limit:
                 raise SimulationError(
                     f"the arm did not hold its start configuration (joint rates up to {np.max(np.abs(qd)):.3g} rad/s "
                     f"at t = {self.t:.3f} s): the gains are unstable at this servo rate",
@@ -240,8 +241,8 @@ class SegmentRunner:
     def _fault(self, result: O.SegmentResult) -> bool:
         """A fault at this tick (a diverged or runaway state, saturation too long, deep contact): fills in `result`."""
         out = self.out
-        qd = out[K.O_QD : K.O_QD + 6]
-        if not np.all(np.isfinite(out[: K.O_WRENCH_WORLD + 6])):
+        qd = out[self.layout.O_QD : self.layout.O_QD + self.arm.dof]
+        if not np.all(np.isfinite(out)):
             result.outcome, result.detail = SegmentOutcome.FAULT, f"the state is not finite at t = {self.t:.3f} s (the simulation diverged)"
             return True
         if np.max(np.abs(qd)) > self.rate_limit:
@@ -309,7 +310,7 @@ class SegmentRunner:
             result.detail = f"{error[0] * 1e3:.1f} mm and {np.degrees(error[1]):.1f} deg from the target after {elapsed:.1f} s"
             # why, if a joint is held at a limit: the measured joint angles, as the controller has them
             margin = ZONE_FRACTION * self.controller.config.joint_limit_zone_rad
-            result.detail += joint_limit_note(self.out[K.O_Q : K.O_Q + 6], self.arm.q_min, self.arm.q_max, margin)
+            result.detail += joint_limit_note(self.out[self.layout.O_Q : self.layout.O_Q + self.arm.dof], self.arm.q_min, self.arm.q_max, margin)
             return True
         return False
 

@@ -77,12 +77,13 @@ class ServoLoop:
             observer = DisturbanceObserver(controller.arm, bandwidth_rad_s, self.period_s,
                                            config.disturbance_limit_fraction, coulomb_Nm=coulomb)
         self.observer = observer  # None: the model's errors go uncompensated
-        params = controller.kernel_params
+        params, L, n = controller.kernel_params, controller.layout, controller.arm.dof
+        self._n, self._layout = n, L
         self._friction_on = params[K.P_FRICTION] != 0.0
-        self._viscous = params[K.P_B : K.P_B + 6].copy()
-        self._torque_limit = params[K.P_TAULIM : K.P_TAULIM + 6].copy()
+        self._viscous = params[L.P_B : L.P_B + n].copy()
+        self._torque_limit = params[L.P_TAULIM : L.P_TAULIM + n].copy()
         self._pose_of = self.interface.obstacle_pose if self.interface.tracked else None  # None: the scripted trajectories
-        self.obstacle_torque = np.zeros(6)
+        self.obstacle_torque = np.zeros(n)
         self.clearance_m = np.full(len(avoidance.obstacles) if avoidance is not None else 0, np.inf)
         self.terms = None  # the parameter level's latest evaluation
         self._avoid_terms = None
@@ -124,18 +125,19 @@ class ServoLoop:
             saturated = self._compensate(observer, q, qd, reading.wrench - state[K.S_BIAS : K.S_BIAS + 6], state, out)
         if before_step is not None:
             before_step()
-        self.interface.command(out[:6], self.steps)  # K.O_TAU == 0
+        self.interface.command(out[K.O_TAU : K.O_TAU + self._n], self.steps)
         if self.moving:  # the simulation's obstacles, where they are at the end of this step
             move_obstacles(self.plant, self.moving, t_s + self.period_s)
         return saturated, evaluated
 
     def _compensate(self, observer: DisturbanceObserver, q, qd, wrench_sensor, state: np.ndarray, out: np.ndarray) -> bool:
         """Add the observer's cancellation of the unmodelled torque to the tick's command; saturation anew."""
-        raw = out[K.O_RAW : K.O_RAW + 6]
+        n = self._n
+        raw = out[self._layout.O_RAW : self._layout.O_RAW + n]
         raw += observer.compensation(q)
         limit = self._torque_limit
-        out[K.O_TAU : K.O_TAU + 6] = np.clip(raw, -limit, limit)
-        friction = self._viscous * qd + state[K.S_TC : K.S_TC + 6] if self._friction_on else np.zeros(6)
-        coulomb = state[K.S_TC : K.S_TC + 6] if self._friction_on else None
-        observer.sent(q, out[K.O_TAU : K.O_TAU + 6], friction, wrench_sensor, coulomb_in_effect_Nm=coulomb)
+        out[K.O_TAU : K.O_TAU + n] = np.clip(raw, -limit, limit)
+        friction = self._viscous * qd + state[K.S_TC : K.S_TC + n] if self._friction_on else np.zeros(n)
+        coulomb = state[K.S_TC : K.S_TC + n] if self._friction_on else None
+        observer.sent(q, out[K.O_TAU : K.O_TAU + n], friction, wrench_sensor, coulomb_in_effect_Nm=coulomb)
         return bool(np.any(np.abs(raw) > limit))

@@ -71,7 +71,7 @@ def _settle(loop: ServoLoop, controller, plant: Plant, settle_s: float, complian
     hold = setpoint_row(CartesianSample.at_rest(Pose.from_matrix(controller.arm.tool_pose(loop.interface.angles()))))
     crow = controller.compliance_row(Compliance.position())
     state = controller.new_state(compliance) if state is None else state
-    out = np.empty(K.OUT_SIZE)
+    out = np.empty(controller.layout.OUT_SIZE)
 
     def hold_still(at_least_s: float) -> None:
         nonlocal task_time_s
@@ -125,7 +125,8 @@ def run_two_rate(
     compliance_row = controller.compliance_row(compliance or Compliance.position())
     state = controller.new_state(compliance) if state is None else state
     clearance = np.full((n, len(loop.clearance_m)), np.inf)
-    log = np.empty((n, K.OUT_SIZE))  # one complete line per tick, written by the servo kernel
+    L, dof = controller.layout, controller.arm.dof
+    log = np.empty((n, L.OUT_SIZE))  # one complete line per tick, written by the servo kernel
     saturated, parameter_ticks = np.zeros(n, dtype=bool), np.zeros(n, dtype=bool)
     tick = loop.tick  # hot loop: bind once
     for k in range(n):
@@ -135,17 +136,17 @@ def run_two_rate(
         clearance[k] = loop.clearance_m
     return Trace(
         time_s=time_s,
-        q_rad=log[:, K.O_Q : K.O_Q + 6],
-        qd_rad_s=log[:, K.O_QD : K.O_QD + 6],
-        tau_Nm=log[:, K.O_TAU : K.O_TAU + 6],
-        tau_unsaturated_Nm=log[:, K.O_RAW : K.O_RAW + 6],
+        q_rad=log[:, L.O_Q : L.O_Q + dof],
+        qd_rad_s=log[:, L.O_QD : L.O_QD + dof],
+        tau_Nm=log[:, K.O_TAU : K.O_TAU + dof],
+        tau_unsaturated_Nm=log[:, L.O_RAW : L.O_RAW + dof],
         saturated=saturated,
         position_m=log[:, K.O_POS : K.O_POS + 3],
         rotation=log[:, K.O_ROT : K.O_ROT + 9].reshape(n, 3, 3),
         error=log[:, K.O_ERR : K.O_ERR + 6],
         wrench=log[:, K.O_WRENCH : K.O_WRENCH + 6],
         selection=log[:, K.O_SEL : K.O_SEL + 6],
-        obstacle_torque_Nm=log[:, K.O_OBST : K.O_OBST + 6],
+        obstacle_torque_Nm=log[:, L.O_OBST : L.O_OBST + dof],
         parameter_ticks=parameter_ticks,
         clearance_m=clearance,
         state=state,

@@ -121,8 +121,10 @@ def test_the_compile_notice_reads_numbas_cache_and_comes_only_when_it_will_compi
 
     from cosmos_lang.cli.common import ENTRY_KERNELS, kernels_compiled
 
-    for module, name in ENTRY_KERNELS:  # a renamed kernel breaks this test, not the notice
-        assert isinstance(getattr(importlib.import_module(module), name), numba.core.dispatcher.Dispatcher), name
+    for module, name, factory_args in ENTRY_KERNELS:  # a renamed kernel breaks this test, not the notice
+        kernel = getattr(importlib.import_module(module), name)
+        kernel = kernel(*factory_args) if factory_args is not None else kernel
+        assert isinstance(kernel, numba.core.dispatcher.Dispatcher), name
     program = tmp_path / "w.cos"
     program.write_text("wait 100 ms\n")
     assert main(["run", str(program), "--no-record"]) == 0  # compiled now if it was not

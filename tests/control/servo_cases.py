@@ -16,14 +16,18 @@ from hypothesis import strategies as st
 
 from cosmos_lang.control import kernel_layout as K
 from cosmos_lang.control.osc import OperationalSpaceController, setpoint_row
-from cosmos_lang.control.servo_kernel import WORK_SIZE, servo_kernel
+from cosmos_lang.control.servo_kernel import servo_kernel, work_size
 from cosmos_lang.geometry import Pose
 from cosmos_lang.geometry.rotations import exp_so3
-from cosmos_lang.robot import Puma560
+from cosmos_lang.robot import Arm, Puma560
+from cosmos_lang.robot.params import built_in_params_path, load_arm_params
 from cosmos_lang.setpoints import CartesianSample, ControllerConfig, GoalAttraction, NullSpaceGains, TaskSpace
 from cosmos_lang.setpoints.compliance import Compliance, ForceGains
 
 ARM = Puma560("peg")
+# The arms the kernels are checked on: the PUMA (6 joints) and the Panda (7, a null space), by name.
+ARMS = {"puma": ARM, "panda": Arm("peg", load_arm_params(built_in_params_path("panda")))}
+POSTURE_DEG = {"puma": [10, 40, -150, 5, 30, 0], "panda": [5, -40, 10, -130, 5, 95, 40]}
 MAX_ANGLE = np.pi - 0.01  # the rotation-vector error near 180 degrees picks one of two opposite axes: kept away
 
 
@@ -44,6 +48,7 @@ class Choices:
     fast: bool = False  # joint rates up to 4 rad/s, beyond the 3 rad/s limit
     obstacles: bool = False  # an obstacle torque
     limit_filter: bool = False  # the velocity limits watch a low-passed velocity (ControllerConfig.velocity_limit_filter_hz)
+    arm: str = "puma"  # a key of ARMS
 
 
 choices = st.builds(
@@ -63,19 +68,20 @@ choices = st.builds(
     fast=st.booleans(),
     obstacles=st.booleans(),
     limit_filter=st.booleans(),
+    arm=st.sampled_from(sorted(ARMS)),
 )
 seeds = st.integers(0, 2**32 - 1)
 
 
 @functools.lru_cache(maxsize=None)
 def controller(task: TaskSpace, friction: bool, decouple: bool, slew: bool = False,
-               limit_filter: bool = False) -> OperationalSpaceController:
-    posture = NullSpaceGains(kv_1_s=10.0, kp_1_s2=20.0, q_posture_rad=tuple(np.radians([10, 40, -150, 5, 30, 0])))
+               limit_filter: bool = False, arm: str = "puma") -> OperationalSpaceController:
+    posture = NullSpaceGains(kv_1_s=10.0, kp_1_s2=20.0, q_posture_rad=tuple(np.radians(POSTURE_DEG[arm])))
     config = ControllerConfig(
         task=task, friction_compensation=friction, external_force_decoupling=decouple, null_space=posture,
         coulomb_slew_1_s=5.0 if slew else None, velocity_limit_filter_hz=10.0 if limit_filter else None,
     )  # fmt: skip
-    return OperationalSpaceController(ARM, config)
+    return OperationalSpaceController(ARMS[arm], config)
 
 
 @dataclass(frozen=True)
@@ -92,6 +98,10 @@ class TickInputs:
     terms: np.ndarray
     params: np.ndarray
 
+    @property
+    def n(self) -> int:
+        return len(self.q)
+
 
 def _rotation(rng, angle_max: float) -> np.ndarray:
     axis = rng.normal(size=3)
@@ -101,12 +111,14 @@ def _rotation(rng, angle_max: float) -> np.ndarray:
 def make_tick(c: Choices, seed: int) -> TickInputs:
     """One tick's inputs; q_c anywhere within the joint limits (singular blends included)."""
     rng = np.random.default_rng(seed)
-    ctl = controller(c.task, c.friction, c.decouple, c.slew, c.limit_filter)
-    q_c = rng.uniform(ARM.q_min, ARM.q_max)
+    ctl = controller(c.task, c.friction, c.decouple, c.slew, c.limit_filter, c.arm)
+    arm = ctl.arm
+    n = arm.dof
+    q_c = rng.uniform(arm.q_min, arm.q_max)
     terms = ctl.evaluate_parameters(q_c)
-    q = q_c + rng.uniform(-0.03, 0.03, 6)  # the estimator between two parameter evaluations
-    qd = rng.uniform(-4.0, 4.0, 6) if c.fast else rng.uniform(-1.0, 1.0, 6)
-    T = ARM.tool_pose(q_c)
+    q = q_c + rng.uniform(-0.03, 0.03, n)  # the estimator between two parameter evaluations
+    qd = rng.uniform(-4.0, 4.0, n) if c.fast else rng.uniform(-1.0, 1.0, n)
+    T = arm.tool_pose(q_c)
     R_d = _rotation(rng, MAX_ANGLE) @ T[:3, :3]
     x_d = T[:3, 3] + rng.uniform(-0.05, 0.05, 3)
     if c.attract:
@@ -141,13 +153,14 @@ def make_tick(c: Choices, seed: int) -> TickInputs:
     state[K.S_FREE] = rng.uniform(0.0, 0.3)  # across both of the free-space ramps (0.1 s each)
     state[K.S_VLIM : K.S_VLIM + 6] = rng.uniform(-0.6, 0.6, 6)
     coulomb_Nm = np.array([link.coulomb_Nm for link in ctl.arm.params.links])
-    state[K.S_TC : K.S_TC + 6] = rng.uniform(-1.2, 1.2, 6) * coulomb_Nm  # settled, on its way, or beyond a new target
-    state[K.S_TAUPREV : K.S_TAUPREV + 6] = rng.uniform(-30.0, 30.0, 6)  # the command moved a little or a lot since
+    state[K.S_TC : K.S_TC + n] = rng.uniform(-1.2, 1.2, n) * coulomb_Nm  # settled, on its way, or beyond a new target
+    S_TAUPREV = ctl.layout.S_TAUPREV
+    state[S_TAUPREV : S_TAUPREV + n] = rng.uniform(-30.0, 30.0, n)  # the command moved a little or a lot since
     noise = np.concatenate([rng.uniform(-0.2, 0.2, 3), rng.uniform(-0.02, 0.02, 3)])
     if c.contact == "pushed":
         noise = np.concatenate([rng.uniform(-20.0, 20.0, 3), rng.uniform(-2.0, 2.0, 3)])
     wrench_raw = ctl.static_wrench(terms) + state[K.S_BIAS : K.S_BIAS + 6] + noise
-    obstacle = rng.normal(size=6) * 5.0 if c.obstacles else np.zeros(6)
+    obstacle = rng.normal(size=n) * 5.0 if c.obstacles else np.zeros(n)
     return TickInputs(q, qd, wrench_raw, setpoint_row(setpoint), crow, state, obstacle, terms.packed, ctl.kernel_params)
 
 
@@ -168,9 +181,9 @@ def run_kernel(t: TickInputs, scratch_fill: float = np.nan) -> tuple[np.ndarray,
         big[GUARD:-GUARD] = values
         return big, big[GUARD:-GUARD]
 
-    out_big, out = guarded(np.full(K.OUT_SIZE, np.nan))
+    out_big, out = guarded(np.full(K.for_joints(t.n).OUT_SIZE, np.nan))
     state_big, state = guarded(t.state)
-    work_big, work = guarded(np.full(WORK_SIZE, scratch_fill))
+    work_big, work = guarded(np.full(work_size(t.n), scratch_fill))
     saturated = servo_kernel(t.q, t.qd, t.wrench_raw, t.row, t.compliance, state, t.obstacle_torque, t.terms, t.params, out, work)
     for name, big in (("out", out_big), ("state", state_big), ("work", work_big)):
         guards = np.concatenate([big[:GUARD], big[-GUARD:]])

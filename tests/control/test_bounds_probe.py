@@ -15,9 +15,8 @@ import numpy as np
 import pytest
 from numba import config, njit
 
-from cosmos_lang.control import kernel_layout as K
 from cosmos_lang.control.osc import OperationalSpaceController, setpoint_row
-from cosmos_lang.control.servo_kernel import WORK_SIZE, servo_kernel
+from cosmos_lang.control.servo_kernel import servo_kernel, work_size
 from cosmos_lang.setpoints import CartesianSample
 from cosmos_lang.setpoints.compliance import Compliance
 
@@ -40,14 +39,16 @@ def test_an_index_out_of_range_raises_in_a_new_kernel():
 
 
 def test_the_servo_kernel_of_this_run_checks_bounds(arm):
-    """A terms buffer cut before Lambda: the tick reads Lambda, and must raise rather than read past the end."""
+    """A terms buffer cut before the position Hessian (its last block, which the pose estimator reads): the tick
+    must raise rather than read past the end."""
     controller = OperationalSpaceController(arm)
     q = GOOD[0]
     terms = controller.evaluate_parameters(q)
     T = arm.tool_pose(q)
     row = setpoint_row(CartesianSample(T[:3, 3], T[:3, :3], np.zeros(6), np.zeros(6)))
     args = (q, np.zeros(6), controller.static_wrench(terms), row, controller.compliance_row(Compliance.position()), controller.new_state(), np.zeros(6))
-    out, work = np.empty(K.OUT_SIZE), np.empty(WORK_SIZE)
+    layout, n = controller.layout, arm.dof
+    out, work = np.empty(layout.OUT_SIZE), np.empty(work_size(n))
     servo_kernel(*args, terms.packed, controller.kernel_params, out, work)  # whole: fine
     with pytest.raises(IndexError):
-        servo_kernel(*args, terms.packed[: K.T_LAM].copy(), controller.kernel_params, out, work)
+        servo_kernel(*args, terms.packed[: layout.T_H].copy(), controller.kernel_params, out, work)

@@ -77,11 +77,12 @@ def test_force_axes_decoupling_agrees_with_the_reference(task, kinds, enabled, f
     Rc, w = rotation(rng), weights_of(kinds, rng)
     wrench = rng.uniform(-20, 20, 6) if pushed else rng.uniform(-0.3, 0.3, 6)
     Fa = (1.0 - w) * rng.uniform(-20, 20, 6)
-    state = np.zeros(K.STATE_SIZE)
+    state = np.zeros(ctl.layout.STATE_SIZE)
     state[K.S_FREE] = free_for_s
     out0, expected0 = rng.normal(size=6), rng.normal(size=6)  # the kernel adds to what is there
-    out, expected, scratch = out0.copy(), expected0.copy(), np.full(CK.FORCE_AXES_SIZE, np.nan)
-    CK.force_axes_decoupling(wrench, Fa, w, Rc, state, ctl.kernel_params, terms.packed, DIMS[task], enabled, out, expected, scratch)
+    out, expected, scratch = out0.copy(), expected0.copy(), np.full(CK.force_axes_scratch_size(ctl.arm.dof), np.nan)
+    CK.force_axes_decoupling(wrench, Fa, w, Rc, state, ctl.kernel_params, terms.packed, DIMS[task], enabled, out, expected, scratch,
+                             ctl.arm.dof, ctl.layout.T_AINV)
     C, motion, free_after = ref.force_axes_decoupling(wrench, Fa, w, Rc, free_for_s, DT, T.J, T.A_inv, DIMS[task], enabled)
     close(out - out0, C, "C")
     close(expected - expected0, motion, "expected motion")
@@ -141,7 +142,7 @@ def test_an_external_push_moves_each_position_axis_alone(seed):
 def test_the_sensed_wrench_agrees_with_the_reference(attached, seed):
     rng = np.random.default_rng(seed)
     ctl = controller(TaskSpace.POSE, False, True)
-    P = K.PARAMS.unpack(ctl.kernel_params)
+    P = ctl.layout.PARAMS.unpack(ctl.kernel_params)
     p, R = rng.uniform(-0.5, 0.5, 3), rotation(rng)
     frame_p, frame_R = rng.uniform(-0.3, 0.3, 3), rotation(rng)
     origin, Rc = ref.frame_in_world(p, R, frame_p, frame_R, attached)
@@ -151,7 +152,7 @@ def test_the_sensed_wrench_agrees_with_the_reference(attached, seed):
     CK.frame_pose(p, R, compliance, got_origin, got_Rc)
     close(got_origin, origin, "origin")
     close(got_Rc, Rc, "Rc")
-    state = np.zeros(K.STATE_SIZE)
+    state = np.zeros(ctl.layout.STATE_SIZE)
     state[K.S_BIAS : K.S_BIAS + 6] = bias = rng.uniform(-1, 1, 6)
     raw = rng.uniform(-30, 30, 6)
     frame_out, world_out = np.full(6, np.nan), np.full(6, np.nan)
@@ -177,12 +178,12 @@ def test_the_selection_blend_and_force_commands_agree_with_the_reference(force_a
     compliance[K.C_VLIM : K.C_VLIM + 6] = np.where(rng.random(6) < 0.2, 0.0, rng.uniform(0.01, 0.5, 6))
     compliance[K.C_FKP], compliance[K.C_FKI], compliance[K.C_FKV] = rng.uniform(0, 2), rng.uniform(0, 50), rng.uniform(0, 30)
     compliance[K.C_FLIM], compliance[K.C_TSW] = rng.uniform(1, 50), rng.uniform(0.001, 0.2)
-    state = np.zeros(K.STATE_SIZE)
+    state = np.zeros(ctl.layout.STATE_SIZE)
     state[K.S_SEL : K.S_SEL + 6] = rng.uniform(0, 1, 6) if mid_blend else target
     state[K.S_INT : K.S_INT + 6], state[K.S_FD : K.S_FD + 6] = rng.uniform(-5, 5, 6), rng.uniform(-10, 10, 6)
     state[K.S_CONTACT : K.S_CONTACT + 6] = rng.choice([0.0, CK.HELD_SHORT_S - DT / 2, 1.0], 6)
     state[K.S_VLIM : K.S_VLIM + 6] = rng.uniform(-0.6, 0.6, 6)
-    before = K.STATE.unpack(state)
+    before = ctl.layout.STATE.unpack(state)
     v, F_motion = rng.uniform(-0.6, 0.6, 6), rng.uniform(-50, 50, 6)
     sensed = compliance[K.C_FD : K.C_FD + 6] + rng.uniform(-8, 8, 6)  # within the integration band or not
     weights = np.full(6, np.nan)
@@ -196,7 +197,7 @@ def test_the_selection_blend_and_force_commands_agree_with_the_reference(force_a
                          float(params[K.P_VLIMALPHA]))
     want = ref.force_commands(v, sensed, w, F_motion, target, C["wrench_d"], before["wrench_d_in_effect"], before["force_integral"], C["velocity_limit"], loop,
                               before["in_contact_for_s"], before["limit_velocity"])
-    after = K.STATE.unpack(state)
+    after = ctl.layout.STATE.unpack(state)
     close(after["selection_blend"], blend, "blend")
     close(weights, w, "weights")
     got_all = (F_star, Fa, after["wrench_d_in_effect"], after["force_integral"], after["in_contact_for_s"], after["limit_velocity"])

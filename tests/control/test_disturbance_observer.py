@@ -36,7 +36,7 @@ def _hold(spec: PlantSpec, bandwidth: float | None, seconds: float = 1.5):
     controller = OperationalSpaceController(arm, config)
     loop = ServoLoop(plant, controller)
     row = setpoint_row(CartesianSample.at_rest(Pose.from_matrix(arm.tool_pose(Q0))))
-    crow, state, out = controller.compliance_row(Compliance.position()), controller.new_state(None), np.zeros(K.OUT_SIZE)
+    crow, state, out = controller.compliance_row(Compliance.position()), controller.new_state(None), np.zeros(controller.layout.OUT_SIZE)
     for k in range(int(seconds / loop.period_s)):
         loop.tick(k * loop.period_s, row, crow, state, out)
     return loop, plant, out

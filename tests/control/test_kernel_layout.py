@@ -6,6 +6,7 @@ an overlap between two blocks of a buffer would corrupt it silently: these are c
 
 from __future__ import annotations
 
+import dataclasses
 import itertools
 import re
 from pathlib import Path
@@ -20,84 +21,115 @@ from cosmos_lang.control import servo_kernel as SK
 from cosmos_lang.control import so3_kernel as SO3
 from cosmos_lang.control.buffer_layout import Layout
 
-n, m, SPACE, TWIST = K.N_JOINTS, K.TASK, K.SPACE, K.TWIST
+m, SPACE, TWIST = K.TASK, K.SPACE, K.TWIST
+JOINTS = range(1, 10)  # the layouts are checked for arms of 1 to 9 joints (the PUMA's 6 and the Panda's 7 among them)
 
-# (module, prefix of its offset constants, the layout they index, the name of its size constant)
-LAYOUTS = [
-    (K, "T_", K.TERMS, "TERMS_SIZE"),
-    (K, "P_", K.PARAMS, "PARAMS_SIZE"),
-    (K, "R_", K.ROW, "ROW_SIZE"),
-    (K, "C_", K.COMPLIANCE, "COMPLIANCE_SIZE"),
-    (K, "S_", K.STATE, "STATE_SIZE"),
-    (K, "O_", K.OUT, "OUT_SIZE"),
-    (SK, "W_", SK.WORK, "WORK_SIZE"),
-    (SO3, "E_", SO3.ESTIMATE, "ESTIMATE_SIZE"),
-    (CK, "SN_", CK.SENSE, "SENSE_SIZE"),
-    (CK, "EX_", CK.EXTERNAL, "EXTERNAL_SIZE"),
-    (CK, "FA_", CK.FORCE_AXES, "FORCE_AXES_SIZE"),
-    (A, "CAP_", A.CAPSULE, "CAP_SIZE"),
-    (A, "PR_", A.PRIMITIVE, "PR_SIZE"),
-    (A, "OB_", A.OBSTACLE, "OB_SIZE"),
-    (A, "PA_", A.PAIR, "PAIR_SIZE"),
+
+def layouts(n: int):
+    """(name, layout) of every buffer of an n-joint arm."""
+    L = K.for_joints(n)
+    return [("terms", L.TERMS), ("params", L.PARAMS), ("row", K.ROW), ("compliance", K.COMPLIANCE), ("state", L.STATE),
+            ("out", L.OUT), ("servo work", SK.work_layout(n)), ("estimate", SO3.ESTIMATE), ("sense", CK.SENSE),
+            ("external", CK.EXTERNAL), ("force axes", CK.FORCE_AXES), ("capsule", A.CAPSULE), ("primitive", A.PRIMITIVE),
+            ("obstacle", A.OBSTACLE), ("pair", A.PAIR)]
+
+
+@pytest.mark.parametrize("n", JOINTS)
+def test_blocks_tile_their_buffer_without_overlap(n):
+    for name, layout in layouts(n):
+        blocks = sorted(layout.blocks, key=lambda b: b.offset)
+        assert blocks[0].offset == 0, name
+        for before, after in zip(blocks, blocks[1:]):
+            assert after.offset == before.stop, f"{name}: a gap or an overlap between {before.name} and {after.name}"
+        for a, b in itertools.combinations(blocks, 2):
+            assert a.size == 0 or b.size == 0 or a.stop <= b.offset or b.stop <= a.offset, f"{name}: {a.name} overlaps {b.name}"
+        assert layout.size == blocks[-1].stop == sum(b.size for b in blocks)
+
+
+# (module, prefix of its offset constants, the layout of n joints they index)
+FIXED = [
+    (K, "T_", lambda n: K.for_joints(n).TERMS), (K, "P_", lambda n: K.for_joints(n).PARAMS),
+    (K, "S_", lambda n: K.for_joints(n).STATE), (K, "O_", lambda n: K.for_joints(n).OUT),
+    (K, "R_", lambda n: K.ROW), (K, "C_", lambda n: K.COMPLIANCE), (SK, "W_", SK.work_layout),
+    (SO3, "E_", lambda n: SO3.ESTIMATE), (CK, "SN_", lambda n: CK.SENSE), (CK, "EX_", lambda n: CK.EXTERNAL),
+    (CK, "FA_", lambda n: CK.FORCE_AXES), (A, "CAP_", lambda n: A.CAPSULE), (A, "PR_", lambda n: A.PRIMITIVE),
+    (A, "OB_", lambda n: A.OBSTACLE), (A, "PA_", lambda n: A.PAIR),
 ]
-IDS = [layout.name for _, _, layout, _ in LAYOUTS]
 
 
-@pytest.mark.parametrize("module, prefix, layout, size_name", LAYOUTS, ids=IDS)
-def test_blocks_tile_their_buffer_without_overlap(module, prefix, layout, size_name):
-    blocks = sorted(layout.blocks, key=lambda b: b.offset)
-    assert blocks[0].offset == 0
-    for before, after in zip(blocks, blocks[1:]):
-        assert after.offset == before.stop, f"{layout.name}: a gap or an overlap between {before.name} and {after.name}"
-    for a, b in itertools.combinations(blocks, 2):
-        assert a.stop <= b.offset or b.stop <= a.offset, f"{layout.name}: {a.name} overlaps {b.name}"
-    assert getattr(module, size_name) == layout.size == blocks[-1].stop == sum(b.size for b in blocks)
-
-
-@pytest.mark.parametrize("module, prefix, layout, size_name", LAYOUTS, ids=IDS)
-def test_every_offset_constant_is_the_offset_of_its_own_block(module, prefix, layout, size_name):
-    """No offset is typed by hand beside the layout: each constant names one block, each block has one."""
-    constants = {name: value for name, value in vars(module).items() if name.startswith(prefix) and name != size_name}
-    assert sorted(constants.values()) == sorted(b.offset for b in layout.blocks if b.size > 0)
+@pytest.mark.parametrize("module, prefix, layout_of", FIXED, ids=[f"{m.__name__.split('.')[-1]}:{p}" for m, p, _ in FIXED])
+@pytest.mark.parametrize("n", JOINTS)
+def test_every_offset_constant_is_the_offset_of_its_own_block_for_every_n(module, prefix, layout_of, n):
+    """No offset is typed by hand beside the layout: each module constant names one block, at the same offset
+    whatever the joint count; the blocks the constants do not name are the JointLayout's (below)."""
+    constants = {name: value for name, value in vars(module).items()
+                 if name.startswith(prefix) and isinstance(value, int) and not name.endswith("SIZE")}
+    offsets = {b.offset for b in layout_of(n).blocks}
+    assert set(constants.values()) <= offsets, sorted(set(constants.values()) - offsets)
     assert len(set(constants.values())) == len(constants)
 
 
-def test_the_exchanged_buffers_hold_what_their_docstring_says():
+@pytest.mark.parametrize("n", JOINTS)
+def test_the_joint_layout_names_every_other_block_and_hands_its_offsets_to_the_kernels(n):
+    L = K.for_joints(n)
+    named = {getattr(K, name) for name in vars(K) if name[:2] in ("T_", "P_", "S_", "O_") and isinstance(getattr(K, name), int)}
+    for layout in (L.TERMS, L.PARAMS, L.STATE, L.OUT):
+        blocks = {b.offset for b in layout.blocks}
+        own = {getattr(L, f.name) for f in dataclasses.fields(L) if f.name[:2] == layout.name[0].upper() + "_"}
+        assert blocks == (named & blocks) | own, layout.name
+    assert L.offsets.dtype == np.int64 and list(L.offsets) == [getattr(L, name) for name in K.KERNEL_OFFSETS]
+    assert [getattr(K, f"I_{name}") for name in K.KERNEL_OFFSETS[1:]] == list(range(1, len(K.KERNEL_OFFSETS))) and K.I_N == 0
+    work = SK.work_layout(n)
+    joint_blocks = [b.name for b in work.blocks if b.offset > SK.W_QDD0]
+    assert list(SK.WORK_JOINT_BLOCKS) == joint_blocks  # the servo binds every joint block of its work after the first
+    assert K.joints_of_terms(L.TERMS_SIZE) == n
+
+
+@pytest.mark.parametrize("n", JOINTS)
+def test_the_exchanged_buffers_hold_what_their_docstring_says(n):
     """The totals from the named sizes (n joints, m = 6 task rows at most, 3-space, 6-vectors)."""
-    assert K.TERMS_SIZE == TWIST * n + n * m + n * n * n + n + n * n + n * n + n + 2 * SPACE + n + SPACE + SPACE * SPACE + SPACE * n * n + m * m
-    assert K.PARAMS_SIZE == 3 * m + 2 + 5 * n + 2 + 4 + 2 + SPACE + SPACE * SPACE + SPACE + SPACE + 3
+    L = K.for_joints(n)
+    assert L.TERMS_SIZE == TWIST * n + n * m + n * n * n + n + n * n + n * n + n + 2 * SPACE + n + SPACE + SPACE * SPACE + SPACE * n * n + m * m
+    assert L.PARAMS_SIZE == 3 * m + 2 + 5 * n + 2 + 4 + 2 + SPACE + SPACE * SPACE + SPACE + SPACE + 3
     assert K.ROW_SIZE == SPACE + SPACE * SPACE + 2 * TWIST + 3
     assert K.COMPLIANCE_SIZE == SPACE + SPACE * SPACE + 1 + 6 * TWIST + 6
-    assert K.STATE_SIZE == 5 * TWIST + 1 + 2 * K.N_JOINTS + 2 * TWIST
-    assert K.OUT_SIZE == 5 * n + TWIST + m + SPACE + SPACE * SPACE + 3 * TWIST
-    assert A.PAIR_SIZE == 6 + n + 2 * SPACE
+    assert L.STATE_SIZE == 5 * TWIST + 1 + 2 * n + 2 * TWIST
+    assert L.OUT_SIZE == 5 * n + TWIST + m + SPACE + SPACE * SPACE + 3 * TWIST
+    assert A.pair_size(n) == 6 + n + 2 * SPACE
 
 
-@pytest.mark.skipif(K.N_JOINTS != 6, reason="the PUMA 560's sizes")
-def test_the_puma_layout_is_the_one_the_offsets_were_typed_for():
-    """For n = 6 the allocator reproduces the hand-typed layout it replaced, offset for offset, with the Coulomb slew
-    (6 params) and its state (12) added, and the force axes' time in contact and the velocity their limits watch (12
-    state, at the end; 1 param, the limits' filter)."""
-    assert (K.TERMS_SIZE, K.PARAMS_SIZE, K.ROW_SIZE, K.COMPLIANCE_SIZE, K.STATE_SIZE, K.OUT_SIZE) == (540, 79, 27, 55, 55, 72)
-    assert (K.T_Q, K.T_H, K.T_LAM, K.P_TAULIM, K.P_DECOUPLE, K.C_VLIM, K.O_WRENCH_WORLD) == (72, 396, 504, 46, 77, 43, 66)
-    assert (SO3.ESTIMATE_SIZE, CK.SENSE_SIZE, CK.EXTERNAL_SIZE, CK.FORCE_AXES_SIZE) == (18, 24, 66, 138)
+def test_the_puma_s_buffers_are_the_sizes_they_were():
+    """For n = 6 the buffers hold what they held when their blocks were laid out for the PUMA alone (reordered since:
+    the blocks that do not depend on n first)."""
+    L = K.for_joints(6)
+    assert (L.TERMS_SIZE, L.PARAMS_SIZE, K.ROW_SIZE, K.COMPLIANCE_SIZE, L.STATE_SIZE, L.OUT_SIZE) == (540, 79, 27, 55, 55, 72)
+    assert (SO3.estimate_scratch_size(6), CK.SENSE_SIZE, CK.EXTERNAL_SIZE, CK.force_axes_scratch_size(6)) == (18, 24, 66, 138)
 
 
-def test_the_orders_the_runtime_relies_on():
-    assert K.O_TAU == 0  # servo_loop steps the plant with out[:n]
-    assert K.O_WRENCH_WORLD + TWIST == K.OUT_SIZE  # segment_runner checks out[: O_WRENCH_WORLD + 6] is finite
+@pytest.mark.parametrize("n", JOINTS)
+def test_the_orders_the_runtime_relies_on(n):
+    L = K.for_joints(n)
+    fixed_out = [b for b in L.OUT.blocks if b.name in ("error", "F_star", "position", "rotation", "wrench_frame", "selection", "wrench_world")]
+    assert max(b.stop for b in fixed_out) == K.O_TAU  # the fixed-size blocks first, tau the first joint block
     assert K.R_A == K.R_V + TWIST  # row[R_V : R_A + 6] is the whole motion (velocity and acceleration)
 
 
-def test_the_servo_nests_each_helpers_scratch_whole():
-    work = SK.WORK
+@pytest.mark.parametrize("n", JOINTS)
+def test_the_servo_nests_each_helpers_scratch_whole(n):
+    work = SK.work_layout(n)
     for block, size in [
-        ("estimate_pose scratch", SO3.ESTIMATE_SIZE),
+        ("estimate_pose scratch", SO3.estimate_scratch_size(n)),
         ("sense_wrench scratch", CK.SENSE_SIZE),
         ("external_force_decoupling scratch", CK.EXTERNAL_SIZE),
-        ("force_axes_decoupling scratch", CK.FORCE_AXES_SIZE),
+        ("force_axes_decoupling scratch", CK.force_axes_scratch_size(n)),
     ]:
         assert work[block].size == size
+    assert work["force_axes_decoupling scratch"].stop == work.size  # the kernel slices it to the work's end
+
+
+def test_an_arm_has_a_joint():
+    with pytest.raises(ValueError, match="at least one joint"):
+        K.for_joints(0)
 
 
 KERNEL_SOURCES = ["servo_kernel.py", "compliance_kernel.py", "so3_kernel.py", "parameter_kernel.py", "avoidance_kernel.py"]

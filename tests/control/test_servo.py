@@ -5,7 +5,6 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from cosmos_lang.control import kernel_layout as K
 from cosmos_lang.control.osc import OperationalSpaceController
 from cosmos_lang.control.so3_kernel import log3
 from cosmos_lang.geometry import Pose
@@ -137,7 +136,7 @@ def friction_torque(arm, q, qd, sp, gains, ticks: int = 300, stepped: bool = Fal
     terms, state = on.evaluate_parameters(q), on.new_state()
     without = off.servo(terms, q, qd, sp).tau_unsaturated
     if not stepped:  # the command before friction compensation has been this for a while
-        state[K.S_TAUPREV : K.S_TAUPREV + 6] = without
+        state[on.layout.S_TAUPREV : on.layout.S_TAUPREV + arm.dof] = without
     for _ in range(ticks):
         with_friction = on.servo(terms, q, qd, sp, state=state).tau_unsaturated
     return with_friction - without

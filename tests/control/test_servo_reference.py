@@ -34,7 +34,7 @@ def reference(t: TickInputs) -> Tick:
 
 def well_conditioned(t: TickInputs) -> bool:
     """J A^-1 J^T (the force-axes decoupling's system) is far enough from singular for 1e-9 agreement."""
-    terms = ServoTerms.unpack(t.terms, 6)
+    terms = ServoTerms.unpack(t.terms, 6, t.n)
     return np.linalg.cond(terms.J @ terms.A_inv @ terms.J.T) < 1e6
 
 
@@ -42,7 +42,8 @@ def assert_agrees(t: TickInputs) -> None:
     out, state, saturated = run_kernel(t)
     ref = reference(t)
     assert np.all(np.isfinite(out)), "a block of the log line left unwritten or computed from unwritten scratch"
-    got_out, got_state = K.OUT.unpack(out), K.STATE.unpack(state)
+    layout = K.for_joints(t.n)
+    got_out, got_state = layout.OUT.unpack(out), layout.STATE.unpack(state)
     for got, want in ((got_out, ref.out), (got_state, ref.state)):
         assert got.keys() == want.keys()
         for name, value in want.items():
@@ -65,6 +66,9 @@ def assert_agrees(t: TickInputs) -> None:
 @example(c=Choices(force_axes=FORCE_Z, friction=False, decouple=False, fast=True), seed=9)
 @example(c=Choices(slew=True), seed=10)
 @example(c=Choices(attract=True, slew=True, fast=True), seed=11)
+@example(c=Choices(arm="panda"), seed=12)
+@example(c=Choices(arm="panda", force_axes=FORCE_Z, compliant=(True, True, False, False, False, False), contact="pushed"), seed=13)
+@example(c=Choices(arm="panda", task=TaskSpace.POSITION_AXIS, obstacles=True, slew=True), seed=14)
 @settings(max_examples=300, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(choices, seeds)
 def test_the_kernel_tick_agrees_with_the_reference(c, seed):

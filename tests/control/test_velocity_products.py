@@ -37,7 +37,7 @@ def test_pose_estimator_is_second_order_in_position_and_first_in_orientation(arm
     for step in (1e-2, 5e-3):  # [rad]: a joint rate of ~1-2 rad/s over one 4 ms parameter period
         q = q_c + step * direction
         position, rotation = np.empty(3), np.empty((3, 3))
-        K.estimate_pose(q, terms.packed, position, rotation, np.empty(18))
+        K.estimate_pose(q, terms.packed, position, rotation, np.empty(K.estimate_scratch_size(6)), 6, evaluator.layout.T_QC, evaluator.layout.T_H)
         T = arm.tool_pose(q)
         errors.append((np.linalg.norm(position - T[:3, 3]), np.linalg.norm(log_so3(rotation @ T[:3, :3].T))))
     (p1, r1), (p2, r2) = errors
@@ -45,6 +45,6 @@ def test_pose_estimator_is_second_order_in_position_and_first_in_orientation(arm
     assert p1 / p2 == pytest.approx(8.0, rel=0.25)  # halving the step divides a cubic error by 8
     assert r1 / r2 == pytest.approx(4.0, rel=0.25)  # and a quadratic one by 4
     position, rotation = np.empty(3), np.empty((3, 3))
-    K.estimate_pose(q_c, terms.packed, position, rotation, np.empty(18))  # exact where the terms were evaluated
+    K.estimate_pose(q_c, terms.packed, position, rotation, np.empty(K.estimate_scratch_size(6)), 6, evaluator.layout.T_QC, evaluator.layout.T_H)  # exact where the terms were evaluated
     np.testing.assert_allclose(position, arm.tool_pose(q_c)[:3, 3], atol=1e-15)
     np.testing.assert_allclose(rotation, arm.tool_pose(q_c)[:3, :3], atol=1e-15)

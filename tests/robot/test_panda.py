@@ -99,13 +99,6 @@ def test_gravity_torque_is_the_gradient_of_the_potential_energy(params):
         np.testing.assert_allclose(arm.gravity(q), gradient, atol=1e-7)  # central difference: O(h^2) ~ 1e-12 N m
 
 
-def test_the_controller_refuses_an_arm_it_cannot_drive_yet(params):
-    from cosmos_lang.control.osc import OperationalSpaceController
-
-    with pytest.raises(ModelError, match="7"):
-        OperationalSpaceController(Arm("none", params))
-
-
 def test_an_unknown_robot_names_the_built_in_ones():
     with pytest.raises(ModelError) as caught:
         built_in_params_path("kuka")
