@@ -24,7 +24,8 @@ the kernels read them.
   data for weight compensation, the force axes' velocity-limit gain and the
   coefficient of the low-pass their limits watch the velocity through; then
   per joint the posture, viscous and Coulomb friction, the Coulomb term's slew
-  per tick and the torque limit.
+  per tick, the torque limit and the joint's limits (for the null space's
+  joint-limit potential, switched and shaped by three scalars before them).
 - row (ROW_SIZE), the motion setpoint of one tick: x_d (3), R_d (3x3),
   [v_d; w_d] (6), [a_d; alpha_d] (6), kind (track or attract), v_max, w_max.
 - compliance (COMPLIANCE_SIZE), constant within a segment: the compliance
@@ -90,9 +91,10 @@ def _params(n: int) -> Layout:
         ("dt",), ("tool_mass",), ("tool_com_flange", SPACE), ("R_tool_flange", SPACE, SPACE), ("p_tool_flange", SPACE),
         ("gravity", SPACE), ("velocity_limit_gain",), ("external_force_decoupling",),
         ("velocity_limit_alpha",),  # the low-pass the velocity limits watch through (1: none)
+        ("null_space_limits",), ("null_space_limit_rho0",), ("null_space_limit_eta",),  # the null space's joint limits
         ("q_posture", n), ("viscous", n), ("coulomb", n),
         ("coulomb_slew", n),  # [N m per tick]
-        ("torque_limit", n),
+        ("torque_limit", n), ("q_min", n), ("q_max", n),
     ):  # fmt: skip
         params.add(name, *shape)
     return params
@@ -132,6 +134,7 @@ T_BASIS, T_PC, T_RC, T_LAM, T_J = (_ONE["T"][b].offset for b in ("axis_basis", "
                                   "joint_rate_limit", "joint_rate_damping", "friction_compensation", "task", "dt",
                                   "tool_mass", "tool_com_flange", "R_tool_flange", "p_tool_flange", "gravity",
                                   "velocity_limit_gain", "external_force_decoupling", "velocity_limit_alpha", "q_posture"))
+P_NSL, P_NSL_RHO0, P_NSL_ETA = (_ONE["P"][b].offset for b in ("null_space_limits", "null_space_limit_rho0", "null_space_limit_eta"))
 S_SEL, S_INT, S_OFF, S_BIAS, S_FD, S_FREE, S_CONTACT, S_VLIM, S_TC = (
     _ONE["S"][b].offset for b in ("selection_blend", "force_integral", "setpoint_offset", "sensor_bias", "wrench_d_in_effect",
                                   "free_for_s", "in_contact_for_s", "limit_velocity", "coulomb_in_effect"))
@@ -191,6 +194,8 @@ class JointLayout:
     P_TC: int
     P_SLEW: int
     P_TAULIM: int
+    P_QMIN: int
+    P_QMAX: int
     S_TAUPREV: int
     O_RAW: int
     O_Q: int
@@ -214,8 +219,8 @@ class JointLayout:
 
 # What the kernels' `offsets` array holds, in order; the index constants I_<name> below are generated from it.
 KERNEL_OFFSETS = tuple(f.name for f in fields(JointLayout) if f.name == "n" or (f.name[:2] in ("T_", "P_", "S_", "O_") and not f.name.endswith("SIZE")))
-I_N, I_T_JTL, I_T_Q, I_T_G, I_T_NTA, I_T_AINV, I_T_ADIAG, I_T_QC, I_T_H, I_P_B, I_P_TC, I_P_SLEW, I_P_TAULIM, \
-    I_S_TAUPREV, I_O_RAW, I_O_Q, I_O_QD, I_O_OBST = range(len(KERNEL_OFFSETS))
+I_N, I_T_JTL, I_T_Q, I_T_G, I_T_NTA, I_T_AINV, I_T_ADIAG, I_T_QC, I_T_H, I_P_B, I_P_TC, I_P_SLEW, I_P_TAULIM, I_P_QMIN, \
+    I_P_QMAX, I_S_TAUPREV, I_O_RAW, I_O_Q, I_O_QD, I_O_OBST = range(len(KERNEL_OFFSETS))
 
 
 @lru_cache(maxsize=None)
@@ -227,7 +232,7 @@ def for_joints(n: int) -> JointLayout:
     return JointLayout(
         n, terms, params, state, out,
         *(terms[b].offset for b in ("JT_Lambda", "Q", "g", "NT_A", "A_inv", "A_diag", "q_c", "position_hessian")),
-        *(params[b].offset for b in ("viscous", "coulomb", "coulomb_slew", "torque_limit")),
+        *(params[b].offset for b in ("viscous", "coulomb", "coulomb_slew", "torque_limit", "q_min", "q_max")),
         state["tau_before_friction"].offset,
         *(out[b].offset for b in ("tau_unsaturated", "q", "qd", "obstacle_torque")),
     )  # fmt: skip

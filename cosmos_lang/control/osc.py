@@ -33,6 +33,7 @@ from cosmos_lang.control import kernel_layout as K
 from cosmos_lang.control.model_terms import TASK_CODES, ModelTerms, ParameterEvaluator
 from cosmos_lang.control.servo_kernel import servo_kernel_for, work_size
 from cosmos_lang.robot.arm import Arm
+from cosmos_lang.setpoints.obstacles import eta_for
 from cosmos_lang.setpoints.compliance import Compliance
 from cosmos_lang.setpoints.motion import CartesianSample, CartesianTable, GoalAttraction
 from cosmos_lang.setpoints.task import ControllerConfig
@@ -84,6 +85,9 @@ def table_rows(table: CartesianTable) -> np.ndarray:
     return rows
 
 
+TASK_DIM_FULL = 6  # the pose task's rows
+
+
 class OperationalSpaceController:
     """Khatib's operational-space controller for one arm, tool point and configuration."""
 
@@ -114,6 +118,12 @@ class OperationalSpaceController:
         slew_1_s = np.inf if cfg.coulomb_slew_1_s is None else cfg.coulomb_slew_1_s
         p[L.P_SLEW : L.P_SLEW + n] = slew_1_s * np.asarray(arm.torque_limit) / cfg.servo_rate_hz
         p[L.P_TAULIM : L.P_TAULIM + n] = arm.torque_limit
+        p[L.P_QMIN : L.P_QMIN + n], p[L.P_QMAX : L.P_QMAX + n] = arm.q_min, arm.q_max
+        spare_joints = n > TASK_DIM_FULL  # joints to spare for any task: more than the pose's six
+        limits = spare_joints if cfg.null_space_joint_limits is None else cfg.null_space_joint_limits
+        zone = cfg.null_space_limit_zone_rad
+        p[K.P_NSL], p[K.P_NSL_RHO0] = (1.0 if limits else 0.0), zone
+        p[K.P_NSL_ETA] = eta_for(cfg.null_space_limit_accel_rad_s2, zone / 5.0, zone)  # [rad/s^2] at a fifth of the zone
         p[K.P_QDLIM], p[K.P_QDDAMP] = cfg.joint_velocity_limit_rad_s, cfg.joint_velocity_damping_1_s
         p[K.P_FRICTION] = 1.0 if cfg.friction_compensation else 0.0
         p[K.P_TASK] = TASK_CODES[cfg.task]

@@ -23,6 +23,7 @@ from functools import lru_cache
 import numpy as np
 from numba import njit
 
+from cosmos_lang.control.avoidance_kernel import firas_force
 from cosmos_lang.control.buffer_layout import Layout
 from cosmos_lang.control.compliance_kernel import (
     EXTERNAL_SIZE,
@@ -57,6 +58,9 @@ from cosmos_lang.control.kernel_layout import (
     P_KPPOST,
     P_KV,
     P_KVNULL,
+    P_NSL,
+    P_NSL_ETA,
+    P_NSL_RHO0,
     P_QDDAMP,
     P_QDLIM,
     P_QPOST,
@@ -207,7 +211,7 @@ def servo_kernel_for(n_joints: int):
     n = n_joints
     O_RAW, O_Q, O_QD, O_OBST = L.O_RAW, L.O_Q, L.O_QD, L.O_OBST
     T_JTL, T_Q, T_G, T_NTA, T_AINV, T_ADIAG, T_QC, T_H = L.T_JTL, L.T_Q, L.T_G, L.T_NTA, L.T_AINV, L.T_ADIAG, L.T_QC, L.T_H
-    P_B, P_TC, P_SLEW, P_TAULIM, S_TAUPREV = L.P_B, L.P_TC, L.P_SLEW, L.P_TAULIM, L.S_TAUPREV
+    P_B, P_TC, P_SLEW, P_TAULIM, P_QMIN, P_QMAX, S_TAUPREV = L.P_B, L.P_TC, L.P_SLEW, L.P_TAULIM, L.P_QMIN, L.P_QMAX, L.S_TAUPREV
     W_TAU_MOTION, W_TAU_APPLIED, W_PRODUCTS, W_EXPECTED, W_QDD_INTENDED, W_ESTIMATE, W_FORCE_AXES = (
         work_blocks[name].offset for name in WORK_JOINT_BLOCKS)
     W_END = work_blocks.size
@@ -297,8 +301,11 @@ def servo_kernel_for(n_joints: int):
 
         # 4. torques. Section 7: the remaining freedom damps joint motion and pulls to the posture.
         qdd_0 = work[W_QDD0 : W_QDD0 + n]
+        limits, rho0, eta = params[P_NSL] != 0.0, params[P_NSL_RHO0], params[P_NSL_ETA]
         for i in range(n):
             qdd_0[i] = -params[P_KVNULL] * qd[i] + params[P_KPPOST] * (params[P_QPOST + i] - q[i])
+            if limits:  # eq. (47)'s potential in joint space, as an acceleration in the null space
+                qdd_0[i] += firas_force(q[i] - params[P_QMIN + i], rho0, eta) - firas_force(params[P_QMAX + i] - q[i], rho0, eta)
         tau_motion = work[W_TAU_MOTION : W_TAU_MOTION + n]
         _matvec(terms, T_JTL, n, TASK, F, tau_motion, False)  # J^T Lambda F*            (eqs. 10, 11)
         _matvec(terms, T_NTA, n, n, qdd_0, tau_motion, True)  # + N^T Gamma_0          (section 7)

@@ -123,6 +123,12 @@ def attraction(e_world, x_dot, ratio, kv, v_max: float, w_max: float) -> np.ndar
     return kv * (x_dot_d - x_dot)
 
 
+def repulsion(rho, rho0: float, eta: float, floor: float = 1e-3) -> np.ndarray:
+    """Khatib's FIRAS magnitude per joint, 4 eta / r^3 (1/r^2 - 1/rho0^2) with r = max(rho, floor), 0 beyond rho0."""
+    r = np.maximum(np.asarray(rho, dtype=float), floor)
+    return np.where(np.asarray(rho) < rho0, 4.0 * eta / r**3 * (1.0 / r**2 - 1.0 / rho0**2), 0.0)
+
+
 def servo_tick(q, qd, wrench_raw, row, compliance, state, obstacle_torque, terms, params) -> Tick:
     """One tick: the same inputs as `servo_kernel`, inputs untouched; the outputs as a `Tick`."""
     layout = K.for_joints(len(q))
@@ -169,6 +175,9 @@ def servo_tick(q, qd, wrench_raw, row, compliance, state, obstacle_torque, terms
 
     # eqs. (10), (11), (15) and section 7: the remaining freedom damps joint motion, pulls to the posture
     qdd_0 = -P["kv_null"] * qd + P["kp_posture"] * (P["q_posture"] - q)
+    if P["null_space_limits"] != 0.0:  # eq. (47) in joint space, -dV/drho for V = eta (1/rho^2 - 1/rho0^2)^2
+        qdd_0 = qdd_0 + repulsion(q - P["q_min"], P["null_space_limit_rho0"], P["null_space_limit_eta"])
+        qdd_0 = qdd_0 - repulsion(P["q_max"] - q, P["null_space_limit_rho0"], P["null_space_limit_eta"])
     tau_motion = T.JT_Lambda @ F_task[:m] + T.NT_A @ qdd_0
     tau = T.Q @ np.kron(qd, qd) + tau_motion + task_JT(task, T.J, T.basis, Fa_task) + obstacle_torque + T.g
     if P["friction_compensation"] != 0.0:  # viscous + Coulomb along the motion expected a horizon ahead

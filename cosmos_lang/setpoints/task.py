@@ -115,6 +115,13 @@ class ControllerConfig:
     joint_limit_avoidance: bool = True
     joint_limit_zone_rad: float = 0.15
     joint_limit_torque_fraction: float = 0.5
+    # On an arm with joints to spare for its task the limits also repel in the null space (Khatib
+    # 1987, section 7; eq. 47's potential as a joint acceleration there), from further out, so that
+    # self-motion keeps the joints away before the full-space potential above would push the tool:
+    # None = on for arms of more than 6 joints (the PUMA's figures are the paper's), True or False.
+    null_space_joint_limits: bool | None = None
+    null_space_limit_zone_rad: float = 0.35  # [rad] rho0 of the null-space potential
+    null_space_limit_accel_rad_s2: float = 200.0  # [rad/s^2] its pull at a fifth of the zone
     joint_velocity_damping_1_s: float = 50.0
 
     def __post_init__(self) -> None:
