@@ -95,7 +95,8 @@ def _wrist_table(R_3_6: np.ndarray) -> np.ndarray:
 
 
 @functools.lru_cache(maxsize=8)
-def _spherical_wrist(alphas_rad: tuple[float, float, float]) -> bool:
+def spherical_wrist(alphas_rad: tuple[float, float, float]) -> bool:
+    """Whether the last three twists (alpha4, alpha5, alpha6) make the PUMA's wrist: R_3_6 = I at zero angles."""
     R_3_6_at_zero = _rx(alphas_rad[0]) @ _rx(alphas_rad[1]) @ _rx(alphas_rad[2])
     return bool(np.allclose(R_3_6_at_zero, np.eye(3), atol=1e-9))
 
@@ -107,7 +108,7 @@ def puma_branch_table(params: ArmParams, T_world_6: np.ndarray) -> np.ndarray:
     Slot 2 k + w is arm solution k (`_arm_table`'s order) with wrist solution w (0: the first, 1: flipped).
     """
     T = np.asarray(T_world_6, dtype=float)
-    if not _spherical_wrist(tuple(link.alpha_rad for link in params.links[3:6])):
+    if not spherical_wrist(tuple(link.alpha_rad for link in params.links[3:6])):
         raise ValueError("analytic IK needs the PUMA's wrist (alpha4 = -alpha5, alpha6 = 0)")
     n = len(T)
     arm = _arm_table(params, T[:, :3, 3])  # (n, 4, 3)

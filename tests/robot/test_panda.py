@@ -103,3 +103,24 @@ def test_an_unknown_robot_names_the_built_in_ones():
     with pytest.raises(ModelError) as caught:
         built_in_params_path("kuka")
     assert "puma560" in caught.value.hint and "panda" in caught.value.hint
+
+
+def test_inverse_kinematics_of_the_panda_continues_from_nearby_and_finds_far_poses(params):
+    """No closed form for 7 joints: from a seed 0.1 rad away the solution is the nearby one (the posture continued,
+    within 0.15 rad of where the pose was made); from the ready pose, any pose made within the limits is found."""
+    from cosmos_lang.robot.ik import has_closed_form, reach
+
+    arm = Arm("peg", params)
+    assert not has_closed_form(arm) and has_closed_form(Arm("peg"))
+    rng = np.random.default_rng(3)
+    for _ in range(15):
+        q = rng.uniform(arm.q_min + 0.2, arm.q_max - 0.2)
+        T = arm.tool_pose(q)
+        nearby = reach(arm, T, q + rng.uniform(-0.1, 0.1, 7))
+        assert nearby is not None and np.max(np.abs(nearby - q)) < 0.15
+        for found in (nearby, reach(arm, T, params.configuration("ready"))):
+            assert found is not None and np.all(found >= arm.q_min) and np.all(found <= arm.q_max)
+            np.testing.assert_allclose(arm.tool_pose(found), T, atol=1e-8)
+    beyond = np.eye(4)
+    beyond[:3, 3] = [1.5, 0.0, 0.5]  # 1.5 m out: the Panda reaches 0.855 m
+    assert reach(arm, beyond, params.configuration("ready")) is None
