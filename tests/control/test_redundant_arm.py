@@ -74,63 +74,9 @@ def test_a_seven_joint_tick_fills_its_whole_log_line():
     np.testing.assert_array_equal(out[layout.O_Q : layout.O_Q + 7], READY)
 
 
-@pytest.mark.parametrize("friction, most_mm, most_deg", [(False, 0.05, 0.02), (True, 0.5, 0.3)])
-def test_on_the_plant_a_posture_change_swings_the_arm_and_holds_the_tool(friction, most_mm, most_deg):
-    """The Panda simulated (MuJoCo) under the controller holding its tool, the posture task asking for joint 3
-    40 deg away: the joints swing by tens of degrees, the tool stays. Measured: without joint friction 0.021 mm
-    and 0.007 deg (the null space is exact; what is left is the parameter level's 4 ms staleness); with the
-    plant's friction, compensated, 0.32 mm and 0.26 deg (the compensation's error on the slow joints, against
-    the default task stiffness): the bounds here are those figures with a margin, not issue 15's 0.2 deg."""
-    from cosmos_lang.geometry import Pose
-    from cosmos_lang.geometry.rotations import log_so3
-    from cosmos_lang.plant import Plant, Scene
-    from cosmos_lang.runtime.two_rate import run_two_rate
-
-    plant = Plant(Scene(params=PANDA.params, tool="peg", friction=friction))
-    plant.reset(READY)
-    posture = NullSpaceGains(kv_1_s=10.0, kp_1_s2=25.0, q_posture_rad=tuple(READY + np.radians([0, 0, 40, 0, 0, 0, 0])))
-    controller = OperationalSpaceController(PANDA, ControllerConfig(null_space=posture, friction_compensation=friction))
-    T0 = PANDA.tool_pose(READY)
-    trace = run_two_rate(plant, controller, CartesianSample.at_rest(Pose.from_matrix(T0)), 3.0)
-    position_mm = 1e3 * np.linalg.norm(trace.position_m - T0[:3, 3], axis=1).max()
-    angle_deg = max(np.degrees(np.linalg.norm(log_so3(R @ T0[:3, :3].T))) for R in trace.rotation)
-    swing_deg = np.degrees(np.abs(trace.q_rad[-1] - READY))
-    assert position_mm < most_mm and angle_deg < most_deg, (position_mm, angle_deg)
-    assert swing_deg[2] > 10.0 and swing_deg.max() > 20.0, swing_deg
-
-
-def _swing_toward_joint_1s_limit(null_space_limits: bool):
-    """The Panda holding its tool with joint 1 16 deg from its limit, a posture task pulling 60 deg past it."""
-    from cosmos_lang.geometry import Pose
-    from cosmos_lang.geometry.rotations import log_so3
-    from cosmos_lang.plant import Plant, Scene
-    from cosmos_lang.runtime.two_rate import run_two_rate
-
-    q0 = READY + np.radians([-150, 0, 0, 0, 0, 0, 0])
-    plant = Plant(Scene(params=PANDA.params, tool="peg"))
-    plant.reset(q0)
-    posture = NullSpaceGains(kv_1_s=10.0, kp_1_s2=25.0, q_posture_rad=tuple(q0 + np.radians([-60, 0, 60, 0, 0, 0, -60])))
-    config = ControllerConfig(null_space=posture, null_space_joint_limits=null_space_limits, joint_limit_avoidance=False)
-    T0 = PANDA.tool_pose(q0)
-    trace = run_two_rate(plant, OperationalSpaceController(PANDA, config), CartesianSample.at_rest(Pose.from_matrix(T0)), 4.0)
-    inside_deg = np.degrees(np.minimum(trace.q_rad - PANDA.q_min, PANDA.q_max - trace.q_rad).min())
-    position_mm = 1e3 * np.linalg.norm(trace.position_m - T0[:3, 3], axis=1).max()
-    angle_deg = max(np.degrees(np.linalg.norm(log_so3(R @ T0[:3, :3].T))) for R in trace.rotation)
-    return inside_deg, position_mm, angle_deg
-
-
-def test_the_null_space_keeps_the_joints_off_their_limits_where_a_plain_posture_task_drives_one_in():
-    """Measured: the plain posture task drives joint 1 1.2 deg past its limit (into the simulator's limit) and the
-    tool 25 mm / 10.7 deg off; with the limits' potential in the null space (on by default for the Panda) every
-    joint stays 3.8 deg inside and the tool within 1.1 mm / 0.71 deg (the friction compensation's error, as above)."""
-    assert OperationalSpaceController(PANDA).kernel_params[K.P_NSL] == 1.0  # the default on a 7-joint arm
-    plain_inside, plain_mm, _ = _swing_toward_joint_1s_limit(False)
-    inside, position_mm, angle_deg = _swing_toward_joint_1s_limit(True)
-    assert plain_inside < 0.5 and plain_mm > 10.0  # the scenario does drive a joint into its limit
-    assert inside >= 2.0 and position_mm < 2.0 and angle_deg < 1.0, (inside, position_mm, angle_deg)
-
-
-def test_the_null_space_limits_are_off_for_the_puma_by_default():
+def test_the_null_space_limits_are_on_for_the_panda_and_off_for_the_puma_by_default():
     from cosmos_lang.robot import Puma560
 
+    assert OperationalSpaceController(PANDA).kernel_params[K.P_NSL] == 1.0
     assert OperationalSpaceController(Puma560("peg")).kernel_params[K.P_NSL] == 0.0
+    assert OperationalSpaceController(PANDA, ControllerConfig(null_space_joint_limits=False)).kernel_params[K.P_NSL] == 0.0

@@ -1,0 +1,116 @@
+"""Experiments on a redundant arm (the Panda, 7 joints): decoupling, and what its null space does.
+
+The groundwork of `cosmos validate --robot panda` (issue 15): the paper's step responses from four
+configurations around the ready pose, a posture change with the tool held (self-motion, Khatib 1987
+section 7), and a posture task pulling a joint past its limit, with and without the limits' potential
+in the null space. Figures from the simulator (MuJoCo), on the ideal plant.
+`python -m cosmos_lang.validation.redundant_arm` prints them.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from cosmos_lang.control.osc import OperationalSpaceController
+from cosmos_lang.geometry.pose import Pose
+from cosmos_lang.geometry.rotations import log_so3
+from cosmos_lang.plant import Plant, Scene
+from cosmos_lang.robot.arm import Arm
+from cosmos_lang.robot.params import built_in_params_path, load_arm_params
+from cosmos_lang.runtime.two_rate import run_two_rate
+from cosmos_lang.setpoints import CartesianSample, ControllerConfig, NullSpaceGains, TaskGains
+from cosmos_lang.validation.decoupling import DURATION_S, KP_1_S2, KV_1_S, TOOL, WN_RAD_S, StepSet
+from cosmos_lang.validation.step_response import step_deviation, step_target
+
+# Offsets from the ready pose [deg]: four non-singular configurations in front of the base.
+STEP_OFFSETS_DEG = ((0, 0, 0, 0, 0, 0, 0), (30, 15, -20, 20, 25, -20, 10), (-40, 25, 30, -15, -30, 15, -40),
+                    (60, -10, 0, 30, 0, -30, 0))
+POSTURE_KP_1_S2 = 25.0  # the posture task's stiffness in the experiments below
+NULL_KV_1_S = 10.0
+
+
+def panda() -> Arm:
+    return Arm(TOOL, load_arm_params(built_in_params_path("panda")))
+
+
+@dataclass(frozen=True)
+class HeldTool:
+    """A run with the tool's setpoint still: how far the tool strayed and the joints went."""
+
+    position_mm: float  # the tool point's largest distance from where it was held
+    angle_deg: float  # the tool's largest rotation from its held orientation
+    swing_deg: np.ndarray  # (n,) each joint's final change [deg]
+    inside_deg: float  # the smallest distance of any joint to a limit over the run [deg]
+
+
+def steps(friction: bool) -> StepSet:
+    """The paper's 6 steps (5 cm, 10 deg) from each configuration, friction compensation on iff the plant has friction."""
+    arm = panda()
+    plant = Plant(Scene(params=arm.params, tool=TOOL, friction=friction))
+    config = ControllerConfig(gains=TaskGains((KP_1_S2,) * 6, (KV_1_S,) * 6), friction_compensation=friction)
+    controller = OperationalSpaceController(arm, config)
+    ready = arm.params.configuration("ready")
+    results = []
+    for offset in STEP_OFFSETS_DEG:
+        q0 = ready + np.radians(offset)
+        T0 = arm.tool_pose(q0)
+        for axis in range(6):
+            plant.reset(q0)
+            goal = CartesianSample.at_rest(Pose.from_matrix(step_target(T0, axis)))
+            trace = run_two_rate(plant, controller, goal, DURATION_S)
+            results.append(step_deviation(T0, axis, trace.time_s, trace.position_m, trace.rotation, WN_RAD_S,
+                                          trace.saturated.any(), (0, 1, 2, 3, 4, 5)))
+    return StepSet(tuple(results))
+
+
+def hold_with_posture(q0_rad, posture_rad, *, friction: bool = True, null_space_limits: bool | None = None,
+                      duration_s: float = 3.0) -> HeldTool:
+    """The tool held where it is at `q0_rad` while a posture task pulls toward `posture_rad`."""
+    arm = panda()
+    q0 = np.asarray(q0_rad, dtype=float)
+    plant = Plant(Scene(params=arm.params, tool=TOOL, friction=friction))
+    plant.reset(q0)
+    posture = NullSpaceGains(kv_1_s=NULL_KV_1_S, kp_1_s2=POSTURE_KP_1_S2, q_posture_rad=tuple(posture_rad))
+    config = ControllerConfig(null_space=posture, friction_compensation=friction, null_space_joint_limits=null_space_limits,
+                              joint_limit_avoidance=False)  # the full-space potential apart: the null space's alone
+    T0 = arm.tool_pose(q0)
+    trace = run_two_rate(plant, OperationalSpaceController(arm, config), CartesianSample.at_rest(Pose.from_matrix(T0)), duration_s)
+    return HeldTool(
+        position_mm=float(1e3 * np.linalg.norm(trace.position_m - T0[:3, 3], axis=1).max()),
+        angle_deg=float(max(np.degrees(np.linalg.norm(log_so3(R @ T0[:3, :3].T))) for R in trace.rotation)),
+        swing_deg=np.degrees(trace.q_rad[-1] - q0),
+        inside_deg=float(np.degrees(np.minimum(trace.q_rad - arm.q_min, arm.q_max - trace.q_rad).min())),
+    )
+
+
+def posture_change(friction: bool = True) -> HeldTool:
+    """From the ready pose, joint 3's posture 40 deg away: self-motion, the tool held."""
+    ready = panda().params.configuration("ready")
+    return hold_with_posture(ready, ready + np.radians([0, 0, 40, 0, 0, 0, 0]), friction=friction)
+
+
+def toward_a_limit(null_space_limits: bool) -> HeldTool:
+    """Joint 1 16 deg from its limit, the posture pulling it 60 deg past it (and joints 3 and 7 along)."""
+    q0 = panda().params.configuration("ready") + np.radians([-150, 0, 0, 0, 0, 0, 0])
+    return hold_with_posture(q0, q0 + np.radians([-60, 0, 60, 0, 0, 0, -60]), null_space_limits=null_space_limits, duration_s=4.0)
+
+
+def main() -> None:
+    for friction in (False, True):
+        s = steps(friction)
+        print(f"steps, joint friction {'on' if friction else 'off'}: commanded axis {100 * s.main:.2f} %, cross {100 * s.cross:.2f} %, "
+              f"saturated {s.saturated} of {len(s.deviations)}")
+    for friction in (False, True):
+        h = posture_change(friction)
+        print(f"posture change, joint friction {'on' if friction else 'off'}: tool {h.position_mm:.3f} mm, {h.angle_deg:.3f} deg; "
+              f"joints swing up to {np.abs(h.swing_deg).max():.1f} deg")
+    for limits in (False, True):
+        h = toward_a_limit(limits)
+        print(f"posture past joint 1's limit, null-space limits {'on' if limits else 'off'}: closest to a limit {h.inside_deg:.1f} deg, "
+              f"tool {h.position_mm:.2f} mm, {h.angle_deg:.2f} deg")
+
+
+if __name__ == "__main__":
+    main()
