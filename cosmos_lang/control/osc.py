@@ -86,6 +86,10 @@ def table_rows(table: CartesianTable) -> np.ndarray:
 
 
 TASK_DIM_FULL = 6  # the pose task's rows
+# The null space's joint-limit pull is bounded at this many times its value at a fifth of its zone: the
+# potential grows as 1/rho^5 and, at a limit (an arm started there, or pushed onto it), would command
+# joint accelerations of 1e11 rad/s^2 (measured on the Panda started at joint 4's limit).
+NULL_SPACE_LIMIT_CAP = 5.0
 
 
 class OperationalSpaceController:
@@ -124,6 +128,7 @@ class OperationalSpaceController:
         zone = cfg.null_space_limit_zone_rad
         p[K.P_NSL], p[K.P_NSL_RHO0] = (1.0 if limits else 0.0), zone
         p[K.P_NSL_ETA] = eta_for(cfg.null_space_limit_accel_rad_s2, zone / 5.0, zone)  # [rad/s^2] at a fifth of the zone
+        p[K.P_NSL_MAX] = NULL_SPACE_LIMIT_CAP * cfg.null_space_limit_accel_rad_s2
         p[K.P_QDLIM], p[K.P_QDDAMP] = cfg.joint_velocity_limit_rad_s, cfg.joint_velocity_damping_1_s
         p[K.P_FRICTION] = 1.0 if cfg.friction_compensation else 0.0
         p[K.P_TASK] = TASK_CODES[cfg.task]

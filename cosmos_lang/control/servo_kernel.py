@@ -60,6 +60,7 @@ from cosmos_lang.control.kernel_layout import (
     P_KVNULL,
     P_NSL,
     P_NSL_ETA,
+    P_NSL_MAX,
     P_NSL_RHO0,
     P_QDDAMP,
     P_QDLIM,
@@ -301,11 +302,12 @@ def servo_kernel_for(n_joints: int):
 
         # 4. torques. Section 7: the remaining freedom damps joint motion and pulls to the posture.
         qdd_0 = work[W_QDD0 : W_QDD0 + n]
-        limits, rho0, eta = params[P_NSL] != 0.0, params[P_NSL_RHO0], params[P_NSL_ETA]
+        limits, rho0, eta, most = params[P_NSL] != 0.0, params[P_NSL_RHO0], params[P_NSL_ETA], params[P_NSL_MAX]
         for i in range(n):
             qdd_0[i] = -params[P_KVNULL] * qd[i] + params[P_KPPOST] * (params[P_QPOST + i] - q[i])
-            if limits:  # eq. (47)'s potential in joint space, as an acceleration in the null space
-                qdd_0[i] += firas_force(q[i] - params[P_QMIN + i], rho0, eta) - firas_force(params[P_QMAX + i] - q[i], rho0, eta)
+            if limits:  # eq. (47)'s potential in joint space, as an acceleration in the null space, bounded
+                push = firas_force(q[i] - params[P_QMIN + i], rho0, eta) - firas_force(params[P_QMAX + i] - q[i], rho0, eta)
+                qdd_0[i] += min(most, max(-most, push))
         tau_motion = work[W_TAU_MOTION : W_TAU_MOTION + n]
         _matvec(terms, T_JTL, n, TASK, F, tau_motion, False)  # J^T Lambda F*            (eqs. 10, 11)
         _matvec(terms, T_NTA, n, n, qdd_0, tau_motion, True)  # + N^T Gamma_0          (section 7)

@@ -175,9 +175,9 @@ def servo_tick(q, qd, wrench_raw, row, compliance, state, obstacle_torque, terms
 
     # eqs. (10), (11), (15) and section 7: the remaining freedom damps joint motion, pulls to the posture
     qdd_0 = -P["kv_null"] * qd + P["kp_posture"] * (P["q_posture"] - q)
-    if P["null_space_limits"] != 0.0:  # eq. (47) in joint space, -dV/drho for V = eta (1/rho^2 - 1/rho0^2)^2
-        qdd_0 = qdd_0 + repulsion(q - P["q_min"], P["null_space_limit_rho0"], P["null_space_limit_eta"])
-        qdd_0 = qdd_0 - repulsion(P["q_max"] - q, P["null_space_limit_rho0"], P["null_space_limit_eta"])
+    if P["null_space_limits"] != 0.0:  # eq. (47) in joint space, -dV/drho for V = eta (1/rho^2 - 1/rho0^2)^2, bounded
+        rho0, eta, most = P["null_space_limit_rho0"], P["null_space_limit_eta"], P["null_space_limit_max"]
+        qdd_0 = qdd_0 + np.clip(repulsion(q - P["q_min"], rho0, eta) - repulsion(P["q_max"] - q, rho0, eta), -most, most)
     tau_motion = T.JT_Lambda @ F_task[:m] + T.NT_A @ qdd_0
     tau = T.Q @ np.kron(qd, qd) + tau_motion + task_JT(task, T.J, T.basis, Fa_task) + obstacle_torque + T.g
     if P["friction_compensation"] != 0.0:  # viscous + Coulomb along the motion expected a horizon ahead

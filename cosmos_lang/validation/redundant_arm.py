@@ -45,16 +45,19 @@ class HeldTool:
     inside_deg: float  # the smallest distance of any joint to a limit over the run [deg]
 
 
-def steps(friction: bool) -> StepSet:
-    """The paper's 6 steps (5 cm, 10 deg) from each configuration, friction compensation on iff the plant has friction."""
+def steps(friction: bool, configurations_rad=None) -> StepSet:
+    """The paper's 6 steps (5 cm, 10 deg) from each configuration (default: the ready pose's STEP_OFFSETS_DEG),
+    friction compensation on iff the plant has friction."""
     arm = panda()
     plant = Plant(Scene(params=arm.params, tool=TOOL, friction=friction))
     config = ControllerConfig(gains=TaskGains((KP_1_S2,) * 6, (KV_1_S,) * 6), friction_compensation=friction)
     controller = OperationalSpaceController(arm, config)
     ready = arm.params.configuration("ready")
+    if configurations_rad is None:
+        configurations_rad = [ready + np.radians(offset) for offset in STEP_OFFSETS_DEG]
     results = []
-    for offset in STEP_OFFSETS_DEG:
-        q0 = ready + np.radians(offset)
+    for q0 in configurations_rad:
+        q0 = np.asarray(q0, dtype=float)
         T0 = arm.tool_pose(q0)
         for axis in range(6):
             plant.reset(q0)
@@ -63,6 +66,13 @@ def steps(friction: bool) -> StepSet:
             results.append(step_deviation(T0, axis, trace.time_s, trace.position_m, trace.rotation, WN_RAD_S,
                                           trace.saturated.any(), (0, 1, 2, 3, 4, 5)))
     return StepSet(tuple(results))
+
+
+def stretched() -> np.ndarray:
+    """The arm straight up, its elbow (joint 4) at its limit: near the elbow singularity, and against a limit."""
+    q = panda().params.configuration("ready").copy()
+    q[1], q[3] = 0.0, panda().q_max[3]
+    return q
 
 
 def hold_with_posture(q0_rad, posture_rad, *, friction: bool = True, null_space_limits: bool | None = None,
@@ -102,6 +112,8 @@ def main() -> None:
         s = steps(friction)
         print(f"steps, joint friction {'on' if friction else 'off'}: commanded axis {100 * s.main:.2f} %, cross {100 * s.cross:.2f} %, "
               f"saturated {s.saturated} of {len(s.deviations)}")
+    s = steps(True, [stretched()])
+    print(f"steps from the stretched arm, its elbow at its limit: saturated {s.saturated} of {len(s.deviations)}")
     for friction in (False, True):
         h = posture_change(friction)
         print(f"posture change, joint friction {'on' if friction else 'off'}: tool {h.position_mm:.3f} mm, {h.angle_deg:.3f} deg; "

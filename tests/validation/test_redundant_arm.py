@@ -22,6 +22,13 @@ def test_the_steps_are_decoupled(friction, most_axis, most_cross):
     assert s.main < most_axis and s.cross < most_cross and s.saturated == 0, (s.main, s.cross)
 
 
+def test_steps_from_the_stretched_arm_against_its_elbow_limit_stay_finite_and_within_the_torque_limits():
+    """Near the elbow singularity with joint 4 on its limit. Before the null space's joint-limit pull was bounded,
+    its 1/rho^5 potential commanded 1e9 times the torque limits there (measured)."""
+    s = R.steps(True, [R.stretched()])
+    assert s.saturated == 0 and len(s.deviations) == 6
+
+
 @pytest.mark.parametrize("friction, most_mm, most_deg", [(False, 0.05, 0.02), (True, 0.5, 0.3)])
 def test_a_posture_change_swings_the_arm_and_holds_the_tool(friction, most_mm, most_deg):
     """Measured: without joint friction 0.021 mm and 0.007 deg (the null space is exact; what is left is the
