@@ -2,8 +2,8 @@
 
 The groundwork of `cosmos validate --robot panda` (issue 15): the paper's step responses from four
 configurations around the ready pose, a posture change with the tool held (self-motion, Khatib 1987
-section 7), and a posture task pulling a joint past its limit, with and without the limits' potential
-in the null space. Figures from the simulator (MuJoCo), on the ideal plant.
+section 7), the elbow pushed and let go, and a posture task pulling a joint past its limit, with and
+without the limits' potential in the null space. Figures from the simulator (MuJoCo), on the ideal plant.
 `python -m cosmos_lang.validation.redundant_arm` prints them.
 """
 
@@ -107,6 +107,46 @@ def toward_a_limit(null_space_limits: bool) -> HeldTool:
     return hold_with_posture(q0, q0 + np.radians([-60, 0, 60, 0, 0, 0, -60]), null_space_limits=null_space_limits, duration_s=4.0)
 
 
+@dataclass(frozen=True)
+class PushedElbow:
+    """The tool held, the elbow pushed sideways for a while, then let go (the posture task holds the ready pose)."""
+
+    force_N: float
+    joints_moved_deg: float  # the largest joint excursion during the push
+    tool_during_mm: float  # the tool's largest excursion [mm] and rotation [deg] over the run
+    tool_during_deg: float
+    joints_after_deg: float  # at the end (1.8 s after the release): the largest joint's distance from the start
+    tool_after_mm: float
+
+
+PUSH_S = (0.2, 0.7)  # [s] the push, from, to
+ELBOW = "link4"  # the body joint 4 turns: the Panda's elbow
+
+
+def pushed_elbow(force_N: float = 10.0) -> PushedElbow:
+    """At the ready pose, the elbow pushed along world y (out of the arm's plane) with `force_N` at joint 4's axis."""
+    arm = panda()
+    q0 = arm.params.configuration("ready")
+    plant = Plant(Scene(params=arm.params, tool=TOOL))
+    plant.reset(q0)
+    posture = NullSpaceGains(kv_1_s=NULL_KV_1_S, kp_1_s2=POSTURE_KP_1_S2, q_posture_rad=tuple(q0))
+    controller = OperationalSpaceController(arm, ControllerConfig(null_space=posture))
+    T0 = arm.tool_pose(q0)
+
+    def push(k: int, t: float) -> None:
+        if PUSH_S[0] <= t < PUSH_S[1]:
+            plant.apply_force([0.0, force_N, 0.0], plant.site_pose("frame4")[:3, 3], body=ELBOW)
+        else:
+            plant.clear_applied_forces()
+
+    trace = run_two_rate(plant, controller, CartesianSample.at_rest(Pose.from_matrix(T0)), PUSH_S[1] + 1.8, before_step=push)
+    tool_mm = 1e3 * np.linalg.norm(trace.position_m - T0[:3, 3], axis=1)
+    joints_deg = np.degrees(np.abs(trace.q_rad - q0)).max(axis=1)
+    return PushedElbow(force_N, float(joints_deg.max()), float(tool_mm.max()),
+                       float(max(np.degrees(np.linalg.norm(log_so3(R @ T0[:3, :3].T))) for R in trace.rotation)),
+                       float(joints_deg[-1]), float(tool_mm[-1]))
+
+
 def main() -> None:
     for friction in (False, True):
         s = steps(friction)
@@ -118,6 +158,9 @@ def main() -> None:
         h = posture_change(friction)
         print(f"posture change, joint friction {'on' if friction else 'off'}: tool {h.position_mm:.3f} mm, {h.angle_deg:.3f} deg; "
               f"joints swing up to {np.abs(h.swing_deg).max():.1f} deg")
+    p = pushed_elbow()
+    print(f"elbow pushed with {p.force_N:g} N for {PUSH_S[1] - PUSH_S[0]:g} s: joints up to {p.joints_moved_deg:.1f} deg, tool up to "
+          f"{p.tool_during_mm:.2f} mm, {p.tool_during_deg:.2f} deg; after: joints {p.joints_after_deg:.2f} deg, tool {p.tool_after_mm:.3f} mm")
     for limits in (False, True):
         h = toward_a_limit(limits)
         print(f"posture past joint 1's limit, null-space limits {'on' if limits else 'off'}: closest to a limit {h.inside_deg:.1f} deg, "

@@ -46,3 +46,12 @@ def test_the_null_space_keeps_the_joints_off_their_limits_where_a_plain_posture_
     plain, held = R.toward_a_limit(False), R.toward_a_limit(True)
     assert plain.inside_deg < 0.5 and plain.position_mm > 10.0  # the scenario does drive a joint into its limit
     assert held.inside_deg >= 2.0 and held.position_mm < 2.0 and held.angle_deg < 1.0, held
+
+
+def test_a_pushed_elbow_yields_and_comes_back():
+    """10 N on the elbow for 0.5 s: measured, the joints swing 10.6 deg and return to 0.05 deg, the tool to 0.04 mm.
+    During the push the tool strays 4.5 mm / 1.7 deg: the controller does not sense the push (no torque sensing
+    yet), so only the task's stiffness resists its share of it; issue 15 asks for a tool that does not move."""
+    p = R.pushed_elbow(10.0)
+    assert p.joints_moved_deg > 5.0 and p.joints_after_deg < 0.2 and p.tool_after_mm < 0.1, p
+    assert p.tool_during_mm < 6.0, p  # the measured 4.5 mm, not the goal
