@@ -18,6 +18,7 @@ from cosmos_lang.geometry import Box, PlacedShape, Pose
 from cosmos_lang.geometry.rotations import log_so3
 from cosmos_lang.plant import Plant, Scene, SceneObject
 from cosmos_lang.robot.arm import Arm
+from cosmos_lang.robot.params import ArmParams
 from cosmos_lang.runtime.two_rate import run_two_rate
 from cosmos_lang.validation.decoupling import SETTLE_S
 from cosmos_lang.setpoints import CartesianSample, MotionLimits, StraightLine
@@ -28,15 +29,19 @@ Q_DOWN = np.radians([0, 45, -180, 0, -45, 0])  # tool axis pointing straight dow
 FORCE_N = 10.0
 Z_FORCE = (False, False, True, False, False, False)
 DOWN = (0.0, 1.0, 0.0, 0.0)  # Rx(pi): the frame's z points down
+SMALL_TABLE_HALF_M = 0.12  # [m] another arm's table: clear of its base however near the tool is
 
 
-def table_scene(tool: str, gap_m: float = 0.0) -> tuple[Arm, Plant, np.ndarray]:
-    """The arm at Q_DOWN over a table whose top is `gap_m` below the tool point."""
-    arm = controller_arm(tool)
-    tip = arm.tool_pose(Q_DOWN)[:3, 3]
-    table = SceneObject("table", (PlacedShape(Box((0.3, 0.3, 0.05))),), Pose((tip[0], tip[1], tip[2] - gap_m - 0.05)))
-    plant = plant_of(Scene(tool=tool, objects=(table,)))
-    plant.reset(Q_DOWN)
+def table_scene(tool: str, gap_m: float = 0.0, params: ArmParams | None = None) -> tuple[Arm, Plant, np.ndarray]:
+    """The arm at Q_DOWN over a table whose top is `gap_m` below the tool point. `params`: another arm (its `qdown`
+    configuration, the tool pointing down; the ideal plant, the model its own)."""
+    arm = controller_arm(tool) if params is None else Arm(tool, params)
+    q = Q_DOWN if params is None else params.configuration("qdown")
+    tip = arm.tool_pose(q)[:3, 3]
+    half_m = 0.3 if params is None else SMALL_TABLE_HALF_M  # the PUMA's tool is 0.8 m out; the Panda's 0.3 m
+    table = SceneObject("table", (PlacedShape(Box((half_m, half_m, 0.05))),), Pose((tip[0], tip[1], tip[2] - gap_m - 0.05)))
+    plant = plant_of(Scene(tool=tool, objects=(table,))) if params is None else Plant(Scene(params=params, tool=tool, objects=(table,)))
+    plant.reset(q)
     return arm, plant, tip
 
 
@@ -72,7 +77,7 @@ APPROACH_GAP_M = 0.005  # [m] a guarded approach starts this far above the table
 APPROACH_SPEED_M_S = 0.02  # the force axis's velocity limit on the way down
 
 
-def zeroed_over_table(tool: str, gap_m: float | None = None, touch: bool = True):
+def zeroed_over_table(tool: str, gap_m: float | None = None, touch: bool = True, params: ArmParams | None = None):
     """(arm, plant, controller, surface point, servo state): the tool over the table, the sensor zeroed.
 
     On the ideal plant the tool starts on the table (`gap_m` None) as in the paper's experiments. Off
@@ -83,7 +88,7 @@ def zeroed_over_table(tool: str, gap_m: float | None = None, touch: bool = True)
     ideal = current()[0].is_ideal
     if gap_m is None:
         gap_m = 0.0 if ideal else TARE_GAP_M
-    arm, plant, tip = table_scene(tool, gap_m)
+    arm, plant, tip = table_scene(tool, gap_m, params)
     surface = tip - np.array([0.0, 0.0, gap_m])
     controller = OperationalSpaceController(arm, controller_config())
     state = None
@@ -98,15 +103,15 @@ def zeroed_over_table(tool: str, gap_m: float | None = None, touch: bool = True)
     return arm, plant, controller, surface, state
 
 
-def press(tool: str = "peg", duration_s: float = 1.5, approach: bool = False) -> PressResult:
+def press(tool: str = "peg", duration_s: float = 1.5, approach: bool = False, params: ArmParams | None = None) -> PressResult:
     """Command 10 N along the table's normal: touching it at rest, or (`approach`) from 5 mm above it, the force
     axis bringing the tool down at 20 mm/s (a guarded approach). Off the ideal plant the wrist sensor is zeroed
     first, clear of the table (as a program's start does; its bias and an unmodelled payload would otherwise
     be read as contact): 3 mm above it, then a straight move down onto the table (touching), or from 5 mm
     (approach). Figures from the simulator's contact force; for the approach the settling is counted from the
-    first contact."""
+    first contact. `params`: another arm than the PUMA (`table_scene`)."""
     gap_m = APPROACH_GAP_M if approach else None
-    arm, plant, controller, surface, state = zeroed_over_table(tool, gap_m, touch=not approach)
+    arm, plant, controller, surface, state = zeroed_over_table(tool, gap_m, touch=not approach, params=params)
     compliance = press_compliance(surface)
     if approach:
         compliance = replace(compliance, velocity_limit=(0.05, 0.05, APPROACH_SPEED_M_S, 0.5, 0.5, 0.5))
@@ -135,10 +140,10 @@ class SlideResult:
     distance_m: float
 
 
-def slide(tool: str = "probe", distance_m: float = 0.10, speed_m_s: float = 0.05) -> SlideResult:
+def slide(tool: str = "probe", distance_m: float = 0.10, speed_m_s: float = 0.05, params: ArmParams | None = None) -> SlideResult:
     """Press 10 N, then slide along world x at 5 cm/s while pressing (off the ideal plant, the sensor
-    zeroed clear of the table first, as for `press`)."""
-    arm, plant, controller, surface, state = zeroed_over_table(tool)
+    zeroed clear of the table first, as for `press`). `params`: another arm than the PUMA (`table_scene`)."""
+    arm, plant, controller, surface, state = zeroed_over_table(tool, params=params)
     compliance = press_compliance(surface)
     state = controller.new_state(compliance, state)
     settle = run_two_rate(plant, controller, hold_here(arm, plant), 0.8, compliance=compliance, state=state)

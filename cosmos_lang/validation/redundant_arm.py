@@ -21,6 +21,7 @@ from cosmos_lang.robot.arm import Arm
 from cosmos_lang.robot.params import built_in_params_path, load_arm_params
 from cosmos_lang.runtime.two_rate import run_two_rate
 from cosmos_lang.setpoints import CartesianSample, ControllerConfig, NullSpaceGains, TaskGains
+from cosmos_lang.validation import force
 from cosmos_lang.validation.decoupling import DURATION_S, KP_1_S2, KV_1_S, TOOL, WN_RAD_S, StepSet
 from cosmos_lang.validation.step_response import step_deviation, step_target
 
@@ -147,6 +148,18 @@ def pushed_elbow(force_N: float = 10.0) -> PushedElbow:
                        float(joints_deg[-1]), float(tool_mm[-1]))
 
 
+def presses() -> dict[str, force.PressResult]:
+    """The PUMA's 10 N presses (validation/force.py) on the Panda at its qdown pose: touching with the peg and the
+    probe, and from a guarded approach."""
+    params = panda().params
+    return {"peg": force.press("peg", params=params), "probe": force.press("probe", params=params),
+            "approach": force.press("peg", approach=True, params=params)}
+
+
+def slide() -> force.SlideResult:
+    return force.slide("probe", params=panda().params)
+
+
 def main() -> None:
     for friction in (False, True):
         s = steps(friction)
@@ -161,6 +174,10 @@ def main() -> None:
     p = pushed_elbow()
     print(f"elbow pushed with {p.force_N:g} N for {PUSH_S[1] - PUSH_S[0]:g} s: joints up to {p.joints_moved_deg:.1f} deg, tool up to "
           f"{p.tool_during_mm:.2f} mm, {p.tool_during_deg:.2f} deg; after: joints {p.joints_after_deg:.2f} deg, tool {p.tool_after_mm:.3f} mm")
+    for name, r in presses().items():
+        print(f"10 N press ({name}): mean error {r.steady_error_N:.3f} N, 2 % settling {r.settling_s:.3f} s, overshoot {100 * r.overshoot:.0f} %")
+    r = slide()
+    print(f"slide at 10 N: RMS force error {r.rms_error_N:.3f} N, {r.ticks_without_contact} ticks without contact")
     for limits in (False, True):
         h = toward_a_limit(limits)
         print(f"posture past joint 1's limit, null-space limits {'on' if limits else 'off'}: closest to a limit {h.inside_deg:.1f} deg, "

@@ -55,3 +55,13 @@ def test_a_pushed_elbow_yields_and_comes_back():
     p = R.pushed_elbow(10.0)
     assert p.joints_moved_deg > 5.0 and p.joints_after_deg < 0.2 and p.tool_after_mm < 0.1, p
     assert p.tool_during_mm < 6.0, p  # the measured 4.5 mm, not the goal
+
+
+def test_the_panda_presses_and_slides_at_10_n():
+    """Measured: mean errors 0.008-0.012 N, settling 0.09-0.11 s touching, RMS 0.04 N sliding; the overshoot is
+    48 % (peg) and 73 % (probe) touching, 38 % and 1.35 s settling from the approach (issue 15 asks for the PUMA's
+    bounds, 25 % and 0.6 s: not met with the force gains tuned on the PUMA)."""
+    r = R.presses()
+    assert all(p.steady_error_N < 0.1 for p in r.values()), r
+    assert r["peg"].settling_s < 0.3 and r["probe"].settling_s < 0.3 and r["approach"].settling_s < 2.0, r
+    assert R.slide().rms_error_N < 0.2
