@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from cosmos_lang.errors import ModelError
-from cosmos_lang.robot.params import default_params_path, load_arm_params
+from cosmos_lang.robot.params import built_in_params_path, default_params_path, load_arm_params
 
 # Armstrong, Khatib and Burdick 1986 via Corke's Puma560: Jm, G, B, Tc+, Tc- per joint.
 MOTOR_TABLE = [
@@ -58,12 +58,22 @@ def test_every_link_has_collision_shapes_and_tools_have_mass(params):
     assert params.tools["probe"].mass_properties()[0] == pytest.approx(0.12)
 
 
-def broken_copy(tmp_path: Path, old: str, new: str) -> Path:
-    text = default_params_path().read_text()
-    assert old in text, f"test set-up: {old!r} not in the parameter file"
-    path = tmp_path / "arm.toml"
+def broken_copy(tmp_path: Path, old: str, new: str, source: Path | None = None) -> Path:
+    """A copy of `source` (default: the PUMA's file) with the first `old` replaced by `new`."""
+    source = source or default_params_path()
+    text = source.read_text()
+    assert old in text, f"test set-up: {old!r} not in {source.name}"
+    path = tmp_path / source.name
     path.write_text(text.replace(old, new, 1))
     return path
+
+
+def assert_refused_naming_file_and_key(path: Path, expected: str) -> None:
+    with pytest.raises(ModelError) as info:
+        load_arm_params(path)
+    message = str(info.value)
+    assert message.startswith(str(path)), message
+    assert re.search(expected, message), message
 
 
 @pytest.mark.parametrize(
@@ -81,12 +91,7 @@ def broken_copy(tmp_path: Path, old: str, new: str) -> Path:
     ],
 )
 def test_a_broken_parameter_file_names_the_file_and_the_key(tmp_path, old, new, expected):
-    path = broken_copy(tmp_path, old, new)
-    with pytest.raises(ModelError) as info:
-        load_arm_params(path)
-    message = str(info.value)
-    assert message.startswith(str(path)), message
-    assert re.search(expected, message), message
+    assert_refused_naming_file_and_key(broken_copy(tmp_path, old, new), expected)
 
 
 def test_missing_file_is_a_model_error(tmp_path):
@@ -99,16 +104,6 @@ def test_unknown_tool_and_configuration_list_the_known_ones(params):
         params.tool("gripper")
     with pytest.raises(ModelError, match="qz, qr, qs, qn"):
         params.configuration("home")
-
-
-def broken_panda(tmp_path: Path, old: str, new: str) -> Path:
-    from cosmos_lang.robot.params import built_in_params_path
-
-    text = built_in_params_path("panda").read_text()
-    assert old in text, f"test set-up: {old!r} not in the Panda's file"
-    path = tmp_path / "panda.toml"
-    path.write_text(text.replace(old, new, 1))
-    return path
 
 
 @pytest.mark.parametrize(
@@ -126,9 +121,4 @@ def broken_panda(tmp_path: Path, old: str, new: str) -> Path:
     ],
 )
 def test_a_broken_panda_file_names_the_file_and_the_key(tmp_path, old, new, expected):
-    path = broken_panda(tmp_path, old, new)
-    with pytest.raises(ModelError) as info:
-        load_arm_params(path)
-    message = str(info.value)
-    assert message.startswith(str(path)), message
-    assert re.search(expected, message), message
+    assert_refused_naming_file_and_key(broken_copy(tmp_path, old, new, built_in_params_path("panda")), expected)
