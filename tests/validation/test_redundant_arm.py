@@ -10,8 +10,6 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from cosmos_lang.control.osc import OperationalSpaceController
-from cosmos_lang.control import kernel_layout as K
 from cosmos_lang.validation import redundant_arm as R
 
 
@@ -40,9 +38,8 @@ def test_a_posture_change_swings_the_arm_and_holds_the_tool(friction, most_mm, m
 
 def test_the_null_space_keeps_the_joints_off_their_limits_where_a_plain_posture_task_drives_one_in():
     """Measured: the plain posture task drives joint 1 1.2 deg past its limit (into the simulator's limit) and the
-    tool 25 mm / 10.7 deg off; with the limits' potential in the null space (on by default for the Panda) every
+    tool 25 mm / 10.7 deg off; with the limits' potential in the null space (on by default for the Panda: tests/control/test_redundant_arm.py) every
     joint stays 3.8 deg inside and the tool within 1.1 mm / 0.71 deg (the friction compensation's error, as above)."""
-    assert OperationalSpaceController(R.panda()).kernel_params[K.P_NSL] == 1.0  # the default on a 7-joint arm
     plain, held = R.toward_a_limit(False), R.toward_a_limit(True)
     assert plain.inside_deg < 0.5 and plain.position_mm > 10.0  # the scenario does drive a joint into its limit
     assert held.inside_deg >= 2.0 and held.position_mm < 2.0 and held.angle_deg < 1.0, held
