@@ -40,7 +40,7 @@ IDENTIFIER = r"[A-Za-z_][A-Za-z0-9_]*"
 DECLARATIONS = ("const", "let", "frame", "obstacle", "fixture")
 KEYWORDS = (
     # setup
-    "tool", "start", "at", "rates", "servo", "parameters",
+    "robot", "tool", "start", "at", "rates", "servo", "parameters",
     "gains", "bandwidth", "ratio", "stiffness", "damping", "rotation",
     # objects
     "size", "radius", "length", "height", "influence", "repel", "moving", "velocity", "path", "friction",

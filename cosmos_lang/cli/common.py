@@ -21,6 +21,33 @@ def add_model_options(parser: argparse.ArgumentParser) -> None:
                         "defines (the Panda's hand) (default: none)")
 
 
+def add_robot_option(parser: argparse.ArgumentParser, what: str) -> None:
+    """--robot NAME|FILE for a command that runs programs (`robot_from_args` reads it)."""
+    parser.add_argument("--robot", metavar="ARM", default=None,
+                        help=f"the arm {what}: a built-in one ({', '.join(BUILT_IN_ARMS)}) or an arm's file (a parameter "
+                        f"file .toml, a URDF .urdf or an MJCF .xml with its sidecar; docs/robots.md) (default: {DEFAULT_ARM})")
+
+
+def robot_from_args(args: argparse.Namespace):
+    """The `RobotChoice` of --robot (None: not given); an unknown name or a missing file is a `ModelError`."""
+    from cosmos_lang.robot.choice import built_in, from_file
+
+    text = getattr(args, "robot", None)
+    if text is None:
+        return None
+    if text in BUILT_IN_ARMS:
+        return built_in(text)
+    path = Path(text)
+    if not path.suffix:
+        raise ModelError(f"--robot: unknown robot {text!r}", hint=f"the built-in robots are {', '.join(BUILT_IN_ARMS)}; "
+                         "or name an arm's file (docs/robots.md)")
+    if not path.is_file():
+        raise ModelError(f"--robot: no such file {text!r}", hint="name an arm's file, or a built-in robot: " + ", ".join(BUILT_IN_ARMS))
+    choice = from_file(path)
+    choice.models()  # read and checked now
+    return choice
+
+
 def add_plant_options(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--plant", metavar="PLANT", default="ideal",

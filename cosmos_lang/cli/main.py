@@ -20,7 +20,7 @@ EXIT_PIPE_CLOSED = 141  # 128 + SIGPIPE, what a shell reports for any tool whose
 DESCRIPTION = """\
 COSMOS: Control in Operational Space of a Manipulator-with-Obstacles System.
 A task language and operational-space controller (Khatib 1987) driving a
-simulated PUMA 560 (MuJoCo plant, pinocchio model)."""
+simulated arm: a PUMA 560, a Franka Panda or your own (MuJoCo plant, pinocchio model)."""
 
 EPILOG = """\
 examples:

@@ -5,13 +5,13 @@ from __future__ import annotations
 import argparse
 import sys
 
-from cosmos_lang.cli.common import (CALIBRATING, add_controller_options, add_plant_options, controller_from_args, plant_from_args,
+from cosmos_lang.cli.common import (CALIBRATING, add_controller_options, add_plant_options, add_robot_option, robot_from_args, controller_from_args, plant_from_args,
                                    say_if_compiling)
 from cosmos_lang.cli.debug import debug_requested
 from cosmos_lang.errors import CosmosError
 
 DESCRIPTION = """\
-An interactive session on a simulated PUMA 560 that stays where it is between inputs.
+An interactive session on a simulated arm (--robot; the PUMA 560 by default) that stays where it is between inputs.
 Declarations (tool, frame, const, let, obstacle, fixture, proc, guard) and statements
 (move, go, approach, depart, wait, comply, if, repeat, print, expect) typed at the prompt
 are compiled and run at once; a line with an unclosed { continues on the next.
@@ -53,6 +53,7 @@ def add_parser(commands) -> None:
                         help="simulated seconds per wall-clock second (default: as fast as it goes; 1 with --viz)")
     parser.add_argument("--keep-going", action="store_true",
                         help="when stdin is not a terminal: run every input even after an error (the exit code still says)")
+    add_robot_option(parser, "of the session (a FILE's own `robot` otherwise)")
     add_plant_options(parser)
     add_controller_options(parser)
     parser.set_defaults(run=run)
@@ -88,6 +89,7 @@ def run(args) -> int:
     try:
         plant_spec, seed = plant_from_args(args)
         model, observer_rad_s = controller_from_args(args)
+        robot = robot_from_args(args)
     except CosmosError as error:
         print(f"cosmos repl: error: {error}", file=sys.stderr)
         return 2
@@ -97,7 +99,8 @@ def run(args) -> int:
     if identifies(plant_spec, model):
         print(f"cosmos repl: {CALIBRATING}...", file=sys.stderr, flush=True)
     try:
-        session = ReplSession(args.file, speed=speed, plant_spec=plant_spec, seed=seed, model=model, observer_rad_s=observer_rad_s)
+        session = ReplSession(args.file, speed=speed, plant_spec=plant_spec, seed=seed, model=model, observer_rad_s=observer_rad_s,
+                              robot=robot)
     except CompileError as error:
         print(error.format(), file=sys.stderr)
         return 2

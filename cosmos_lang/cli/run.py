@@ -22,9 +22,9 @@ PLOT_FORMATS = (".png", ".pdf", ".svg")
 def add_parser(commands) -> None:
     parser = commands.add_parser(
         "run",
-        help="run a program on the simulated PUMA 560 and record it",
+        help="run a program on the simulated arm and record it",
         description="Compile a .cos program and execute its plan with the operational-space controller on the "
-        "simulated PUMA 560 (headless). Prints progress, then a summary: one row per motion segment (source "
+        "simulated arm its `robot` statement names (default: the PUMA 560; headless). Prints progress, then a summary: one row per motion segment (source "
         "line, statement, outcome, duration, largest position error (on the position-controlled axes), largest force, smallest obstacle "
         "clearance), the expectations, and the totals. The run is recorded (every servo tick) whatever "
         "its outcome: by default to runs/<program>-<date>-<time>.npz in the current folder (-2, -3, ... added "

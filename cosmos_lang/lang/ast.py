@@ -273,6 +273,15 @@ class ToolDecl:
 
 
 @dataclass(frozen=True)
+class RobotDecl:
+    """`robot panda` (`name`) or `robot "my_arm.urdf"` (`path`, as written): the arm the program is for."""
+
+    name: str | None
+    path: str | None
+    span: Span
+
+
+@dataclass(frozen=True)
 class StartDecl:
     at: Expr
     span: Span
@@ -463,7 +472,7 @@ class Continue:
 
 
 Statement = Union[
-    ToolDecl, StartDecl, RatesDecl, GainsDecl, Declare, Assign, ObjectDecl, ProcDecl, CallStmt, Include,
+    RobotDecl, ToolDecl, StartDecl, RatesDecl, GainsDecl, Declare, Assign, ObjectDecl, ProcDecl, CallStmt, Include,
     Motion, Wait, HereStmt, Comply, Guard, Expect, If, While, Repeat, Print, Stop, Break, Continue, Defaults,
 ]  # fmt: skip
 

@@ -121,7 +121,7 @@ BUILTINS = {
     "rpy": (3, (U.ANGLE, U.ANGLE, U.ANGLE), _rpy),
     "rot": (2, ("vector", U.ANGLE), _axis_angle),
     "quat": (4, (U.NONE, U.NONE, U.NONE, U.NONE), _quat),
-    "joints": (6, (U.ANGLE,) * 6, lambda *q: Joints(tuple(q))),
+    "joints": (6, (U.ANGLE,) * 6, lambda *q: Joints(tuple(q))),  # arity: the arm's joints (Checker.joint_count)
     "inverse": (1, ("frame",), _inverse),
     **{name: (arity, ("any",) * arity, _numeric(name)) for name, (arity, _, _) in NUMERIC.items()},
 }

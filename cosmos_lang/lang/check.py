@@ -31,6 +31,7 @@ class Checker:
         self.sources = sources
         self.tool_pose_at = None  # q [rad] -> the tool point's Pose there (set by the compiler, which has the arm)
         self.moving_used: list[str] = []  # the moving obstacles named as values, in order (see `distance to`)
+        self.joint_count = 6  # the arm's: `joints(...)` takes one angle per joint (set by the compiler)
 
     def error(self, message: str, span: Span, hint: str | None = None) -> CompileError:
         return self.sources.error(message, span, hint)
@@ -385,8 +386,11 @@ class Checker:
             close = difflib.get_close_matches(e.name, sorted(BUILTINS), n=1)
             raise self.error(f"unknown function '{e.name}'", e.span, f"did you mean '{close[0]}'?" if close else f"functions: {', '.join(sorted(BUILTINS))}")
         arity, kinds, make = function
+        if e.name == "joints":  # one angle per joint of the program's arm
+            arity, kinds = self.joint_count, (U.ANGLE,) * self.joint_count
         if len(e.args) != arity:
-            raise self.error(f"{e.name}() takes {arity} argument{'s' if arity != 1 else ''}, got {len(e.args)}", e.span)
+            per_joint = " (one angle per joint of the arm)" if e.name == "joints" else ""
+            raise self.error(f"{e.name}() takes {arity} argument{'s' if arity != 1 else ''}{per_joint}, got {len(e.args)}", e.span)
         if e.name in NUMERIC:
             values = [self.eval(arg, scope) for arg in e.args]
             if any(isinstance(v, Reading) for v in values):

@@ -21,22 +21,30 @@ from cosmos_lang.lang.context import MAX_UNROLLED, CompileContext, TooBig
 from cosmos_lang.lang.motion import intended_pose, motion_statement
 from cosmos_lang.lang.parsing import parse
 from cosmos_lang.lang.scope import Binding, BindingKind, Scope
-from cosmos_lang.lang.source import CompileError, CompileErrors, Reported, Span
-from cosmos_lang.robot.params import ArmParams, load_arm_params
+from cosmos_lang.lang.source import CompileError, CompileErrors, Reported, Sources, Span
+from cosmos_lang.robot.choice import DEFAULT_ROBOT, RobotChoice
 from cosmos_lang.setpoints.task import ControllerConfig
 
 
 class Compiler:
-    def __init__(self, filename: str, source: str, root: Path | None, params: ArmParams | None = None,
+    def __init__(self, filename: str, source: str, root: Path | None, robot: RobotChoice | None = None,
                  flags: tuple[str, ...] = (), deviations: Mapping[str, float] | None = None):
-        """`flags`: labels set by an earlier run on the same arm (the REPL), known here as flags.
+        """`robot`: the arm, when the caller has chosen it (the REPL's `--robot`): a program's `robot`
+        statement must then name the same one; None: the program's `robot` statement, or the PUMA.
+        `flags`: labels set by an earlier run on the same arm (the REPL), known here as flags.
         `deviations`: a sweep trial's drawn value per tolerance label (lang/tolerances.py; none: nominal)."""
-        params = params if params is not None else load_arm_params()
-        self.ctx = CompileContext(filename, source, root, params, compile_statements=self.statements,
-                                  deviations=dict(deviations or {}))
-        for label in flags:
-            self.ctx.globals.names[label] = Binding(BindingKind.FLAG, None, Span("<earlier input>", 1, 1, 1, 1))
-            self.ctx.flags.append(label)
+        self._filename, self._source, self._root, self._flags = filename, source, root, tuple(flags)
+        self._deviations = dict(deviations or {})
+        self._chosen = robot
+        self.ctx = self._context(robot if robot is not None else DEFAULT_ROBOT)
+
+    def _context(self, robot: RobotChoice, sources: Sources | None = None) -> CompileContext:
+        ctx = CompileContext(self._filename, self._source, self._root, robot.model(), compile_statements=self.statements,
+                             sources=sources if sources is not None else Sources(), deviations=self._deviations, robot=robot)
+        for label in self._flags:
+            ctx.globals.names[label] = Binding(BindingKind.FLAG, None, Span("<earlier input>", 1, 1, 1, 1))
+            ctx.flags.append(label)
+        return ctx
 
     @property
     def globals(self) -> Scope:
@@ -45,8 +53,9 @@ class Compiler:
 
     # ------------------------------------------------------------ driver
     def compile(self) -> plan.Plan:
+        program = parse(self.ctx.source, self.ctx.filename, self.ctx.sources)
+        self._choose_robot(program.statements)
         ctx = self.ctx
-        program = parse(ctx.source, ctx.filename, ctx.sources)
         try:
             ctx.block(program.statements, ctx.globals, top=True)
         except TooBig as error:
@@ -58,6 +67,7 @@ class Compiler:
             files=tuple(ctx.files),
             source=ctx.source,
             include_sources=tuple(ctx.include_sources),
+            robot=ctx.robot,
             tool=ctx.tool,
             start_q_rad=tuple(ctx.start_q),
             controller=ControllerConfig(gains=ctx.gains, servo_rate_hz=ctx.rates[0], parameter_rate_hz=ctx.rates[1]),
@@ -67,6 +77,23 @@ class Compiler:
             flags=tuple(ctx.flags),
             tolerances=tuple(ctx.tolerances),
         )
+
+    def _choose_robot(self, program: Sequence[ast.Statement]) -> None:
+        """The arm of the program's first statement, `robot ...`, if it has one (statements.robot checks the rest)."""
+        first = program[0] if program else None
+        if not isinstance(first, ast.RobotDecl):
+            return
+        try:
+            robot = statements.robot_choice(self.ctx, first)
+            if self._chosen is not None and robot != self._chosen:
+                raise self.ctx.error(f"this program is for {robot.describe()}, but the arm here is {self._chosen.describe()}",
+                                     first.span, "the REPL's arm is chosen when it starts: cosmos repl --robot NAME")
+        except CompileError as error:
+            self.ctx.errors.append(error)
+        else:
+            if robot != self.ctx.robot:
+                self.ctx = self._context(robot, self.ctx.sources)  # the same sources: the parse's text stays known to messages
+        self.ctx.settings_seen[ast.RobotDecl] = first.span  # compiled (or refused) here, once
 
     def _once_per_statement(self) -> list[CompileError]:
         """The errors, a procedure's once per statement of its body, with a note naming the calls it fails in."""
@@ -133,6 +160,8 @@ class Compiler:
     def statement(self, s: ast.Statement, scope: Scope, top: bool) -> None:
         ctx = self.ctx
         match s:
+            case ast.RobotDecl():
+                statements.robot(ctx, s, top)
             case ast.ToolDecl() | ast.StartDecl() | ast.RatesDecl() | ast.GainsDecl():
                 statements.setting(ctx, s, scope, top)
             case ast.Declare():

@@ -27,6 +27,7 @@ from cosmos_lang.lang.physical import World
 from cosmos_lang.lang.scope import Binding, BindingKind, Scope
 from cosmos_lang.lang.source import CompileError, Sources, Span
 from cosmos_lang.lang.values import Frame, Joints, Measured, Quantity, type_name
+from cosmos_lang.robot.choice import DEFAULT_ROBOT, RobotChoice
 from cosmos_lang.robot.params import ArmParams
 from cosmos_lang.robot.arm import Arm
 from cosmos_lang.robot.tools import sized_tool
@@ -68,6 +69,7 @@ class CompileContext:
     params: ArmParams
     compile_statements: StatementsCompiler
     sources: Sources = field(default_factory=Sources)
+    robot: RobotChoice = DEFAULT_ROBOT  # which arm `params` is (the program's `robot`, or the caller's)
     checker: Checker = field(init=False)
     errors: list[CompileError] = field(default_factory=list)
 
@@ -106,6 +108,7 @@ class CompileContext:
 
     def __post_init__(self) -> None:
         self.checker = Checker(self.sources)
+        self.checker.joint_count = self.params.dof
         self.checker.tool_pose_at = lambda q_rad: Pose.from_matrix(self.ensure_world().arm.tool_pose(np.array(q_rad)))
         self.files = [self.filename]
         self.start_q = tuple(self.params.configuration("qdown"))

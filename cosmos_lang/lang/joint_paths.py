@@ -27,7 +27,8 @@ from cosmos_lang.geometry.pose import Pose
 from cosmos_lang.geometry.rotations import exp_so3, exp_so3_many, log_so3
 from cosmos_lang.robot.analytic_ik import TWO_PI
 from cosmos_lang.robot.branch import BranchPath, Exit, PathFollower
-from cosmos_lang.robot.ik import closed_form_seeds
+from cosmos_lang.robot.ik import closed_form_seeds, has_closed_form, reach
+from cosmos_lang.robot.numeric_branch import NumericPathFollower, joined
 from cosmos_lang.robot.arm import Arm
 from cosmos_lang.setpoints.task import ControllerConfig
 
@@ -127,7 +128,7 @@ def straight_path(start: Pose, goal: Pose) -> Callable[[np.ndarray], np.ndarray]
 @dataclass(frozen=True, eq=False)
 class _Followed:
     path: BranchPath
-    follower: PathFollower
+    follower: PathFollower | NumericPathFollower
     exit: Exit | None  # where it passes the limit (JOINT_LIMIT) or comes within the margin (LIMIT_ZONE)
     problem: PathProblem | None
 
@@ -142,6 +143,8 @@ class PathLimits:
 
     def follow(self, start: Pose, goal: Pose, q_near_rad) -> tuple[np.ndarray, _Followed] | None:
         """(the start configuration, what the branch does); None if the goal has no configuration at all."""
+        if not has_closed_form(self.arm):
+            return self._follow_numeric(start, goal, q_near_rad)
         follower = PathFollower(self.arm, straight_path(start, goal))
         initial = follower.initial()
         if not np.isfinite(initial[1][-1, :, 0]).any():
@@ -157,6 +160,27 @@ class PathLimits:
             return q0, _Followed(path, follower, crossing, PathProblem.JOINT_LIMIT)
         exit = follower.first_exit(path, *self.bounds(q0))
         return q0, _Followed(path, follower, exit, None if exit is None else PathProblem.LIMIT_ZONE)
+
+    def _follow_numeric(self, start: Pose, goal: Pose, q_near_rad) -> tuple[np.ndarray, _Followed] | None:
+        """`follow` for an arm without the closed form (robot/numeric_branch.py): a joint path within the margin's
+        range; where there is none, on within the limits (LIMIT_ZONE), then past them (JOINT_LIMIT)."""
+        follower = NumericPathFollower(self.arm, straight_path(start, goal))
+        q0 = follower.start(q_near_rad)
+        if q0 is None or reach(self.arm, goal.matrix(), q0) is None:
+            return None  # the start is not a pose the arm is at, or the goal is out of reach: the reach check says why
+        low, high = self.bounds(q0)
+        within_margin = follower.follow(q0, 0.0, low, high)
+        if not within_margin.stopped:
+            return q0, _Followed(within_margin.path, follower, None, None)
+        path = within_margin.path
+        for problem, (low_next, high_next) in ((PathProblem.LIMIT_ZONE, (self.arm.q_min, self.arm.q_max)),
+                                               (PathProblem.JOINT_LIMIT, follower.unbounded())):
+            onward = follower.follow(path.q_rad[-1], path.end_s, low_next, high_next)
+            path = joined(path, onward.path)
+            if not onward.stopped:
+                exit_low, exit_high = (low, high) if problem is PathProblem.LIMIT_ZONE else (self.arm.q_min, self.arm.q_max)
+                return q0, _Followed(path, follower, _first_outside(path, exit_low, exit_high), problem)
+        return q0, _Followed(path, follower, None, PathProblem.OUT_OF_REACH)
 
     def bounds(self, q0: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """The range a path must keep: the limits less the margin; a joint that starts within the margin may stay."""
@@ -187,7 +211,8 @@ class PathLimits:
         if f.problem is PathProblem.OUT_OF_REACH:
             s = f.path.end_s
             point = f.follower.pose_at(np.array([s]))[0, :3, 3]
-            hint = "go through a via frame further from the base's vertical axis (the shoulder cannot pass within 150 mm of it)"
+            hint = ("go through a via frame further from the base's vertical axis (the shoulder cannot pass within 150 mm of it)"
+                    if has_closed_form(self.arm) else "go through a via frame nearer the arm's base, or move the path")
             return JointLimitHit(PathProblem.OUT_OF_REACH, 0, 0.0, 0.0, self.margin_rad, s, s * length_m, s * angle_rad,
                                  point, OtherBranch.NONE, hint)
         j, s, q_at = f.exit.joint, f.exit.s, f.exit.q_rad
@@ -199,8 +224,10 @@ class PathLimits:
         hint = self._hint(start, goal, q0, j, angle_rad, length_m)
         return JointLimitHit(f.problem, j + 1, extreme, limit, self.margin_rad, s, s * length_m, s * angle_rad, point, other, hint)
 
-    def _other_branch(self, follower: PathFollower, s: float, q_rad: np.ndarray) -> OtherBranch:
+    def _other_branch(self, follower, s: float, q_rad: np.ndarray) -> OtherBranch:
         """Which other solution of the pose at `s` is within the limits (the nearest kind of switch)."""
+        if isinstance(follower, NumericPathFollower):
+            return OtherBranch.NONE  # a redundant arm's other solutions are its self-motion, which the path has used
         table = follower.solutions(np.array([s]))[0]
         finite = np.isfinite(table[:, 0])
         # the branch's own slot: the solution equal to q_rad up to whole turns
@@ -275,6 +302,15 @@ _SWITCH_WORDS = {
 }
 
 
+def _first_outside(path: BranchPath, low: np.ndarray, high: np.ndarray) -> Exit:
+    """The first sample of `path` outside [low, high] (a path that leaves them), as an `Exit`."""
+    outside = np.any((path.q_rad < low) | (path.q_rad > high), axis=1)
+    k = int(np.argmax(outside))
+    q = path.q_rad[k]
+    joint = int(np.argmax(np.maximum(low - q, q - high)))
+    return Exit(joint, float(path.s[k]), q, float(high[joint] if q[joint] > high[joint] else low[joint]))
+
+
 def _switch(q_from: np.ndarray, q_to: np.ndarray) -> OtherBranch:
     """How two configurations of one pose differ: whole turns of some joints, a wrist flip, or the arm."""
     d = q_to - q_from
@@ -286,7 +322,7 @@ def _switch(q_from: np.ndarray, q_to: np.ndarray) -> OtherBranch:
 
 
 def _turned(q_from: np.ndarray, q_to: np.ndarray) -> str:
-    return " and ".join(f"joint {k + 1}" for k in range(6) if abs(q_to[k] - q_from[k]) > np.pi)
+    return " and ".join(f"joint {k + 1}" for k in range(len(q_to)) if abs(q_to[k] - q_from[k]) > np.pi)
 
 
 def _named_rotation(axis: np.ndarray, angle_rad: float, frame: str) -> str | None:

@@ -215,11 +215,11 @@ def _check_physical(ctx, kind, target, span, s=None) -> None:
 
 
 def _check_goal(ctx: CompileContext, goal: Pose, span) -> None:
-    """The PUMA reaches `goal`, and (outside compliance) no obstacle's influence holds it off."""
+    """The arm reaches `goal`, and (outside compliance) no obstacle's influence holds it off."""
     world = ctx.world
     if world.reach(goal) is None:
         detail, hint = world.why_unreachable(goal)
-        raise ctx.error(f"the PUMA cannot reach the target {describe_point(goal.position)}: {detail}", span, hint)
+        raise ctx.error(f"the {world.arm.name} cannot reach the target {describe_point(goal.position)}: {detail}", span, hint)
     hit = world.influence(goal.position)
     if hit is not None and ctx.compliance is None:
         obstacle, distance = hit

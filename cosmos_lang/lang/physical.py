@@ -1,7 +1,7 @@
 """Compile-time checks against the physical world: reach, joint limits, obstacles' influence.
 
 They catch at compile time what would otherwise fail on the (simulated)
-robot: a goal the PUMA cannot reach, a straight path that turns a joint past
+robot: a goal the arm cannot reach, a straight path that turns a joint past
 its limit on the way (`lang.joint_paths`), or a goal the obstacles' repulsion
 would never let it reach.
 """
@@ -16,7 +16,7 @@ from cosmos_lang.geometry.distance import capsule_distance, point_signed_distanc
 from cosmos_lang.geometry.distance_shapes import kind_and_dims
 from cosmos_lang.geometry.pose import Pose
 from cosmos_lang.lang.joint_paths import JointLimitHit, PathLimits
-from cosmos_lang.robot.ik import reach
+from cosmos_lang.robot.ik import has_closed_form, reach
 from cosmos_lang.robot.arm import Arm
 from cosmos_lang.setpoints.obstacles import Obstacle
 from cosmos_lang.setpoints.task import ControllerConfig
@@ -54,7 +54,7 @@ class World:
             self._local.append((obstacle, kind, np.array(dims), T[:3, :3].copy(), T[:3, 3].copy()))
 
     def reach(self, pose: Pose) -> np.ndarray | None:
-        """Joint angles that put the tool point at `pose`, or None if the PUMA cannot."""
+        """Joint angles that put the tool point at `pose`, or None if the arm cannot."""
         q = reach(self.arm, pose.matrix(), self.seed)
         if q is not None:
             self.seed = q  # the next goal is most likely near this one
@@ -77,7 +77,9 @@ class World:
         return hit
 
     def why_unreachable(self, pose: Pose) -> tuple[str, str]:
-        """What keeps the PUMA from `pose`, in words: (message detail, hint)."""
+        """What keeps the arm from `pose`, in words: (message detail, hint)."""
+        if not has_closed_form(self.arm):
+            return self._why_unreachable_numeric(pose)
         q0 = np.zeros(self.arm.dof)
         T_6_tool = np.linalg.inv(self.arm.fkine(q0)) @ self.arm.tool_pose(q0)
         wrist_m = (pose.matrix() @ np.linalg.inv(T_6_tool))[:3, 3]
@@ -97,6 +99,22 @@ class World:
             "the position is within reach, but not with this orientation within the joint limits",
             "turn the frame (a tool pointing down is rotx(180 deg)), or approach from another side",
         )
+
+    def _why_unreachable_numeric(self, pose: Pose) -> tuple[str, str]:
+        """`why_unreachable` for an arm without the closed form: the distance from its shoulder (joint 2)
+        against the longest the chain from there to the tool point can stretch (the sum of its segments)."""
+        q = np.zeros(self.arm.dof)
+        origins = list(self.arm.joint_origins(q)) + [self.arm.tool_pose(q)[:3, 3]]
+        shoulder_m = origins[1]
+        longest_m = float(sum(np.linalg.norm(b - a) for a, b in zip(origins[1:], origins[2:])))
+        r = float(np.linalg.norm(pose.position - shoulder_m))
+        if r > longest_m:
+            return (f"the tool point would be {r:.2f} m from the shoulder; the arm reaches at most {longest_m:.2f} m",
+                    "check the frame and its units; the shoulder is at (" + ", ".join(f"{1e3 * v:.0f}" for v in shoulder_m)
+                    + ") mm in the world frame")
+        return ("no configuration within the joint limits puts the tool there (the inverse kinematics tried from "
+                "the current configuration, the named ones and 24 others)",
+                "turn the frame (a tool pointing down is rotx(180 deg)), or bring the target nearer the arm's middle")
 
     def influence(self, point_m: np.ndarray) -> tuple[Obstacle, float] | None:
         """The nearest static obstacle whose influence distance contains the point, and the distance."""

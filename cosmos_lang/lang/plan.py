@@ -27,6 +27,7 @@ from cosmos_lang.geometry.shapes import PlacedShape
 from cosmos_lang.lang.ast import Distribution
 from cosmos_lang.lang.plan_json import from_plain, to_plain
 from cosmos_lang.lang.source import Span, code_of, statement_code
+from cosmos_lang.robot.choice import DEFAULT_ROBOT, RobotChoice
 from cosmos_lang.setpoints.compliance import Compliance
 from cosmos_lang.setpoints.motion import MotionLimits
 from cosmos_lang.setpoints.obstacles import Obstacle
@@ -438,6 +439,7 @@ class Plan:
     instructions: tuple[Instruction, ...]
     flags: tuple[str, ...]
     tolerances: tuple[Tolerance, ...] = ()  # the program's `vary`s, in the order declared
+    robot: RobotChoice = DEFAULT_ROBOT  # the arm (the program's `robot` statement; none: the PUMA)
 
     def segments(self) -> list[Segment]:
         return [i for i in self.instructions if isinstance(i, Segment)]

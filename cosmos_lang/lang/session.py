@@ -24,7 +24,8 @@ from cosmos_lang.lang.parsing import parse
 from cosmos_lang.lang.plan import Plan
 from cosmos_lang.lang.source import CompileError, CompileErrors, Sources, Span
 from cosmos_lang.lang.values import Frame, Joints, Quantity, RuntimeVariable
-from cosmos_lang.robot.params import ArmParams, load_arm_params
+from cosmos_lang.robot.choice import DEFAULT_ROBOT, RobotChoice
+from cosmos_lang.robot.params import ArmParams
 
 INPUT = "<input>"  # the file name errors in a typed input carry
 SESSION = "<session>"  # ... and errors in the session's declarations (a redefinition broke them)
@@ -119,7 +120,11 @@ class SessionProgram:
     declarations: list[Declared] = field(default_factory=list)
     bindings: dict = field(default_factory=dict)
     root: Path | None = None  # the folder `include`s of loaded files read from
-    params: ArmParams | None = None
+    robot: RobotChoice = DEFAULT_ROBOT  # the session's arm (`cosmos repl --robot`, or its file's `robot`)
+
+    @property
+    def params(self) -> ArmParams:
+        return self.robot.model()
 
     def prefix(self, q_rad, settings: dict | None = None, variables: tuple[str, ...] = ()) -> str:
         settings = self.settings if settings is None else settings
@@ -142,6 +147,9 @@ class SessionProgram:
             if isinstance(s, ast.StartDecl):
                 raise CompileError("the arm is where it is: `start` belongs in a program, not the REPL", s.span,
                                    "move it: `move joints to qn`, or `reset` to go back to the start", _line(text, s.span))
+            if isinstance(s, ast.RobotDecl):
+                raise CompileError(f"the session's arm is {self.robot.describe()}: it is chosen when the REPL starts", s.span,
+                                   "cosmos repl --robot NAME, or a file whose first statement is `robot ...`", _line(text, s.span))
             if isinstance(s, ast.Include):
                 raise CompileError("`include` is not for the prompt", s.span, "use the monitor command `load FILE`",
                                    _line(text, s.span))
@@ -153,8 +161,6 @@ class SessionProgram:
                 has_statements = True
         # the input's settings replace the session's; the rest of the text follows the declarations
         body = blanked(text, [s.span for s in program.statements if type(s) in SETTINGS])
-        if self.params is None:
-            self.params = load_arm_params()
         # the compiler checks the start against the joint limits; an arm a hair past one (after a
         # fault) must not block every input, and the runtime uses the plant's joints anyway
         lower, upper = ([getattr(link, k) for link in self.params.links] for k in ("q_min_rad", "q_max_rad"))
@@ -162,7 +168,7 @@ class SessionProgram:
         input_line = prefix.count("\n") + 1
         compiled_text = prefix + body + "\n"
         earlier_flags = tuple(n for n, b in self.bindings.items() if b.kind is BindingKind.FLAG)  # `until ... as NAME` of earlier inputs
-        compiler = Compiler(SESSION, compiled_text, self.root, self.params, flags=earlier_flags)
+        compiler = Compiler(SESSION, compiled_text, self.root, self.robot, flags=earlier_flags)
         try:
             plan = compiler.compile()
         except CompileError as error:

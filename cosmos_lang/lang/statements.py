@@ -17,6 +17,8 @@ from cosmos_lang.lang.context import CompileContext
 from cosmos_lang.lang.motion_limits import defaults_statement
 from cosmos_lang.lang.scope import Binding, BindingKind, Scope
 from cosmos_lang.lang.source import CompileError
+from cosmos_lang.errors import ModelError
+from cosmos_lang.robot.choice import RobotChoice, built_in, built_in_names, from_file
 from cosmos_lang.lang.values import CapturedFrame, Failed, Frame, Joints, Measured, Procedure, Quantity, Reading, RuntimeVariable, Vector, type_name
 
 SETTINGS = (ast.ToolDecl, ast.StartDecl, ast.RatesDecl, ast.GainsDecl)
@@ -42,6 +44,42 @@ def setting(ctx: CompileContext, s: ast.ToolDecl | ast.StartDecl | ast.RatesDecl
             ctx.rates = D.rates(s, ctx.checker, scope, ctx.params)
         case ast.GainsDecl():
             ctx.gains = D.gains(s, ctx.checker, scope)
+
+
+def robot(ctx: CompileContext, s: ast.RobotDecl, top: bool) -> None:
+    """`robot ...` where the compiler's first look (Compiler._choose_robot) did not take it: misplaced."""
+    if ctx.settings_seen.get(ast.RobotDecl) == s.span:
+        return
+    if s.span.filename != ctx.filename:
+        raise ctx.error("`robot` belongs in the program itself, not in an included file", s.span,
+                        "make it the first statement of the program that includes this file")
+    raise ctx.error("`robot` must be the program's first statement", s.span,
+                    "the arm decides every check after it (reach, joint limits, tools): name it before anything else")
+
+
+def robot_choice(ctx: CompileContext, s: ast.RobotDecl) -> RobotChoice:
+    """The arm `robot NAME` or `robot "FILE"` names (a file: in the program's folder, as an include)."""
+    if s.name is not None:
+        try:
+            return built_in(s.name)
+        except ModelError:
+            raise ctx.error(f"unknown robot '{s.name}'", s.span, f"the built-in robots are {', '.join(built_in_names())}; "
+                            "for an arm of your own, name its file: robot \"my_arm.urdf\" (docs/robots.md)") from None
+    if ctx.root is None:
+        raise ctx.error("this program has no folder to read an arm's file from", s.span, "compile it from a file")
+    path = (ctx.root / s.path).resolve()
+    if not path.is_relative_to(ctx.root.resolve()):
+        raise ctx.error(f"'{s.path}' is outside the program's folder", s.span, "a program may read only files in its own folder")
+    if not path.is_file():
+        raise ctx.error(f"cannot read '{s.path}': {'it is a directory' if path.is_dir() else 'no such file'}", s.span,
+                        "the path is relative to the program's folder")
+    try:
+        choice = from_file(path, s.path)
+        choice.models()  # read and checked now: its errors belong to this statement
+    except ModelError as error:
+        where = f" ({error.where})" if getattr(error, "where", None) else ""
+        raise ctx.error(f"'{s.path}' is not an arm COSMOS can load: {error.message}{where}", s.span, error.hint) from None
+    return choice
 
 
 def declaration(ctx: CompileContext, s: ast.Declare, scope: Scope) -> None:

@@ -125,9 +125,7 @@ def words(session) -> list[str]:
     from cosmos_lang.lang.builtins import BUILTINS
     from cosmos_lang.lang.parsing import keywords
     from cosmos_lang.repl.commands import COMMANDS
-    from cosmos_lang.robot.params import load_arm_params
-
-    params = load_arm_params()
+    params = session.program.robot.model()
     predefined = ["world", "pi", *BUILTINS, *params.configurations_rad, *params.tools]
     declared = [n for names in session.names().values() for n in names]
     return sorted(set(keywords()) | set(predefined) | set(COMMANDS) | set(declared))

@@ -22,7 +22,7 @@ from cosmos_lang.repl.state import Outcome, ReplSession, where_text
 from cosmos_lang.runtime.outcome import ExpectationResult, RunStatus, SegmentOutcome, describe_internal_error, outcome_line
 from cosmos_lang.wording import counted
 
-BANNER = "COSMOS REPL: the simulated PUMA 560 is at its start. `help` lists the monitor commands; Ctrl-D ends."
+BANNER = "COSMOS REPL: the simulated {arm} is at its start. `help` lists the monitor commands; Ctrl-D ends."
 EXIT_OK, EXIT_TASK_FAILED, EXIT_BAD_INPUT, EXIT_INTERRUPTED = 0, 1, 2, 130
 HOLDS = "the arm holds where it is; the session goes on"
 
@@ -133,7 +133,7 @@ def repl(session: ReplSession, reader, write: Callable[[str], None] = print, *, 
     goes_on = not script or keep_going
     session.on_print = write
     session.on_result = lambda item: write(result_line(item, session.lines))
-    write(BANNER)
+    write(BANNER.format(arm=session.program.robot.model().name))
     write(where_text(session))
     worst: Failure | None = None
     failures = 0

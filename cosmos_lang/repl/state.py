@@ -34,6 +34,7 @@ from cosmos_lang.lang.session import (
 )
 from cosmos_lang.lang.source import Sources
 from cosmos_lang.plant.plant_spec import IDEAL, PlantSpec
+from cosmos_lang.robot.choice import DEFAULT_ROBOT, RobotChoice, RobotSource
 from cosmos_lang.recording.recording import Recording
 from cosmos_lang.repl.lines import LineMap, Origin, line_map, origins_of
 from cosmos_lang.runtime.outcome import RunResult, RunStatus
@@ -73,7 +74,9 @@ class ReplSession:
     """The session: `execute(text)` compiles and runs an input; the monitor commands act on it."""
 
     def __init__(self, file: str | Path | None = None, *, observers=(), speed: float | None = None,
-                 plant_spec: PlantSpec = IDEAL, seed: int = 0, model="auto", observer_rad_s="auto"):
+                 plant_spec: PlantSpec = IDEAL, seed: int = 0, model="auto", observer_rad_s="auto",
+                 robot: RobotChoice | None = None):
+        """`robot`: the session's arm (default: the file's `robot`, else the PUMA); a file for another arm is refused."""
         self.program = SessionProgram()
         self.started = time.strftime("%Y-%m-%d %H:%M:%S")  # names the session in what it saves
         self.entries: list[Entry] = []
@@ -87,9 +90,14 @@ class ReplSession:
         self.written: set[Path] = set()  # files `save` and `record` wrote: they may write them again, no others
         start_q = None
         if file is not None:
-            start_q = compile_file(file).start_q_rad  # also: the whole file must compile
+            loaded = compile_file(file)  # also: the whole file must compile
+            if robot is not None and loaded.robot != robot:
+                raise CosmosError(f"{file} is a program for {loaded.robot.describe()}, not {robot.describe()}",
+                                  hint="leave out --robot: the session takes the file's arm")
+            robot, start_q = loaded.robot, loaded.start_q_rad
             self._take_declarations(Path(file))
-        q = start_q if start_q is not None else _default_start()
+        self.program.robot = robot if robot is not None else DEFAULT_ROBOT
+        q = start_q if start_q is not None else _default_start(self.program.robot)
         compiled = self.program.compile("", q)
         self._keep(compiled, None)
         self.arm = ArmSession(compiled.plan, plant_spec=plant_spec, seed=seed, model=model, observer_rad_s=observer_rad_s)
@@ -178,7 +186,10 @@ class ReplSession:
 
     def load(self, path: str | Path) -> int:
         """Add a file's settings and declarations (not its motions); returns how many were added."""
-        compile_file(path)  # every error of the file, with its own lines
+        loaded = compile_file(path)  # every error of the file, with its own lines
+        if loaded.robot != self.program.robot:
+            raise CosmosError(f"{path} is a program for {loaded.robot.describe()}; this session's arm is "
+                              f"{self.program.robot.describe()}", hint=f"start a session for it: cosmos repl {path}")
         before = dict(self.program.settings), list(self.program.declarations)
         n_entries = len(self.entries)
         added = self._take_declarations(Path(path))
@@ -216,6 +227,9 @@ class ReplSession:
     def program_text(self) -> tuple[str, list[int]]:
         """The session as a program, and the line each entry starts on."""
         lines = [f"# COSMOS REPL session of {self.started}"]
+        robot = self.program.robot
+        if robot != DEFAULT_ROBOT:  # a file's arm is named as the file named it (relative to its folder)
+            lines.append(f"robot {robot.name}" if robot.source is RobotSource.BUILT_IN else f'robot "{robot.name}"')
         lines += [self.program.settings[k] for k in ("tool", "rates", "gains") if k in self.program.settings]
         lines.append(f"start at {joints_literal(self.arm.start_q_rad)}")
         starts = []
@@ -261,10 +275,10 @@ class ReplSession:
         return self.program.show(name)
 
 
-def _default_start():
-    from cosmos_lang.robot.params import load_arm_params
-
-    return tuple(load_arm_params().configuration("qn"))
+def _default_start(robot: RobotChoice):
+    """Where a session without a file starts: the arm's `qn` (the PUMA's VAL `READY`-like pose), else `qdown`."""
+    params = robot.model()
+    return tuple(params.configuration("qn" if "qn" in params.configurations_rad else "qdown"))
 
 
 def _as_variables(text: str, names: tuple[str, ...]) -> str:

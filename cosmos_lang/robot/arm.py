@@ -74,6 +74,11 @@ class Arm:
         """(4, 4) T_world_tool: the operational point (the tool point unless chosen otherwise)."""
         return self._frame_pose(q, self.frame_ids.tool_point)
 
+    def joint_origins(self, q) -> np.ndarray:
+        """(n, 3) each joint frame's origin, world frame [m]."""
+        pin.forwardKinematics(self.model, self.data, self._q(q))
+        return np.array([self.data.oMi[j].translation for j in range(1, self.model.njoints)])
+
     def _frame_jacobian(self, q, frame_id: int) -> np.ndarray:
         return pin.computeFrameJacobian(
             self.model, self.data, self._q(q), frame_id, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED

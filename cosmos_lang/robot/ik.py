@@ -39,17 +39,19 @@ def _pose_error(model, data, frame, q, target: pin.SE3) -> np.ndarray:
 
 
 def inverse_kinematics(
-    arm: Arm, T_world_tool: np.ndarray, q_seed_rad, *, tolerance: float = 1e-10, max_iterations: int = 200
+    arm: Arm, T_world_tool: np.ndarray, q_seed_rad, *, tolerance: float = 1e-10, max_iterations: int = 200,
+    bounds: tuple[np.ndarray, np.ndarray] | None = None,
 ) -> np.ndarray:
     """Joint angles [rad] near `q_seed_rad` that put the tool point at `T_world_tool` (4, 4).
 
     Damped Newton steps whose damping adapts to progress (Levenberg-Marquardt),
-    capped in size and kept within the joint limits. Raises `CosmosError` if the
-    error does not fall below `tolerance` (norm of [m, rad]) from this seed.
+    capped in size and kept within `bounds` (low, high) [rad] (default: the joint limits). Raises
+    `CosmosError` if the error does not fall below `tolerance` (norm of [m, rad]) from this seed.
     """
     model, data, frame = arm.model, arm.model.createData(), arm.frame_ids.tool_point
     target = pin.SE3(np.asarray(T_world_tool, dtype=float))
-    q = np.clip(np.array(q_seed_rad, dtype=float), arm.q_min, arm.q_max)
+    low, high = (arm.q_min, arm.q_max) if bounds is None else bounds
+    q = np.clip(np.array(q_seed_rad, dtype=float), low, high)
     error = _pose_error(model, data, frame, q, target)
     cost, damping = float(error @ error), 1e-3
     for _ in range(max_iterations):
@@ -60,7 +62,7 @@ def inverse_kinematics(
         norm = np.linalg.norm(step)
         if norm > MAX_STEP_RAD:
             step *= MAX_STEP_RAD / norm
-        q_trial = np.clip(q + step, arm.q_min, arm.q_max)
+        q_trial = np.clip(q + step, low, high)
         error_trial = _pose_error(model, data, frame, q_trial, target)
         cost_trial = float(error_trial @ error_trial)
         if cost_trial < cost:

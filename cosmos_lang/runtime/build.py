@@ -10,11 +10,12 @@ from cosmos_lang.control.avoidance import Avoidance
 from cosmos_lang.control.disturbance_observer import DisturbanceObserver
 from cosmos_lang.control.osc import OperationalSpaceController
 from cosmos_lang.lang.plan import AsBuilt, Plan
+from cosmos_lang.plant.parity import parity_of, require_parity
 from cosmos_lang.plant.plant import Plant
 from cosmos_lang.plant.plant_draw import PlantDraw, realise
 from cosmos_lang.plant.plant_spec import IDEAL, PlantSpec
 from cosmos_lang.plant.scene import FIXTURE_RGBA, Scene, SceneObject
-from cosmos_lang.robot.params import ArmParams, load_arm_params
+from cosmos_lang.robot.params import ArmParams
 from cosmos_lang.robot.arm import Arm
 from cosmos_lang.robot.tools import sized_tool
 from cosmos_lang.runtime.identification import Identification, identified
@@ -42,18 +43,22 @@ class Setup:
 
 def build(plan: Plan, params: ArmParams | None = None, plant_spec: PlantSpec = IDEAL, seed: int = 0,
           as_built: AsBuilt | None = None) -> Setup:
-    """The simulated PUMA with the program's tool, obstacles (repulsive) and fixtures (touchable), at its start.
+    """The simulated arm with the program's tool, obstacles (repulsive) and fixtures (touchable), at its start.
 
     `as_built`: the cell where it is not as the program declares it (a sweep's trial of a program with
     tolerances, lang/tolerances.py): still objects placed elsewhere, fixtures of another friction. The
     simulation is built so; the controller's avoidance keeps the declared poses (what the program knows).
 
-    The controller's model is `params` (default: the parameter file), or, with the plan's controller
+    The controller's model is `params` (default: the plan's robot's model, robot/choice.py; the plant
+    is then its other reading, which must agree with it, plant/parity.py), or, with the plan's controller
     `identify_model`, `params` with the friction and weight a calibration measured on the arm
     (runtime/identification.py); the simulated arm is `plant_spec`'s plant drawn from `seed`
     (default: the ideal plant, the model itself).
     """
-    params = params if params is not None else load_arm_params()
+    if params is not None:
+        plant_params = params
+    else:
+        params, plant_params = plan.robot.models()
     tool = sized_tool(params, plan.tool.name, **dict(plan.tool.options))
     as_built = as_built if as_built is not None else AsBuilt()
     poses, friction = as_built.poses, as_built.friction
@@ -63,7 +68,9 @@ def build(plan: Plan, params: ArmParams | None = None, plant_spec: PlantSpec = I
     unknown = (set(poses) - {o.name for o in objects if not o.moving}) | (set(friction) - {f.name for f in plan.fixtures})
     if unknown:
         raise ValueError(f"no still object or fixture named {', '.join(sorted(unknown))} to build")
-    scene, draw = realise(Scene(params=params, tool=tool, objects=objects), plant_spec, seed)
+    if plant_params is not params:  # two readings of one description (robot/choice.py): refused unless they agree
+        require_parity(parity_of(Scene(params=plant_params, tool=tool), Arm(tool, params)))
+    scene, draw = realise(Scene(params=plant_params, tool=tool, objects=objects), plant_spec, seed)
     plant = Plant(scene)
     plant.reset(q=np.array(plan.start_q_rad))
     move_obstacles(plant, plan.obstacles, 0.0)  # where the moving ones are at the start

@@ -19,6 +19,7 @@ from cosmos_lang.plant.plant import Plant
 from cosmos_lang.plant.plant_draw import realise
 from cosmos_lang.plant.plant_spec import PlantSpec
 from cosmos_lang.plant.scene import Scene
+from cosmos_lang.errors import ModelError
 from cosmos_lang.robot.identified import (JointFriction, fit_friction, fit_gravity, gravity_parameters, gravity_regressor,
                                           identified_params)
 from cosmos_lang.robot.params import ArmParams, Tool
@@ -185,6 +186,9 @@ _IDENTIFIED: dict[tuple, Identification] = {}  # one calibration per arm, tool a
 
 def identified(params: ArmParams, tool: Tool, spec: PlantSpec, seed: int) -> Identification:
     """`identify`, once per (model, tool, plant, seed) in a process: the same arm is calibrated once."""
+    if params.dof != len(POSES_DEG[0]):
+        raise ModelError(f"the calibration's poses are the PUMA's: {params.name} ({params.dof} joints) has none yet",
+                         hint="run it without identify_model (the controller then uses the arm's parameter file)")
     key = (repr(params), repr(tool), repr(spec), int(seed))
     if key not in _IDENTIFIED:
         _IDENTIFIED[key] = identify(params, tool, spec, seed)

@@ -45,7 +45,7 @@ from cosmos_lang.robot.kinematic_tree import (
     joint_placements,
 )
 from cosmos_lang.resources import sim_file
-from cosmos_lang.robot.params import ArmParams, Tool, load_arm_params
+from cosmos_lang.robot.params import ArmParams, Tool
 from cosmos_lang.robot.tools import sized_tool
 from cosmos_lang.setpoints.obstacles import Obstacle, Waypoints
 
@@ -217,7 +217,7 @@ def floor_view(params: ArmParams, tool: Tool, world_file: str | Path | None = No
 
 def scene_view(plan: Plan, params: ArmParams | None = None) -> SceneView:
     """The scene of `plan` (for a recording's, `Plan.from_dict(recording.meta["plan"])`)."""
-    params = params if params is not None else load_arm_params()
+    params = params if params is not None else plan.robot.models()[1]  # the simulated arm, as it was drawn
     tool = sized_tool(params, plan.tool.name, **dict(plan.tool.options))
     items = arm_items(params, tool)
     obstacles = []

@@ -171,3 +171,31 @@ def test_a_bug_that_ended_an_input_keeps_its_traceback_in_the_sessions_recording
     assert session.execute("wait 10 ms").result.ok
     meta = session.recording().meta
     assert meta["traceback"] == outcome.result.traceback and "KeyError: 'arm'" in meta["traceback"]
+
+
+def test_a_session_on_the_panda_runs_saves_and_refuses_another_arms_statement(tmp_path):
+    from cosmos_lang.errors import CosmosError
+    from cosmos_lang.robot.choice import built_in
+
+    session = ReplSession(robot=built_in("panda"))
+    assert len(session.arm.q_rad) == 7  # at its qdown (it has no qn)
+    outcome = session.execute("move by trans(0 mm, 0 mm, 20 mm) in world speed 100 mm/s")
+    assert outcome.result.ok and outcome.result.segments[0].outcome == SegmentOutcome.REACHED
+    with pytest.raises(CompileError, match="the session's arm is panda \\(built-in\\)"):
+        session.execute("robot puma560")
+    plan = compile_file(session.save(tmp_path / "saved.cos"))  # the saved program names its arm
+    assert plan.robot == built_in("panda") and len(plan.segments()) == 1
+    (tmp_path / "puma.cos").write_text("tool peg\n")
+    with pytest.raises(CosmosError, match="is a program for puma560 \\(built-in\\); this session's arm is panda"):
+        session.load(tmp_path / "puma.cos")
+
+
+def test_a_file_for_the_panda_gives_the_session_its_arm(tmp_path):
+    from cosmos_lang.errors import CosmosError
+    from cosmos_lang.robot.choice import built_in
+
+    path = tmp_path / "p.cos"
+    path.write_text("robot panda\ntool peg\n")
+    assert ReplSession(path).program.robot == built_in("panda")
+    with pytest.raises(CosmosError, match="is a program for panda \\(built-in\\), not puma560"):
+        ReplSession(path, robot=built_in("puma560"))

@@ -40,6 +40,12 @@ class ToAst(Transformer):
         return tuple(items)
 
     # ------------------------------------------------------------ setup
+    def robot_decl(self, meta, items):
+        token = items[0]
+        if token.type == "STRING":
+            return ast.RobotDecl(None, str(token)[1:-1], self._span(meta))
+        return ast.RobotDecl(str(token), None, self._span(meta))
+
     def tool_decl(self, meta, items):
         options = items[1] if len(items) > 1 else ()
         return ast.ToolDecl(str(items[0]), options, self._span(meta))
