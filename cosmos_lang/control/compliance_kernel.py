@@ -64,7 +64,7 @@ from cosmos_lang.control.kernel_layout import (
 INTEGRATION_BAND = 0.3  # integrate within 30 % of the desired force (+ 1 N)...
 HELD_SHORT_S = 0.2  # [s] ...or at any error once in contact for this long (stiction may hold the force short)
 FREE_BELOW_N = 1.0  # [N, N m] force axes sensing less than this are out of contact (fully so below it)
-FREE_AFTER_S = 0.1  # [s] ...for this long (fully free after it)
+FREE_AFTER_S = 0.02  # [s] ...for this long (fully free after it); the trade is in docs/controller.md
 
 # The scratch of each function below (the servo nests them in its own, by size).
 SENSE = Layout("sense_wrench scratch")
