@@ -61,6 +61,14 @@ class AvoidanceTerms:
     clearance_m: np.ndarray  # (n obstacles,) smallest link distance (inf: beyond the broad phase)
 
 
+def null_space_torque(terms_packed: np.ndarray, T_NTA: int, T_AINV: int, n: int, torque: np.ndarray, out: np.ndarray) -> None:
+    """out += N^T torque = (N^T A) (A^-1 torque), from the parameter level's terms (control/kernel_layout.py):
+    a torque the task does not feel (the dynamically consistent null space, Khatib 1987 section 7)."""
+    NTA = terms_packed[T_NTA : T_NTA + n * n].reshape(n, n)
+    A_inv = terms_packed[T_AINV : T_AINV + n * n].reshape(n, n)
+    out += NTA @ (A_inv @ torque)
+
+
 class Avoidance:
     """FIRAS potentials of `obstacles` on every link of `arm`, and the joint-limit potential."""
 
@@ -87,6 +95,9 @@ class Avoidance:
         self.limit_rho0 = zone
         self.limit_eta = np.array([eta_for(config.joint_limit_torque_fraction * t, zone / 5.0, zone) for t in arm.torque_limit])
         self.enabled_limits = config.joint_limit_avoidance
+        spare_joints = arm.dof > 6
+        self.links_in_null_space = (spare_joints if config.null_space_link_avoidance is None
+                                    else bool(config.null_space_link_avoidance))
 
     def primitives_at(self, t_s: float, pose_of: PoseSource | None = None) -> tuple[np.ndarray, np.ndarray]:
         """(primitive rows, obstacle rows) at time `t_s`: every primitive posed in the world.
@@ -116,10 +127,24 @@ class Avoidance:
         count = A.firas_pairs(q, self.placements, self.capsules, prims, obst, self.margin_m, pairs, clearance)
         return AvoidanceTerms(q, t_s, pairs, int(count), clearance)
 
-    def torque(self, q_rad: np.ndarray, t_s: float, terms: AvoidanceTerms | None, out: np.ndarray) -> None:
-        """The servo level: out = FIRAS torques at the fresh q plus the joint-limit torques [N m]."""
+    def torque(self, q_rad: np.ndarray, t_s: float, terms: AvoidanceTerms | None, out: np.ndarray,
+               null_out: np.ndarray | None = None) -> None:
+        """The servo level: out = FIRAS torques at the fresh q plus the joint-limit torques [N m].
+
+        With `links_in_null_space`, `null_out` gets the repulsion of the links before the last (the
+        servo loop passes it through the null space, `null_space_torque`) and `out` the rest.
+        """
         out[:] = 0.0
+        if null_out is not None:
+            null_out[:] = 0.0
         if terms is not None and terms.count:
-            A.firas_torque(q_rad, terms.q_rad, t_s - terms.time_s, terms.pairs, terms.count, out)
+            dt = t_s - terms.time_s
+            if null_out is not None and self.links_in_null_space:
+                # the pairs come link by link (firas_pairs): those of the links before the last first
+                split = int(np.count_nonzero(terms.pairs[: terms.count, A.PA_LINK] < self.arm.dof - 1))
+                A.firas_torque(q_rad, terms.q_rad, dt, terms.pairs[:split], split, null_out)
+                A.firas_torque(q_rad, terms.q_rad, dt, terms.pairs[split:], terms.count - split, out)
+            else:
+                A.firas_torque(q_rad, terms.q_rad, dt, terms.pairs, terms.count, out)
         if self.enabled_limits:
             A.joint_limit_torque(q_rad, self.q_min, self.q_max, self.limit_rho0, self.limit_eta, out)

@@ -39,6 +39,7 @@ from cosmos_lang.control.kernel_layout import (
     C_TSW,
     C_VLIM,
     P_DT,
+    P_FREE_AFTER,
     P_GRAVITY,
     P_PTF,
     P_RTF,
@@ -64,7 +65,7 @@ from cosmos_lang.control.kernel_layout import (
 INTEGRATION_BAND = 0.3  # integrate within 30 % of the desired force (+ 1 N)...
 HELD_SHORT_S = 0.2  # [s] ...or at any error once in contact for this long (stiction may hold the force short)
 FREE_BELOW_N = 1.0  # [N, N m] force axes sensing less than this are out of contact (fully so below it)
-FREE_AFTER_S = 0.02  # [s] ...for this long (fully free after it); the trade is in docs/controller.md
+FREE_AFTER_S = 0.1  # [s] ...for this long (fully free after it): the default on an arm of up to 6 joints (ControllerConfig)
 
 # The scratch of each function below (the servo nests them in its own, by size).
 SENSE = Layout("sense_wrench scratch")
@@ -243,7 +244,7 @@ def force_axes_decoupling(tool_wrench_world, F_force_frame, weights, Rc, state, 
     Lambda^-1 n is how the arm moves when nothing holds it: it holds only out of contact. In
     contact the surface takes n, and C would push the position axes against it. So C is
     weighted by how free the force axes are: free when they have sensed less than FREE_BELOW_N
-    (none from twice that on) for FREE_AFTER_S (a tool resting on a surface senses nothing
+    (none from twice that on) for params[P_FREE_AFTER] (a tool resting on a surface senses nothing
     yet either; within that time its contact force has built up). Friction compensation is
     told the same motion (n + C), once the axes are wholly free: a joint the force axis drags
     is unstuck in free space, while no Coulomb push kicks a contact.
@@ -268,7 +269,8 @@ def force_axes_decoupling(tool_wrench_world, F_force_frame, weights, Rc, state, 
     sensed = np.sqrt(sensed_sq)
     free_for_s = state[S_FREE]  # how long the axes had been free before this tick
     state[S_FREE] = free_for_s + params[P_DT] if (force_axes and sensed < FREE_BELOW_N) else 0.0
-    free = min(1.0, max(0.0, 2.0 - sensed / FREE_BELOW_N), free_for_s / FREE_AFTER_S)
+    free_after_s = params[P_FREE_AFTER]
+    free = min(1.0, max(0.0, 2.0 - sensed / FREE_BELOW_N), free_for_s / free_after_s)
     if free <= 0.0:
         return
     for b in range(0, 6, 3):
@@ -331,8 +333,8 @@ def force_axes_decoupling(tool_wrench_world, F_force_frame, weights, Rc, state, 
         for i in range(3):
             c_w[b + i] = Rc[i, 0] * c_f[b] + Rc[i, 1] * c_f[b + 1] + Rc[i, 2] * c_f[b + 2]
     # Coulomb compensation takes any push as a direction: it is told n only once the axes are wholly
-    # free, fading in over a further FREE_AFTER_S (a step would be a torque step)
-    whole = min(1.0, max(0.0, free_for_s / FREE_AFTER_S - 1.0))
+    # free, fading in over a further free_after_s (a step would be a torque step)
+    whole = min(1.0, max(0.0, free_for_s / free_after_s - 1.0))
     for r in range(6):
         out[r] += c_w[r]
         expected[r] += whole * (n_w[r] + c_w[r])

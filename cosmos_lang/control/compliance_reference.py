@@ -18,7 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from cosmos_lang.control.compliance_kernel import FREE_AFTER_S, FREE_BELOW_N, HELD_SHORT_S, INTEGRATION_BAND
+from cosmos_lang.control.compliance_kernel import FREE_BELOW_N, HELD_SHORT_S, INTEGRATION_BAND
 
 
 def six(Rc: np.ndarray) -> np.ndarray:
@@ -132,12 +132,13 @@ def external_force_decoupling(wrench_world, w, Rc, stiffness, Lambda, enabled: b
     return C, expected
 
 
-def force_axes_decoupling(wrench_world, Fa, w, Rc, free_for_s: float, dt: float, J, A_inv, task_dim: int, enabled: bool):
+def force_axes_decoupling(wrench_world, Fa, w, Rc, free_for_s: float, dt: float, J, A_inv, task_dim: int, enabled: bool,
+                          free_after_s: float):
     """(C, the motion to expect, new time free [s]), world axes: keep the force axes' net wrench off the position axes.
 
     n = (I - W) F_ext + Fa moves the end effector by Lambda^-1 n. C = W c on the position axes,
     with W Lambda^-1 (n + C) = 0 (frame axes): (W Lambda^-1 W + I - W) c = -W Lambda^-1 n.
-    Only out of contact (sensed < FREE_BELOW_N for FREE_AFTER_S), and the pose task only.
+    Only out of contact (sensed < FREE_BELOW_N for `free_after_s`), and the pose task only.
     """
     zero = np.zeros(6)
     if task_dim != 6 or not enabled:
@@ -148,7 +149,7 @@ def force_axes_decoupling(wrench_world, Fa, w, Rc, free_for_s: float, dt: float,
     sensed = np.linalg.norm(reaction)
     force_axes = bool(np.any(w < 1.0))
     free_after = free_for_s + dt if (force_axes and sensed < FREE_BELOW_N) else 0.0
-    free = min(1.0, max(0.0, 2.0 - sensed / FREE_BELOW_N), free_for_s / FREE_AFTER_S)
+    free = min(1.0, max(0.0, 2.0 - sensed / FREE_BELOW_N), free_for_s / free_after_s)
     if free <= 0.0:
         return zero, zero, free_after
     Lambda_inv = R.T @ (J @ A_inv @ J.T) @ R  # frame axes
@@ -158,5 +159,5 @@ def force_axes_decoupling(wrench_world, Fa, w, Rc, free_for_s: float, dt: float,
     except np.linalg.LinAlgError:  # an axis without inertia (J singular): leave the coupling, as the kernel does
         return zero, zero, free_after
     C = R @ (free * w * c)
-    whole = min(1.0, max(0.0, free_for_s / FREE_AFTER_S - 1.0))  # friction compensation is told n + C once wholly free
+    whole = min(1.0, max(0.0, free_for_s / free_after_s - 1.0))  # friction compensation is told n + C once wholly free
     return C, whole * (R @ n + C), free_after

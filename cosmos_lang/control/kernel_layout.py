@@ -93,6 +93,7 @@ def _params(n: int) -> Layout:
         ("velocity_limit_alpha",),  # the low-pass the velocity limits watch through (1: none)
         ("null_space_limits",), ("null_space_limit_rho0",), ("null_space_limit_eta",),  # the null space's joint limits
         ("null_space_limit_max",),  # [rad/s^2] ... and the most they pull with (at a limit the potential is unbounded)
+        ("force_free_after",),  # [s] force axes sensing nothing this long are out of contact (ControllerConfig)
         ("q_posture", n), ("viscous", n), ("coulomb", n),
         ("coulomb_slew", n),  # [N m per tick]
         ("torque_limit", n), ("q_min", n), ("q_max", n),
@@ -135,8 +136,9 @@ T_BASIS, T_PC, T_RC, T_LAM, T_J = (_ONE["T"][b].offset for b in ("axis_basis", "
                                   "joint_rate_limit", "joint_rate_damping", "friction_compensation", "task", "dt",
                                   "tool_mass", "tool_com_flange", "R_tool_flange", "p_tool_flange", "gravity",
                                   "velocity_limit_gain", "external_force_decoupling", "velocity_limit_alpha", "q_posture"))
-P_NSL, P_NSL_RHO0, P_NSL_ETA, P_NSL_MAX = (
-    _ONE["P"][b].offset for b in ("null_space_limits", "null_space_limit_rho0", "null_space_limit_eta", "null_space_limit_max"))
+P_NSL, P_NSL_RHO0, P_NSL_ETA, P_NSL_MAX, P_FREE_AFTER = (
+    _ONE["P"][b].offset for b in ("null_space_limits", "null_space_limit_rho0", "null_space_limit_eta", "null_space_limit_max",
+                                  "force_free_after"))
 S_SEL, S_INT, S_OFF, S_BIAS, S_FD, S_FREE, S_CONTACT, S_VLIM, S_TC = (
     _ONE["S"][b].offset for b in ("selection_blend", "force_integral", "setpoint_offset", "sensor_bias", "wrench_d_in_effect",
                                   "free_for_s", "in_contact_for_s", "limit_velocity", "coulomb_in_effect"))

@@ -30,6 +30,7 @@ from typing import NamedTuple
 import numpy as np
 
 from cosmos_lang.control import kernel_layout as K
+from cosmos_lang.control.compliance_kernel import FREE_AFTER_S
 from cosmos_lang.control.model_terms import TASK_CODES, ModelTerms, ParameterEvaluator
 from cosmos_lang.control.servo_kernel import servo_kernel_for, work_size
 from cosmos_lang.robot.arm import Arm
@@ -90,6 +91,14 @@ TASK_DIM_FULL = 6  # the pose task's rows
 # potential grows as 1/rho^5 and, at a limit (an arm started there, or pushed onto it), would command
 # joint accelerations of 1e11 rad/s^2 (measured on the Panda started at joint 4's limit).
 NULL_SPACE_LIMIT_CAP = 5.0
+FORCE_FREE_AFTER_S = {False: FREE_AFTER_S, True: 0.02}  # [s] by whether the arm has joints to spare (ControllerConfig)
+
+
+def force_free_after_s(cfg: ControllerConfig, n_joints: int) -> float:
+    """How long force axes must sense nothing to count as out of contact (`ControllerConfig.force_free_after_s`)."""
+    if cfg.force_free_after_s is not None:
+        return float(cfg.force_free_after_s)
+    return FORCE_FREE_AFTER_S[n_joints > TASK_DIM_FULL]
 
 
 class OperationalSpaceController:
@@ -133,6 +142,7 @@ class OperationalSpaceController:
         p[K.P_FRICTION] = 1.0 if cfg.friction_compensation else 0.0
         p[K.P_TASK] = TASK_CODES[cfg.task]
         p[K.P_DT] = 1.0 / cfg.servo_rate_hz
+        p[K.P_FREE_AFTER] = force_free_after_s(cfg, n)
         # the tool, for weight compensation of the wrist sensor (which sits at the flange)
         mass, com_flange, _ = arm.tool.mass_properties()
         T_tool_flange = np.linalg.inv(np.linalg.inv(arm.flange_pose(np.zeros(n))) @ arm.tool_pose(np.zeros(n)))

@@ -167,7 +167,7 @@ def servo_tick(q, qd, wrench_raw, row, compliance, state, obstacle_torque, terms
     enabled = P["external_force_decoupling"] != 0.0 and C["decouple_external"] != 0.0
     C_ext, expected = external_force_decoupling(wrench_world, w, Rc, C["kp"], T.Lambda, enabled)
     C_axes, expected_axes, free_for_s = force_axes_decoupling(
-        wrench_world, Fa, w, Rc, S["free_for_s"], P["dt"], T.J, T.A_inv, m, enabled
+        wrench_world, Fa, w, Rc, S["free_for_s"], P["dt"], T.J, T.A_inv, m, enabled, P["force_free_after"]
     )
     expected = expected + expected_axes
     F_task = to_task(task, T.basis, R6 @ F_star)

@@ -14,7 +14,7 @@ from typing import Callable, Sequence
 
 import numpy as np
 
-from cosmos_lang.control.avoidance import Avoidance
+from cosmos_lang.control.avoidance import Avoidance, null_space_torque
 from cosmos_lang.control import kernel_layout as K
 from cosmos_lang.control.disturbance_observer import DisturbanceObserver
 from cosmos_lang.control.osc import OperationalSpaceController
@@ -84,6 +84,8 @@ class ServoLoop:
         self._torque_limit = params[L.P_TAULIM : L.P_TAULIM + n].copy()
         self._pose_of = self.interface.obstacle_pose if self.interface.tracked else None  # None: the scripted trajectories
         self.obstacle_torque = np.zeros(n)
+        # the links' repulsion, routed through the null space (ControllerConfig.null_space_link_avoidance)
+        self._link_torque = np.zeros(n) if avoidance is not None and avoidance.links_in_null_space else None
         self.clearance_m = np.full(len(avoidance.obstacles) if avoidance is not None else 0, np.inf)
         self.terms = None  # the parameter level's latest evaluation
         self._avoid_terms = None
@@ -114,7 +116,10 @@ class ServoLoop:
             while self._next_parameters_s <= t_s + 1e-9:
                 self._next_parameters_s += self.parameter_period_s
         if self.avoidance is not None:
-            self.avoidance.torque(q, t_s, self._avoid_terms, self.obstacle_torque)
+            self.avoidance.torque(q, t_s, self._avoid_terms, self.obstacle_torque, self._link_torque)
+            if self._link_torque is not None:
+                L = self._layout
+                null_space_torque(self.terms.packed, L.T_NTA, L.T_AINV, self._n, self._link_torque, self.obstacle_torque)
         observer = self.observer
         if observer is not None:
             observer.update(q)

@@ -122,6 +122,16 @@ class ControllerConfig:
     null_space_joint_limits: bool | None = None
     null_space_limit_zone_rad: float = 0.35  # [rad] rho0 of the null-space potential
     null_space_limit_accel_rad_s2: float = 200.0  # [rad/s^2] its pull at a fifth of the zone
+    # On such an arm an obstacle's repulsion of the links before the last (the elbow, the forearm)
+    # acts in the task's null space, N^T J_p^T F_p: the arm's self-motion takes the link away and
+    # the tool keeps to its path; the last link and the tool are repelled as the paper has it,
+    # through the task (section 10). None = on for arms of more than 6 joints, True or False.
+    null_space_link_avoidance: bool | None = None
+    # A force axis out of contact pulls the position axes along through Lambda^-1; the term that
+    # cancels it comes in once the force axes have sensed nothing for this long [s] (a tool resting
+    # on a surface senses nothing either, docs/controller.md). None = 0.1 s on an arm of up to 6
+    # joints (the PUMA), 0.02 s on one of more (the Panda's light links couple more).
+    force_free_after_s: float | None = None
     joint_velocity_damping_1_s: float = 50.0
 
     def __post_init__(self) -> None:
@@ -131,6 +141,8 @@ class ControllerConfig:
             raise ValueError("the parameter-evaluation rate cannot exceed the servo rate")
         if self.velocity_limit_filter_hz is not None and not self.velocity_limit_filter_hz > 0:
             raise ValueError("the velocity limits' filter needs a cutoff > 0 Hz (None: unfiltered)")
+        if self.force_free_after_s is not None and not self.force_free_after_s > 0:
+            raise ValueError("force_free_after_s must be > 0 s (None: the arm's default)")
         if self.coulomb_slew_1_s is not None and not self.coulomb_slew_1_s > 0:
             raise ValueError("the Coulomb term's slew must be > 0 (None: not limited)")
         if not 0 < self.singular_low_1_kg < self.singular_high_1_kg:

@@ -83,7 +83,8 @@ def test_force_axes_decoupling_agrees_with_the_reference(task, kinds, enabled, f
     out, expected, scratch = out0.copy(), expected0.copy(), np.full(CK.force_axes_scratch_size(ctl.arm.dof), np.nan)
     CK.force_axes_decoupling(wrench, Fa, w, Rc, state, ctl.kernel_params, terms.packed, DIMS[task], enabled, out, expected, scratch,
                              ctl.arm.dof, ctl.layout.T_AINV)
-    C, motion, free_after = ref.force_axes_decoupling(wrench, Fa, w, Rc, free_for_s, DT, T.J, T.A_inv, DIMS[task], enabled)
+    C, motion, free_after = ref.force_axes_decoupling(wrench, Fa, w, Rc, free_for_s, DT, T.J, T.A_inv, DIMS[task], enabled,
+                                                      ctl.kernel_params[K.P_FREE_AFTER])
     close(out - out0, C, "C")
     close(expected - expected0, motion, "expected motion")
     assert state[K.S_FREE] == pytest.approx(free_after, abs=1e-15)
@@ -99,7 +100,7 @@ def test_in_free_space_the_position_axes_do_not_move(seed):
     w[rng.choice(6, size=rng.integers(1, 4), replace=False)] = 0.0
     Fa = (1.0 - w) * rng.uniform(-20, 20, 6)
     wrench = np.zeros(6)  # nothing touches the tool
-    C, _, _ = ref.force_axes_decoupling(wrench, Fa, w, Rc, 0.5, DT, T.J, T.A_inv, 6, True)
+    C, _, _ = ref.force_axes_decoupling(wrench, Fa, w, Rc, 0.5, DT, T.J, T.A_inv, 6, True, CK.FREE_AFTER_S)
     R6 = ref.six(Rc)
     acceleration_frame = R6.T @ (T.J @ T.A_inv @ T.J.T) @ (R6 @ Fa + C)
     assert np.abs(C).max() > 1e-3  # it acts

@@ -80,3 +80,58 @@ def test_the_null_space_limits_are_on_for_the_panda_and_off_for_the_puma_by_defa
     assert OperationalSpaceController(PANDA).kernel_params[K.P_NSL] == 1.0
     assert OperationalSpaceController(Puma560("peg")).kernel_params[K.P_NSL] == 0.0
     assert OperationalSpaceController(PANDA, ControllerConfig(null_space_joint_limits=False)).kernel_params[K.P_NSL] == 0.0
+
+
+@pytest.mark.parametrize("q", CONFIGURATIONS)
+def test_a_link_repulsion_through_the_null_space_does_not_move_the_tool(q):
+    """`null_space_torque` (control/avoidance.py): N^T tau, from the parameter level's packed terms. The tool's
+    acceleration is the same with and without it (1e-9), the joints' is not."""
+    from cosmos_lang.control.avoidance import null_space_torque
+
+    controller = OperationalSpaceController(PANDA, ControllerConfig(friction_compensation=False))
+    terms, L = controller.evaluate_parameters(q), controller.layout
+    push = np.random.default_rng(5).normal(size=7) * 5.0  # [N m] a link's repulsion, J_p^T F_p
+    projected = np.zeros(7)
+    null_space_torque(terms.packed, L.T_NTA, L.T_AINV, 7, push, projected)
+    qd = np.zeros(7)
+    gravity = PANDA.gravity(q)
+    np.testing.assert_allclose(forward_dynamics_task_acceleration(PANDA, q, qd, gravity + projected),
+                               forward_dynamics_task_acceleration(PANDA, q, qd, gravity), atol=1e-9)
+    assert np.linalg.norm(pin.aba(PANDA.model, PANDA.model.createData(), q, qd, gravity + projected)) > 1.0
+
+
+def test_the_avoidance_splits_the_links_repulsion_on_the_panda_only():
+    """The post of program 12 beside the Panda's elbow: the elbow's pairs go to the null space, none to the task;
+    the PUMA (no joints to spare) keeps the paper's composition."""
+    from cosmos_lang.control.avoidance import Avoidance
+    from cosmos_lang.geometry.pose import Pose
+    from cosmos_lang.geometry.shapes import Cylinder, PlacedShape
+    from cosmos_lang.robot import Puma560
+    from cosmos_lang.control import avoidance_kernel as A
+    from cosmos_lang.setpoints.obstacles import Obstacle, eta_for
+
+    post = Obstacle("post", (PlacedShape(Cylinder(0.03, 0.2), Pose()),), Pose((0.05, 0.09, 0.8)), rho0_m=0.08,
+                    eta=eta_for(30.0, 0.02, 0.08))
+    q = READY + np.radians([10, 20, 10, 10, 0, 0, 0])
+    avoidance = Avoidance(PANDA, [post])
+    assert avoidance.links_in_null_space
+    terms = avoidance.evaluate(q, 0.0)
+    assert terms.count and np.all(terms.pairs[: terms.count, A.PA_LINK] < 6)  # the upper arm and the elbow
+    task, null = np.zeros(7), np.zeros(7)
+    avoidance.torque(q, 0.0, terms, task, null)
+    whole = np.zeros(7)
+    Avoidance(PANDA, [post], ControllerConfig(null_space_link_avoidance=False)).torque(q, 0.0, terms, whole)
+    assert np.linalg.norm(null) > 0.0 and np.all(task == 0.0)
+    np.testing.assert_allclose(task + null, whole, rtol=1e-12, atol=1e-12)
+    assert not Avoidance(Puma560("peg"), [post]).links_in_null_space
+
+
+def test_the_force_axes_free_gate_is_shorter_on_the_panda():
+    """docs/controller.md, "Force axes out of contact": 0.1 s on the PUMA, 20 ms on an arm with joints to spare."""
+    from cosmos_lang.robot import Puma560
+
+    assert OperationalSpaceController(PANDA).kernel_params[K.P_FREE_AFTER] == 0.02
+    assert OperationalSpaceController(Puma560("peg")).kernel_params[K.P_FREE_AFTER] == 0.1
+    assert OperationalSpaceController(PANDA, ControllerConfig(force_free_after_s=0.05)).kernel_params[K.P_FREE_AFTER] == 0.05
+    with pytest.raises(ValueError, match="force_free_after_s must be > 0"):
+        ControllerConfig(force_free_after_s=0.0)
