@@ -93,13 +93,23 @@ class DisturbanceObserver:
         self.qd = self.qd + dt * (self._accel + self.d + self.l2 * e)
         self.d = np.where(self._holding, self.d, self.d + dt * self.l3 * e)
 
-    def compensation(self, q_rad: np.ndarray) -> np.ndarray:
-        """-A(q) d^, bounded: the torque that cancels what the arm's model misses [N m]."""
+    def compensation(self, q_rad: np.ndarray, null_space: tuple[np.ndarray, np.ndarray] | None = None) -> np.ndarray:
+        """-A(q) d^, bounded: the torque that cancels what the arm's model misses [N m].
+
+        With `null_space` = (N^T A, A^-1) of the controller's task (the parameter level's), only the part
+        the task feels: -(tau - N^T tau) = -J^T Jbar^T tau, tau = A d^ (Khatib 1987, section 7). What
+        acts in the null space (an elbow pushed) is left to its own stiffness: the arm yields there, the
+        tool does not.
+        """
         q = np.asarray(q_rad, dtype=float)
         M = pin.crba(self.model, self.data, q)
         M = np.triu(M) + np.triu(M, 1).T
         self._M_at = (q.copy(), M)  # `sent` at the same angles needs its diagonal
-        return -np.clip(M @ self.d, -self.limit_Nm, self.limit_Nm)
+        cancelled = M @ self.d
+        if null_space is not None:
+            NT_A, A_inv = null_space
+            cancelled = cancelled - NT_A @ (A_inv @ cancelled)
+        return -np.clip(cancelled, -self.limit_Nm, self.limit_Nm)
 
     def sent(self, q_rad: np.ndarray, tau_Nm: np.ndarray, friction_Nm: np.ndarray, wrench_sensor: np.ndarray,
              coulomb_in_effect_Nm: np.ndarray | None = None) -> None:

@@ -97,6 +97,7 @@ def _params(n: int) -> Layout:
         ("q_posture", n), ("viscous", n), ("coulomb", n),
         ("coulomb_slew", n),  # [N m per tick]
         ("torque_limit", n), ("q_min", n), ("q_max", n),
+        ("coulomb_smoothing_joint", n),  # [rad/s] a joint's own v_s (a smooth friction model's), 0: the global one
     ):  # fmt: skip
         params.add(name, *shape)
     return params
@@ -200,6 +201,7 @@ class JointLayout:
     P_TAULIM: int
     P_QMIN: int
     P_QMAX: int
+    P_VSJ: int
     S_TAUPREV: int
     O_RAW: int
     O_Q: int
@@ -224,7 +226,7 @@ class JointLayout:
 # What the kernels' `offsets` array holds, in order; the index constants I_<name> below are generated from it.
 KERNEL_OFFSETS = tuple(f.name for f in fields(JointLayout) if f.name == "n" or (f.name[:2] in ("T_", "P_", "S_", "O_") and not f.name.endswith("SIZE")))
 I_N, I_T_JTL, I_T_Q, I_T_G, I_T_NTA, I_T_AINV, I_T_ADIAG, I_T_QC, I_T_H, I_P_B, I_P_TC, I_P_SLEW, I_P_TAULIM, I_P_QMIN, \
-    I_P_QMAX, I_S_TAUPREV, I_O_RAW, I_O_Q, I_O_QD, I_O_OBST = range(len(KERNEL_OFFSETS))
+    I_P_QMAX, I_P_VSJ, I_S_TAUPREV, I_O_RAW, I_O_Q, I_O_QD, I_O_OBST = range(len(KERNEL_OFFSETS))
 
 
 @lru_cache(maxsize=None)
@@ -236,7 +238,8 @@ def for_joints(n: int) -> JointLayout:
     return JointLayout(
         n, terms, params, state, out,
         *(terms[b].offset for b in ("JT_Lambda", "Q", "g", "NT_A", "A_inv", "A_diag", "q_c", "position_hessian")),
-        *(params[b].offset for b in ("viscous", "coulomb", "coulomb_slew", "torque_limit", "q_min", "q_max")),
+        *(params[b].offset for b in ("viscous", "coulomb", "coulomb_slew", "torque_limit", "q_min", "q_max",
+                                     "coulomb_smoothing_joint")),
         state["tau_before_friction"].offset,
         *(out[b].offset for b in ("tau_unsaturated", "q", "qd", "obstacle_torque")),
     )  # fmt: skip

@@ -127,6 +127,7 @@ class OperationalSpaceController:
             p[K.P_QPOST : K.P_QPOST + n] = null.q_posture_rad
         p[L.P_B : L.P_B + n] = [link.viscous_Nms for link in links]
         p[L.P_TC : L.P_TC + n] = [link.coulomb_Nm for link in links]
+        p[L.P_VSJ : L.P_VSJ + n] = [link.coulomb_smoothing_rad_s or 0.0 for link in links]
         p[K.P_VS], p[K.P_H] = cfg.coulomb_smoothing_rad_s, cfg.coulomb_horizon_s
         slew_1_s = np.inf if cfg.coulomb_slew_1_s is None else cfg.coulomb_slew_1_s
         p[L.P_SLEW : L.P_SLEW + n] = slew_1_s * np.asarray(arm.torque_limit) / cfg.servo_rate_hz

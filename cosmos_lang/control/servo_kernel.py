@@ -213,6 +213,7 @@ def servo_kernel_for(n_joints: int):
     O_RAW, O_Q, O_QD, O_OBST = L.O_RAW, L.O_Q, L.O_QD, L.O_OBST
     T_JTL, T_Q, T_G, T_NTA, T_AINV, T_ADIAG, T_QC, T_H = L.T_JTL, L.T_Q, L.T_G, L.T_NTA, L.T_AINV, L.T_ADIAG, L.T_QC, L.T_H
     P_B, P_TC, P_SLEW, P_TAULIM, P_QMIN, P_QMAX, S_TAUPREV = L.P_B, L.P_TC, L.P_SLEW, L.P_TAULIM, L.P_QMIN, L.P_QMAX, L.S_TAUPREV
+    P_VSJ = L.P_VSJ
     W_TAU_MOTION, W_TAU_APPLIED, W_PRODUCTS, W_EXPECTED, W_QDD_INTENDED, W_ESTIMATE, W_FORCE_AXES = (
         work_blocks[name].offset for name in WORK_JOINT_BLOCKS)
     W_END = work_blocks.size
@@ -356,11 +357,14 @@ def servo_kernel_for(n_joints: int):
             _matvec(terms, T_AINV, n, n, expected, qdd_intended, False)
             vs = params[P_VS]
             for i in range(n):
-                u = qd[i] + params[P_H] * qdd_intended[i]
+                # a smooth friction (a joint with its own v_s) depends on the rate the joint has: no stiction to
+                # break away from, so no look-ahead
+                u = qd[i] + (0.0 if params[P_VSJ + i] > 0.0 else params[P_H]) * qdd_intended[i]
                 # The term moves towards Tc tanh(u / v_s) by at most the slew per tick, or by as much as
                 # the rest of the command moved in this tick: a smooth command stays smooth, and a
                 # command that steps anyway (a setpoint step) is not held back by stiction.
-                target = params[P_TC + i] * math.tanh(u / vs)
+                # a joint's own smoothing (a smooth friction model's width) if it has one, else the global v_s
+                target = params[P_TC + i] * math.tanh(u / max(vs, params[P_VSJ + i]))
                 change = target - state[S_TC + i]
                 slew = max(params[P_SLEW + i], abs(tau_raw[i] - state[S_TAUPREV + i]))
                 state[S_TAUPREV + i] = tau_raw[i]

@@ -182,9 +182,10 @@ def servo_tick(q, qd, wrench_raw, row, compliance, state, obstacle_torque, terms
     tau = T.Q @ np.kron(qd, qd) + tau_motion + task_JT(task, T.J, T.basis, Fa_task) + obstacle_torque + T.g
     if P["friction_compensation"] != 0.0:  # viscous + Coulomb along the motion expected a horizon ahead
         qdd_expected = T.A_inv @ (tau_motion + obstacle_torque + T.J.T @ expected)
-        u = qd + P["coulomb_horizon"] * qdd_expected
+        smooth = P["coulomb_smoothing_joint"] > 0.0  # a smooth friction: at the rate the joint has, no look-ahead
+        u = qd + np.where(smooth, 0.0, P["coulomb_horizon"]) * qdd_expected
         # slew-limited, or as fast as the rest of the command moves (kernel's comment)
-        target = P["coulomb"] * np.tanh(u / P["coulomb_smoothing"])
+        target = P["coulomb"] * np.tanh(u / np.maximum(P["coulomb_smoothing"], P["coulomb_smoothing_joint"]))
         change = target - S["coulomb_in_effect"]
         slew = np.maximum(P["coulomb_slew"], np.abs(tau - S["tau_before_friction"]))
         coulomb = np.where(np.abs(change) > slew, S["coulomb_in_effect"] + np.sign(change) * slew, target)

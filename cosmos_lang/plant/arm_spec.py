@@ -68,7 +68,8 @@ def add_arm(spec: mujoco.MjSpec, params: ArmParams, tool: Tool, *, friction: boo
             range=[link.q_min_rad, link.q_max_rad],
             armature=link.armature_kgm2,
             damping=link.viscous_Nms if friction else 0.0,
-            frictionloss=link.coulomb_Nm if friction else 0.0,
+            # a smooth Coulomb friction is no MuJoCo friction loss: the plant applies it (plant.py)
+            frictionloss=link.coulomb_Nm if friction and link.coulomb_smoothing_rad_s is None else 0.0,
         )
         for k, placed in enumerate(link.shapes):
             add_geom(spec, body, f"{link.name}_{k}", placed, distal_in_body(link, placed.pose), arm=True)

@@ -22,6 +22,17 @@ _BAD_QVEL = int(mujoco.mjtWarning.mjWARN_BADQVEL)
 _BAD_QACC = int(mujoco.mjtWarning.mjWARN_BADQACC)
 
 
+def _smooth_friction(scene: Scene) -> tuple[np.ndarray, np.ndarray] | None:
+    """(Tc, v_s) per joint for an arm with a smooth Coulomb friction Tc tanh(qd / v_s) on some joints (Tc 0 on the
+    others, whose friction MuJoCo's frictionloss models); None when no joint has one or friction is off."""
+    links = scene.params.links
+    if not scene.friction or all(link.coulomb_smoothing_rad_s is None for link in links):
+        return None
+    Tc = np.array([link.coulomb_Nm if link.coulomb_smoothing_rad_s is not None else 0.0 for link in links])
+    v_s = np.array([link.coulomb_smoothing_rad_s or 1.0 for link in links])
+    return Tc, v_s
+
+
 class Plant:
     """A MuJoCo simulation of `scene` (default: the bare arm, friction on, 1 ms step)."""
 
@@ -41,6 +52,7 @@ class Plant:
         # Views of the arm's part of the state and controls: the per-tick accessors stay cheap.
         self._qpos, self._qvel = self._data.qpos[: self.dof], self._data.qvel[: self.dof]
         self._ctrl = self._data.ctrl[: self.dof]
+        self._smooth_friction = _smooth_friction(self.scene)  # (Tc, v_s) [N m, rad/s] of the joints that have one
         self.reset()
 
     def _id(self, kind: mujoco.mjtObj, name: str) -> int:
@@ -108,7 +120,13 @@ class Plant:
         except (ValueError, TypeError):
             raise SimulationError(f"torque command must be {self.dof} finite numbers, got {tau!r}") from None
         t0 = data.time
-        if n_steps == 1:
+        if self._smooth_friction is not None:
+            Tc, v_s = self._smooth_friction
+            applied = data.qfrc_applied[: self.dof]
+            for _ in range(n_steps):  # tau_f(qd) at each step's start (explicit: |dtau/dqd| dt << A_jj)
+                applied[:] = -Tc * np.tanh(self._qvel / v_s)
+                mujoco.mj_step(self.model, data)
+        elif n_steps == 1:
             mujoco.mj_step(self.model, data)
         else:
             mujoco.mj_step(self.model, data, n_steps)

@@ -27,10 +27,16 @@ INTEGRATORS = ("Euler", "RK4", "implicit", "implicitfast")
 
 
 class DHConvention(StrEnum):
-    """Where a DH row puts frame {i}, the frame a link's data is given in."""
+    """Where a DH row puts frame {i}, the frame a link's data is given in; or no DH row at all (PLACEMENTS)."""
 
     STANDARD = "standard"  # A_i = Rz(q_i) Tz(d_i) Tx(a_i) Rx(alpha_i): {i} at the distal end of link i (the PUMA's)
     MODIFIED = "modified"  # Craig: A_i = Rx(alpha_{i-1}) Tx(a_{i-1}) Rz(q_i) Tz(d_i): {i} on joint i (Franka's)
+    # No DH: `Link.placement` puts joint i's frame (z = its axis) in frame {i-1}; {i} is the joint frame turned
+    # by q_i, as in the modified convention. For arms read from URDF / MJCF (robot/description.py), not TOML.
+    PLACEMENTS = "placements"
+
+
+PARAMETER_FILE_CONVENTIONS = (DHConvention.STANDARD, DHConvention.MODIFIED)  # what `dh_convention` may say
 
 
 @dataclass(frozen=True)
@@ -39,6 +45,11 @@ class Link:
 
     With joint-side friction and armature given (the motor side unknown, as for the Panda), the
     motor values are those at the joint and `gear_ratio` is 1.
+
+    With `convention` PLACEMENTS the DH row is unused (zeros) and `placement` is joint i's frame at
+    q_i = 0 in frame {i-1} (the previous link's body frame; the world for link 1), its z axis the
+    joint's axis; frame {i} is then the link's body, and its data is given there. Exactly the
+    PLACEMENTS links have a placement.
     """
 
     name: str
@@ -58,6 +69,14 @@ class Link:
     shapes: tuple[PlacedShape, ...]  # collision shapes in frame {i}
     convention: DHConvention = DHConvention.STANDARD
     rate_limit_rad_s: float | None = None  # the joint's published velocity limit, if known
+    placement: Pose | None = None  # T_previous_joint, with convention PLACEMENTS only (see above)
+    # None: dry friction (Coulomb with stiction: MuJoCo's frictionloss, the PUMA's); a rate [rad/s]: a
+    # smooth one, coulomb_Nm tanh(qd / this), as an identified sigmoid model has it (the Panda's, Gaz et al.)
+    coulomb_smoothing_rad_s: float | None = None
+
+    def __post_init__(self) -> None:
+        if (self.placement is not None) != (self.convention is DHConvention.PLACEMENTS):
+            raise ValueError(f"link {self.name!r}: a placement goes with, and only with, the PLACEMENTS convention")
 
     @property
     def X_distal(self) -> np.ndarray:
@@ -66,14 +85,18 @@ class Link:
 
     @property
     def X_body_frame(self) -> np.ndarray:
-        """(4, 4) DH frame {i}, where the link's data is given, in the link's body (its joint frame turned by q_i)."""
+        """(4, 4) frame {i}, where the link's data is given, in the link's body (its joint frame turned by q_i):
+        X_distal (standard), the identity (modified, placements)."""
         return self.X_distal if self.convention is DHConvention.STANDARD else np.eye(4)
 
     @property
     def X_previous_frame_joint(self) -> np.ndarray:
-        """(4, 4) joint i's frame at q_i = 0 in DH frame {i-1}: the same frame (standard), or Rx Tx Tz (modified)."""
+        """(4, 4) joint i's frame at q_i = 0 in frame {i-1}: the same frame (standard), Rx Tx Tz (modified),
+        or the link's `placement`."""
         if self.convention is DHConvention.STANDARD:
             return np.eye(4)
+        if self.placement is not None:
+            return self.placement.matrix()
         return modified_dh_fixed(self.d_m, self.a_m, self.alpha_rad)
 
     @property
@@ -197,7 +220,7 @@ def _parse(top: Table) -> ArmParams:
     if integrator not in INTEGRATORS:
         raise plant.error(f"unknown integrator {integrator!r}", "integrator", hint=f"use one of {', '.join(INTEGRATORS)}")
     convention_name = top.string("dh_convention", DHConvention.STANDARD.value)
-    if convention_name not in {c.value for c in DHConvention}:
+    if convention_name not in PARAMETER_FILE_CONVENTIONS:
         raise top.error(f"unknown DH convention {convention_name!r}", "dh_convention", hint="standard or modified (Craig)")
     links = tuple(_parse_link(t, DHConvention(convention_name)) for t in top.tables("link"))
     if not links:
@@ -306,6 +329,7 @@ def _parse_link(t: Table, convention: DHConvention) -> Link:
         shapes=tuple(_parse_shape(s) for s in t.tables("shapes")),
         convention=convention,
         rate_limit_rad_s=rate_limit,
+        coulomb_smoothing_rad_s=t.number("coulomb_smoothing_rad_s", positive=True) if "coulomb_smoothing_rad_s" in t.data else None,
     )
 
 

@@ -71,12 +71,16 @@ class ServoLoop:
             )
         self.interface = interface
         if observer is None and config.disturbance_observer_rad_s is not None:
-            coulomb = [link.coulomb_Nm for link in controller.arm.params.links] if config.friction_compensation else None
+            # the observer's stiction logic is for dry friction: a smooth friction model's joints have none
+            coulomb = ([0.0 if link.coulomb_smoothing_rad_s is not None else link.coulomb_Nm for link in controller.arm.params.links]
+                       if config.friction_compensation else None)
             # at a slow servo rate the bandwidth comes down to what its period can carry (w dt <= 0.3)
             bandwidth_rad_s = min(config.disturbance_observer_rad_s, OBSERVER_MAX_W_DT / self.period_s)
             observer = DisturbanceObserver(controller.arm, bandwidth_rad_s, self.period_s,
                                            config.disturbance_limit_fraction, coulomb_Nm=coulomb)
         self.observer = observer  # None: the model's errors go uncompensated
+        task_only = config.disturbance_task_only
+        self._disturbance_task_only = controller.arm.dof > 6 if task_only is None else bool(task_only)
         params, L, n = controller.kernel_params, controller.layout, controller.arm.dof
         self._n, self._layout = n, L
         self._friction_on = params[K.P_FRICTION] != 0.0
@@ -139,7 +143,11 @@ class ServoLoop:
         """Add the observer's cancellation of the unmodelled torque to the tick's command; saturation anew."""
         n = self._n
         raw = out[self._layout.O_RAW : self._layout.O_RAW + n]
-        raw += observer.compensation(q)
+        null_space = None
+        if self._disturbance_task_only:
+            L, packed = self._layout, self.terms.packed
+            null_space = (packed[L.T_NTA : L.T_NTA + n * n].reshape(n, n), packed[L.T_AINV : L.T_AINV + n * n].reshape(n, n))
+        raw += observer.compensation(q, null_space)
         limit = self._torque_limit
         out[K.O_TAU : K.O_TAU + n] = np.clip(raw, -limit, limit)
         friction = self._viscous * qd + state[K.S_TC : K.S_TC + n] if self._friction_on else np.zeros(n)

@@ -103,6 +103,10 @@ class ControllerConfig:
     # its bandwidth [rad/s] (None: off), and its bound as a fraction of each joint's torque limit.
     disturbance_observer_rad_s: float | None = None
     disturbance_limit_fraction: float = 0.3
+    # On an arm with joints to spare the observer cancels only what the task feels (J^T Jbar^T of the
+    # estimate): a push on the elbow moves it in the null space, against the posture, and not the
+    # tool. None = on for arms of more than 6 joints, True or False.
+    disturbance_task_only: bool | None = None
     # The model the controller runs on: the parameter file (False) or, before the task, the arm's
     # friction and weight measured on the arm itself (runtime/identification.py, docs/plant.md).
     identify_model: bool = False

@@ -124,14 +124,21 @@ PUSH_S = (0.2, 0.7)  # [s] the push, from, to
 ELBOW = "link4"  # the body joint 4 turns: the Panda's elbow
 
 
-def pushed_elbow(force_N: float = 10.0) -> PushedElbow:
-    """At the ready pose, the elbow pushed along world y (out of the arm's plane) with `force_N` at joint 4's axis."""
+OBSERVER_RAD_S = 100.0  # the disturbance observer's bandwidth in the pushed-elbow experiment (docs/plant.md's start)
+
+
+def pushed_elbow(force_N: float = 10.0, observer_rad_s: float | None = OBSERVER_RAD_S) -> PushedElbow:
+    """At the ready pose, the elbow pushed along world y (out of the arm's plane) with `force_N` at joint 4's axis.
+
+    The push is sensed by no sensor: with `observer_rad_s` the disturbance observer estimates it from the
+    encoders and the controller cancels the share the task feels (`ControllerConfig.disturbance_task_only`,
+    on for the Panda); None: only the task's stiffness resists it."""
     arm = panda()
     q0 = arm.params.configuration("ready")
     plant = Plant(Scene(params=arm.params, tool=TOOL))
     plant.reset(q0)
     posture = NullSpaceGains(kv_1_s=NULL_KV_1_S, kp_1_s2=POSTURE_KP_1_S2, q_posture_rad=tuple(q0))
-    controller = OperationalSpaceController(arm, ControllerConfig(null_space=posture))
+    controller = OperationalSpaceController(arm, ControllerConfig(null_space=posture, disturbance_observer_rad_s=observer_rad_s))
     T0 = arm.tool_pose(q0)
 
     def push(k: int, t: float) -> None:
@@ -146,6 +153,98 @@ def pushed_elbow(force_N: float = 10.0) -> PushedElbow:
     return PushedElbow(force_N, float(joints_deg.max()), float(tool_mm.max()),
                        float(max(np.degrees(np.linalg.norm(log_so3(R @ T0[:3, :3].T))) for R in trace.rotation)),
                        float(joints_deg[-1]), float(tool_mm[-1]))
+
+
+# (name, start [deg], end [deg]) from the ready pose's neighbourhood: the Panda's wrist is singular at q6 = 0
+# (joints 5 and 7 aligned), 1 deg inside its limit; its elbow stretched at q4 = 0, 4 deg past its limit.
+SINGULAR_CASES = (
+    ("wrist: stop near (q6 -> 0.5 deg, joints 5 and 7 aligned)", (0, -30, 0, -120, 0, 60, 45), (10, -25, 5, -115, 5, 0.5, 40)),
+    ("wrist: start near", (10, -25, 5, -115, 5, 0.5, 40), (0, -30, 0, -120, 0, 60, 45)),
+    ("elbow: stop near (stretched, q4 -> -5 deg)", (0, 0, 0, -90, 0, 90, 45), (0, 0, 0, -5, 0, 30, 45)),
+)
+
+
+def singular_case(name: str, start_deg, end_deg, friction: bool = True):
+    """`validation.singularities.run_case` on the Panda: a minimum-jerk joint path tracked in the full pose task."""
+    from cosmos_lang.validation import singularities as S
+
+    arm = panda()
+    controller = OperationalSpaceController(arm, ControllerConfig(friction_compensation=friction))
+    plant = Plant(Scene(params=arm.params, tool=TOOL, friction=friction))
+    q_start, q_end = np.radians(start_deg), np.radians(end_deg)
+    times = np.arange(0.0, S.MOVE_S + S.HOLD_S, plant.timestep_s)
+    reference, q_ref = S.joint_path_reference(arm, q_start, q_end, times)
+    plant.reset(q_start)
+    trace = run_two_rate(plant, controller, reference, S.MOVE_S + S.HOLD_S)
+    ticks = np.searchsorted(times, trace.time_s)
+    tau, limit = trace.tau_unsaturated_Nm, arm.torque_limit
+    finite = np.isfinite(tau).all(axis=1)
+    return S.SingularityResult(
+        name=name,
+        peak_torque_ratio=float(np.nanmax(np.abs(tau) / limit)),
+        max_torque_step_ratio=float(np.nanmax(np.abs(np.diff(tau, axis=0)) / limit)),
+        nan_count=int((~finite).sum() + (~np.isfinite(trace.q_rad)).any(axis=1).sum()),
+        tracking_error_m=float(S.controllable_error(arm, q_ref[ticks], trace.error[:, :3]).max()),
+        min_sigma_1_kg=float(min(controller.evaluate_parameters(q).sigma[0] for q in q_ref[::50])),
+    )
+
+
+@dataclass(frozen=True)
+class ElbowPost:
+    """Program 12's motion: the tool straight along y at x 450, z 300 mm, a post beside the elbow's way."""
+
+    null_space_links: bool
+    contact_ticks: int  # servo ticks with the arm touching the post (the simulator's contacts)
+    min_clearance_mm: float  # the controller's smallest link-post distance over the run
+    off_line_mm: float  # the tool point's largest distance from the straight line
+    turn_deg: float  # its largest rotation from the commanded orientation
+    goal_error_mm: float  # at the end
+
+
+POST_START_M, POST_END_M = (0.45, -0.25, 0.30), (0.45, 0.25, 0.30)
+
+
+def elbow_post(null_space_links: bool = True) -> ElbowPost:
+    """The tool from POST_START_M to POST_END_M (pointing down, 100 mm/s) past programs/12's post, the links'
+    repulsion through the null space (the default on the Panda) or through the task (the paper's composition)."""
+    from cosmos_lang.control.avoidance import Avoidance
+    from cosmos_lang.geometry.shapes import Cylinder, PlacedShape
+    from cosmos_lang.plant.scene import SceneObject
+    from cosmos_lang.setpoints.motion import MotionLimits, StraightLine
+    from cosmos_lang.setpoints.obstacles import Obstacle, eta_for
+
+    arm = panda()
+    post = Obstacle("post", (PlacedShape(Cylinder(0.03, 0.2)),), Pose((0.05, 0.09, 0.8)), rho0_m=0.08,
+                    eta=eta_for(50.0, 0.016, 0.08))  # the language's default: 50 N at a fifth of the influence distance
+    plant = Plant(Scene(params=arm.params, tool=TOOL, objects=(SceneObject("post", post.parts, post.pose),)))
+    down = np.diag([1.0, -1.0, -1.0])
+    T0, T1 = np.eye(4), np.eye(4)
+    T0[:3, :3] = T1[:3, :3] = down
+    T0[:3, 3], T1[:3, 3] = POST_START_M, POST_END_M
+    q_down = arm.params.configuration("qdown")
+    plant.reset(q_down)
+    config = ControllerConfig(null_space_link_avoidance=null_space_links)
+    controller, avoidance = OperationalSpaceController(arm, config), Avoidance(arm, [post], config)
+    touching = []
+
+    def watch(k: int, t: float) -> None:
+        touching.append(any("post" in a or "post" in b for a, b, _ in plant.contacts()))
+
+    # as program 12: from qdown to the start of the line (at 150 mm/s), then the line (100 mm/s)
+    trace, state = None, None
+    for T_from, T_to, speed_m_s in ((arm.tool_pose(q_down), T0, 0.15), (T0, T1, 0.1)):
+        line = StraightLine(Pose.from_matrix(T_from), Pose.from_matrix(T_to), MotionLimits(speed_m_s, 0.5))
+        table = line.tabulate(np.arange(0.0, line.duration_s, plant.timestep_s))
+        trace = run_two_rate(plant, controller, table, line.duration_s + 0.5, avoidance=avoidance, state=state,
+                             before_step=watch)
+        state = trace.state
+    start, u = np.array(POST_START_M), np.array(POST_END_M) - np.array(POST_START_M)
+    u /= np.linalg.norm(u)
+    d = trace.position_m - start
+    off = d - np.outer(d @ u, u)
+    return ElbowPost(null_space_links, int(sum(touching)), float(1e3 * trace.clearance_m.min()), float(1e3 * np.linalg.norm(off, axis=1).max()),
+                     float(np.degrees(max(np.linalg.norm(log_so3(R @ down.T)) for R in trace.rotation))),
+                     float(1e3 * np.linalg.norm(trace.position_m[-1] - np.array(POST_END_M))))
 
 
 def presses() -> dict[str, force.PressResult]:

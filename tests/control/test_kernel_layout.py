@@ -90,7 +90,7 @@ def test_the_exchanged_buffers_hold_what_their_docstring_says(n):
     """The totals from the named sizes (n joints, m = 6 task rows at most, 3-space, 6-vectors)."""
     L = K.for_joints(n)
     assert L.TERMS_SIZE == TWIST * n + n * m + n * n * n + n + n * n + n * n + n + 2 * SPACE + n + SPACE + SPACE * SPACE + SPACE * n * n + m * m
-    assert L.PARAMS_SIZE == 3 * m + 2 + 7 * n + 2 + 4 + 2 + SPACE + SPACE * SPACE + SPACE + SPACE + 3 + 4 + 1  # + the free gate
+    assert L.PARAMS_SIZE == 3 * m + 2 + 8 * n + 2 + 4 + 2 + SPACE + SPACE * SPACE + SPACE + SPACE + 3 + 4 + 1  # + the free gate
     assert K.ROW_SIZE == SPACE + SPACE * SPACE + 2 * TWIST + 3
     assert K.COMPLIANCE_SIZE == SPACE + SPACE * SPACE + 1 + 6 * TWIST + 6
     assert L.STATE_SIZE == 5 * TWIST + 1 + 2 * n + 2 * TWIST
@@ -100,10 +100,10 @@ def test_the_exchanged_buffers_hold_what_their_docstring_says(n):
 
 def test_the_puma_s_buffers_are_the_sizes_they_were():
     """For n = 6 the buffers hold what they held when their blocks were laid out for the PUMA alone (reordered since:
-    the blocks that do not depend on n first), the params with the null space's joint limits added (4 + 2 n) and the
-    force axes' free gate (1)."""
+    the blocks that do not depend on n first), the params with the null space's joint limits added (4 + 2 n), the
+    force axes' free gate (1) and each joint's Coulomb smoothing (n)."""
     L = K.for_joints(6)
-    assert (L.TERMS_SIZE, L.PARAMS_SIZE, K.ROW_SIZE, K.COMPLIANCE_SIZE, L.STATE_SIZE, L.OUT_SIZE) == (540, 79 + 16 + 1, 27, 55, 55, 72)
+    assert (L.TERMS_SIZE, L.PARAMS_SIZE, K.ROW_SIZE, K.COMPLIANCE_SIZE, L.STATE_SIZE, L.OUT_SIZE) == (540, 79 + 16 + 1 + 6, 27, 55, 55, 72)
     assert (SO3.estimate_scratch_size(6), CK.SENSE_SIZE, CK.EXTERNAL_SIZE, CK.force_axes_scratch_size(6)) == (18, 24, 66, 138)
 
 

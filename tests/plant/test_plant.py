@@ -102,3 +102,20 @@ def test_a_diverging_state_is_reported_every_time_it_happens():
         plant.set_state(np.zeros(6), np.full(6, 1e12))  # runaway rates: MuJoCo resets the state
         with pytest.raises(SimulationError, match="diverged"):
             plant.step(np.zeros(6))
+
+
+def test_the_pandas_smooth_friction_is_the_identified_sigmoid_each_step():
+    """sim/panda.toml's joints: Tc tanh(qd / v_s) (Gaz et al.'s model), applied by the plant at each step from the rate
+    at its start; MuJoCo's friction loss is off for them. Against the file's numbers (1e-12 N m)."""
+    from cosmos_lang.robot.params import built_in_params_path, load_arm_params
+
+    params = load_arm_params(built_in_params_path("panda"))
+    plant = Plant(Scene(params=params, tool="none"))
+    assert np.all(plant.model.dof_frictionloss == 0.0)
+    qd = np.array([0.3, -0.05, 0.0, 0.2, -1.0, 0.01, 0.5])
+    plant.set_state(params.configuration("ready"), qd)
+    plant.step(np.zeros(7))
+    Tc = np.array([link.coulomb_Nm for link in params.links])
+    v_s = np.array([link.coulomb_smoothing_rad_s for link in params.links])
+    np.testing.assert_allclose(plant.mujoco_data.qfrc_applied[:7], -Tc * np.tanh(qd / v_s), atol=1e-12)
+    assert np.all(Plant(Scene(params=params, tool="none", friction=False)).mujoco_data.qfrc_applied == 0.0)
