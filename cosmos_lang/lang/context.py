@@ -112,6 +112,9 @@ class CompileContext:
         self.checker.tool_pose_at = lambda q_rad: Pose.from_matrix(self.ensure_world().arm.tool_pose(np.array(q_rad)))
         self.files = [self.filename]
         self.start_q = tuple(self.params.configuration("qdown"))
+        plant_hz = 1.0 / self.params.timestep_s
+        if plant_hz < self.rates[0] * (1.0 - 1e-9):  # an arm simulated slower than 1 kHz: servo at its step
+            self.rates = (plant_hz, min(self.rates[1], plant_hz))
         names = self.globals.names
         names["world"] = Binding(BindingKind.BUILTIN, Frame(Pose()), BUILTIN_SPAN)
         for name, q in self.params.configurations_rad.items():

@@ -38,15 +38,15 @@ DEFAULT_REPULSION = (50.0, 0.02)  # [N] at [m]
 
 
 def tool_spec(decl: ast.ToolDecl, checker: Checker, scope: Scope, params: ArmParams) -> plan.ToolSpec:
-    if decl.name not in params.tools or decl.name not in TOOL_OPTIONS:
-        known = ", ".join(sorted(set(params.tools) & set(TOOL_OPTIONS)))
-        raise checker.error(f"unknown tool '{decl.name}'", decl.span, f"the tools are: {known}")
-    allowed = TOOL_OPTIONS[decl.name]
+    if decl.name not in params.tools:
+        raise checker.error(f"unknown tool '{decl.name}'", decl.span, f"the tools are: {', '.join(sorted(params.tools))}")
+    allowed = TOOL_OPTIONS.get(decl.name, {})  # a tool of the arm's own file (the Panda's hand) is as it is drawn
     options = []
     for option in decl.options:
         if option.name not in allowed:
             if not allowed:
-                raise checker.error(f"the bare flange (`tool {decl.name}`) has no options", option.span, "choose a peg or a probe to size a tool")
+                what = "the bare flange" if decl.name == "none" else f"the {decl.name}"
+                raise checker.error(f"{what} (`tool {decl.name}`) has no options", option.span, "choose a peg or a probe to size a tool")
             raise checker.error(f"the {decl.name} has no option '{option.name}'", option.span, f"its options: {', '.join(allowed)}")
         value = checker.expect_positive(checker.eval(option.value, scope), allowed[option.name], f"the tool's {option.name}", option.span, TOOL_OPTION_MAX[option.name])
         checker.expect_at_least(value, TOOL_OPTION_MIN[option.name], allowed[option.name], f"the tool's {option.name}", option.span)

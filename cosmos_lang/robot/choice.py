@@ -19,7 +19,7 @@ from cosmos_lang.errors import ModelError
 from cosmos_lang.robot.params import BUILT_IN_ARMS, DEFAULT_ARM, ArmParams, built_in_params_path, load_arm_params
 
 PARAMETER_SUFFIX = ".toml"
-DESCRIPTION_SUFFIXES = (".urdf", ".xml")  # robot/description.py reads them
+DESCRIPTION_SUFFIXES = (".urdf", ".xml")  # URDF, MJCF: robot/description.py reads them
 
 
 class RobotSource(StrEnum):

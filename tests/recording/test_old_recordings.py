@@ -38,7 +38,8 @@ OLD = sorted(FIXTURES.glob("*-7dbcd03.npz"))
 ADDED_SINCE = {"j_max_m_s3": 40.0, "j_max_rad_s3": 80.0, "blend_m": 0.0, "coulomb_slew_1_s": None, "joint_rate_filter_hz": 100.0, "disturbance_observer_rad_s": None, "disturbance_limit_fraction": 0.3, "velocity_limit_filter_hz": None,
                "identify_model": False, "tolerances": [], "friction": None, "null_space_joint_limits": None,
                "null_space_limit_zone_rad": 0.35, "null_space_limit_accel_rad_s2": 200.0,
-               "robot": {"type": "RobotChoice", "source": "built-in", "name": "puma560", "path": ""}}  # fields newer than the fixtures, at their defaults
+               "robot": {"type": "RobotChoice", "source": "built-in", "name": "puma560", "path": ""},
+               "null_space_link_avoidance": None, "force_free_after_s": None, "disturbance_task_only": None}  # fields newer than the fixtures, at their defaults
 
 
 def _holds(new, old) -> bool:
