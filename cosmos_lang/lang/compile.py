@@ -23,7 +23,19 @@ from cosmos_lang.lang.parsing import parse
 from cosmos_lang.lang.scope import Binding, BindingKind, Scope
 from cosmos_lang.lang.source import CompileError, CompileErrors, Reported, Sources, Span
 from cosmos_lang.robot.choice import DEFAULT_ROBOT, RobotChoice
-from cosmos_lang.setpoints.task import ControllerConfig
+from cosmos_lang.setpoints.task import ControllerConfig, NullSpaceGains
+
+
+REDUNDANT_POSTURE_KP_1_S2 = 25.0  # [1/s^2] the posture task of an arm with joints to spare (docs/robots.md)
+
+
+def null_space_for(n_joints: int, start_q_rad) -> NullSpaceGains:
+    """The null space's task in a program: on an arm of more than 6 joints a posture holding the start configuration
+    (its self-motion would otherwise drift with whatever its model misses: 0.04 rad/s measured, the Panda with
+    its masses 10 % off), on the PUMA damping alone (the paper's)."""
+    if n_joints > 6:
+        return NullSpaceGains(kp_1_s2=REDUNDANT_POSTURE_KP_1_S2, q_posture_rad=tuple(start_q_rad))
+    return NullSpaceGains()
 
 
 class Compiler:
@@ -70,7 +82,8 @@ class Compiler:
             robot=ctx.robot,
             tool=ctx.tool,
             start_q_rad=tuple(ctx.start_q),
-            controller=ControllerConfig(gains=ctx.gains, servo_rate_hz=ctx.rates[0], parameter_rate_hz=ctx.rates[1]),
+            controller=ControllerConfig(gains=ctx.gains, servo_rate_hz=ctx.rates[0], parameter_rate_hz=ctx.rates[1],
+                                        null_space=null_space_for(ctx.params.dof, ctx.start_q)),
             obstacles=tuple(ctx.obstacles),
             fixtures=tuple(ctx.fixtures),
             instructions=tuple(ctx.instructions),

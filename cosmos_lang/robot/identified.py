@@ -40,18 +40,21 @@ class JointFriction:
     viscous_Nms: tuple[float, ...]
 
 
-def fit_friction(rates_rad_s: np.ndarray, half_differences_Nm: np.ndarray) -> JointFriction:
+def fit_friction(rates_rad_s: np.ndarray, half_differences_Nm: np.ndarray, smoothing_rad_s=None) -> JointFriction:
     """Tc and b per joint from passes at several rates: (k, n) |v| and (k, n) half of tau(+v) - tau(-v).
 
-    A least-squares line Tc + b |v| per joint, both kept >= 0.
+    A least-squares fit of Tc + b |v| per joint, both kept >= 0; a joint with a smooth friction model
+    (`smoothing_rad_s[j]`, Link.coulomb_smoothing_rad_s; None: dry) is fitted as Tc tanh(|v| / v_s) + b |v|.
     """
     v, h = np.abs(np.asarray(rates_rad_s, float)), np.asarray(half_differences_Nm, float)
+    smoothing = [None] * v.shape[1] if smoothing_rad_s is None else list(smoothing_rad_s)
     coulomb, viscous = [], []
     for j in range(v.shape[1]):
-        A = np.column_stack([np.ones(len(v)), v[:, j]])
+        shape = np.ones(len(v)) if smoothing[j] is None else np.tanh(v[:, j] / smoothing[j])
+        A = np.column_stack([shape, v[:, j]])
         (tc, b), *_ = np.linalg.lstsq(A, h[:, j], rcond=None)
         if b < 0.0:  # no viscous friction shows: all of it is Coulomb's
-            tc, b = float(np.mean(h[:, j])), 0.0
+            tc, b = float(np.mean(h[:, j] / shape)), 0.0
         coulomb.append(max(0.0, float(tc)))
         viscous.append(float(b))
     return JointFriction(tuple(coulomb), tuple(viscous))

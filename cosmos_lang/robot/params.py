@@ -153,6 +153,8 @@ class ArmParams:
     T_6_flange: Pose  # the flange in the last DH frame {n} (frame {6} on the PUMA)
     configurations_rad: Mapping[str, tuple[float, ...]]
     tools: Mapping[str, Tool]
+    # the poses a calibration passes through (runtime/identification.py; [calibration] poses_deg); none: it has none
+    calibration_poses_rad: tuple[tuple[float, ...], ...] = ()
 
     @property
     def dof(self) -> int:
@@ -250,7 +252,29 @@ def _parse(top: Table) -> ArmParams:
         T_6_flange=Pose(top.table("flange").vector("position_m", 3)),
         configurations_rad=MappingProxyType(configurations),
         tools=MappingProxyType(tools),
+        calibration_poses_rad=_parse_calibration(top, links),
     )
+
+
+def _parse_calibration(top: Table, links: tuple[Link, ...]) -> tuple[tuple[float, ...], ...]:
+    """[calibration] poses_deg: a list of configurations [deg], each within the joint limits."""
+    table = top.table("calibration", {})
+    if "poses_deg" not in table.data:
+        return ()
+    raw = table.data["poses_deg"]
+    if not (isinstance(raw, list) and raw and all(isinstance(p, list) and len(p) == len(links) for p in raw)):
+        raise table.error(f"poses_deg must be a list of configurations of {len(links)} angles each", "poses_deg")
+    poses = []
+    for pose in raw:
+        try:
+            q = np.radians(np.array(pose, dtype=float))
+        except (TypeError, ValueError):
+            raise table.error("poses_deg must hold numbers", "poses_deg") from None
+        for link, q_i in zip(links, q):
+            if not link.q_min_rad <= q_i <= link.q_max_rad:
+                raise table.error(f"{link.name} angle {np.degrees(q_i):.3f} deg of a calibration pose is outside its limits", "poses_deg")
+        poses.append(tuple(float(v) for v in q))
+    return tuple(poses)
 
 
 def _solimp(plant: Table) -> tuple[float, ...]:

@@ -27,15 +27,6 @@ from cosmos_lang.robot.arm import Arm
 from cosmos_lang.runtime.plant_interface import PlantInterface
 from cosmos_lang.runtime.servo_loop import servo_steps
 
-# Poses the passes go through [deg]: spread over shoulder, elbow and wrist so that the weight of
-# each link shows in more than one joint; clear of the floor, the joint limits and singularities.
-POSES_DEG = (
-    (0, 45, -160, 0, 45, 0),
-    (30, 60, -150, 20, -40, 10),
-    (-40, 30, -170, -30, 60, 0),
-    (60, 20, -130, 45, 50, -30),
-    (0, 45, -180, 0, -45, 0),
-)
 SLOW_RAD_S = 0.1  # the passes' rate at every pose (weight and friction) ...
 SLOW_SWEEP_RAD = 0.06  # ... every joint from -S to +S about the pose, all together
 FAST_RAD_S = 0.3  # and at the first pose a second rate (viscous friction) ...
@@ -148,7 +139,7 @@ def identify(params: ArmParams, tool: Tool, spec: PlantSpec, seed: int, *, servo
     """Calibrate the arm `spec` draws from `seed`, carrying `tool`, in a clear workspace; the model is `params`."""
     scene, _ = realise(Scene(params=params, tool=tool, objects=()), spec, seed)
     plant = Plant(scene)
-    poses = np.radians(np.array(POSES_DEG, dtype=float))
+    poses = np.array(params.calibration_poses_rad, dtype=float)  # the arm's file's [calibration] poses_deg
     plant.reset(q=poses[0])
     steps = servo_steps(plant, servo_rate_hz)
     interface = PlantInterface(plant, spec, seed, period_s=steps * plant.timestep_s, rate_filter_hz=rate_filter_hz,
@@ -173,7 +164,7 @@ def identify(params: ArmParams, tool: Tool, spec: PlantSpec, seed: int, *, servo
                 Y = np.mean([gravity_regressor(arm.model, data, pose + s) for s in s_window], axis=0)
                 regressors.append(Y)
                 gravity_torques.append(0.5 * (forward + backward))
-    friction = fit_friction(np.array(rates), np.array(halves))
+    friction = fit_friction(np.array(rates), np.array(halves), [link.coulomb_smoothing_rad_s for link in params.links])
     change = fit_gravity(arm.model, np.array(regressors), np.array(gravity_torques))
     pi, Y, g = gravity_parameters(arm.model), np.array(regressors), np.array(gravity_torques)
     before = float(np.sqrt(np.mean((Y @ pi - g) ** 2)))
@@ -186,9 +177,10 @@ _IDENTIFIED: dict[tuple, Identification] = {}  # one calibration per arm, tool a
 
 def identified(params: ArmParams, tool: Tool, spec: PlantSpec, seed: int) -> Identification:
     """`identify`, once per (model, tool, plant, seed) in a process: the same arm is calibrated once."""
-    if params.dof != len(POSES_DEG[0]):
-        raise ModelError(f"the calibration's poses are the PUMA's: {params.name} ({params.dof} joints) has none yet",
-                         hint="run it without identify_model (the controller then uses the arm's parameter file)")
+    if not params.calibration_poses_rad:
+        raise ModelError(f"{params.name} has no calibration poses: its model cannot be identified", path=params.source,
+                         hint="give its file a [calibration] poses_deg (sim/puma560.toml shows one), or run with "
+                         "--model nominal (the controller then uses the arm's file as it is)")
     key = (repr(params), repr(tool), repr(spec), int(seed))
     if key not in _IDENTIFIED:
         _IDENTIFIED[key] = identify(params, tool, spec, seed)

@@ -201,12 +201,14 @@ class ElbowPost:
     goal_error_mm: float  # at the end
 
 
+POST_START_DEG = (55.0, -23.0, -79.2, -126.5, -26.1, 119.2, -9.8)  # programs/12's start: the tool at POST_START_M
 POST_START_M, POST_END_M = (0.45, -0.25, 0.30), (0.45, 0.25, 0.30)
 
 
 def elbow_post(null_space_links: bool = True) -> ElbowPost:
-    """The tool from POST_START_M to POST_END_M (pointing down, 100 mm/s) past programs/12's post, the links'
-    repulsion through the null space (the default on the Panda) or through the task (the paper's composition)."""
+    """Program 12's motion: from POST_START_DEG the tool straight to POST_END_M (pointing down, 100 mm/s) past the
+    post where the elbow goes, the links' repulsion through the null space (the default on the Panda) or through
+    the task (the paper's composition); the posture task holds the start configuration, as a program's does."""
     from cosmos_lang.control.avoidance import Avoidance
     from cosmos_lang.geometry.shapes import Cylinder, PlacedShape
     from cosmos_lang.plant.scene import SceneObject
@@ -214,32 +216,28 @@ def elbow_post(null_space_links: bool = True) -> ElbowPost:
     from cosmos_lang.setpoints.obstacles import Obstacle, eta_for
 
     arm = panda()
-    post = Obstacle("post", (PlacedShape(Cylinder(0.03, 0.2)),), Pose((0.05, 0.09, 0.8)), rho0_m=0.08,
-                    eta=eta_for(50.0, 0.016, 0.08))  # the language's default: 50 N at a fifth of the influence distance
+    post = Obstacle("post", (PlacedShape(Cylinder(0.03, 0.2)),), Pose((0.18, -0.10, 0.8)), rho0_m=0.04,
+                    eta=eta_for(50.0, 0.008, 0.04))  # the language's default: 50 N at a fifth of the influence distance
     plant = Plant(Scene(params=arm.params, tool=TOOL, objects=(SceneObject("post", post.parts, post.pose),)))
-    down = np.diag([1.0, -1.0, -1.0])
-    T0, T1 = np.eye(4), np.eye(4)
-    T0[:3, :3] = T1[:3, :3] = down
-    T0[:3, 3], T1[:3, 3] = POST_START_M, POST_END_M
-    q_down = arm.params.configuration("qdown")
-    plant.reset(q_down)
-    config = ControllerConfig(null_space_link_avoidance=null_space_links)
+    q0 = np.radians(POST_START_DEG)
+    plant.reset(q0)
+    posture = NullSpaceGains(kp_1_s2=POSTURE_KP_1_S2, q_posture_rad=tuple(q0))
+    config = ControllerConfig(null_space=posture, null_space_link_avoidance=null_space_links)
     controller, avoidance = OperationalSpaceController(arm, config), Avoidance(arm, [post], config)
     touching = []
 
     def watch(k: int, t: float) -> None:
         touching.append(any("post" in a or "post" in b for a, b, _ in plant.contacts()))
 
-    # as program 12: from qdown to the start of the line (at 150 mm/s), then the line (100 mm/s)
-    trace, state = None, None
-    for T_from, T_to, speed_m_s in ((arm.tool_pose(q_down), T0, 0.15), (T0, T1, 0.1)):
-        line = StraightLine(Pose.from_matrix(T_from), Pose.from_matrix(T_to), MotionLimits(speed_m_s, 0.5))
-        table = line.tabulate(np.arange(0.0, line.duration_s, plant.timestep_s))
-        trace = run_two_rate(plant, controller, table, line.duration_s + 0.5, avoidance=avoidance, state=state,
-                             before_step=watch)
-        state = trace.state
-    start, u = np.array(POST_START_M), np.array(POST_END_M) - np.array(POST_START_M)
-    u /= np.linalg.norm(u)
+    down = np.diag([1.0, -1.0, -1.0])
+    T0, T1 = np.eye(4), np.eye(4)
+    T0[:3, :3] = T1[:3, :3] = down
+    T0[:3, 3], T1[:3, 3] = arm.tool_pose(q0)[:3, 3], POST_END_M
+    line = StraightLine(Pose.from_matrix(T0), Pose.from_matrix(T1), MotionLimits(0.1, 0.5))
+    table = line.tabulate(np.arange(0.0, line.duration_s, plant.timestep_s))
+    trace = run_two_rate(plant, controller, table, line.duration_s + 0.5, avoidance=avoidance, before_step=watch)
+    start, u = T0[:3, 3], T1[:3, 3] - T0[:3, 3]
+    u = u / np.linalg.norm(u)
     d = trace.position_m - start
     off = d - np.outer(d @ u, u)
     return ElbowPost(null_space_links, int(sum(touching)), float(1e3 * trace.clearance_m.min()), float(1e3 * np.linalg.norm(off, axis=1).max()),

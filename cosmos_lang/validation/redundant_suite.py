@@ -90,15 +90,16 @@ def force_rows() -> list[Row]:
 
 def obstacle_rows() -> list[Row]:
     on, off = R.elbow_post(True), R.elbow_post(False)
-    return [Row("obstacles", "the tool straight along 500 mm past a post beside the elbow (programs/12), links repelled in the null space", (
+    return [Row("obstacles", "the tool straight along 500 mm past a post where the elbow goes (programs/12), links repelled in the null space", (
         Measure("contact ticks", on.contact_ticks, "", 0),
         Measure("tool off its line", on.off_line_mm, "mm", STRAIGHT_MM),
         Measure("tool turns", on.turn_deg, "deg", None),
         Measure("goal error", on.goal_error_mm, "mm", 1e3 * GOAL_M),
+        Measure("links repelled through the task: goal error", off.goal_error_mm, "mm", None),
         Measure("min clearance", on.min_clearance_mm, "mm", None),
         Measure("links repelled through the task: tool off its line", off.off_line_mm, "mm", None),
         Measure("tool turns", off.turn_deg, "deg", None),
-    ), "without the post's repulsion the same motion runs the upper arm 58 mm into it")]
+    ), "without the post's repulsion the same motion runs the elbow 85 mm into it")]
 
 
 def singularity_rows() -> list[Row]:

@@ -12,7 +12,7 @@ from cosmos_lang.plant.plant_spec import load_plant_spec
 from cosmos_lang.plant.scene import Scene
 from cosmos_lang.robot.params import load_arm_params
 from cosmos_lang.robot.puma560 import Puma560
-from cosmos_lang.runtime.identification import POSES_DEG, identified
+from cosmos_lang.runtime.identification import identified
 
 PARAMS = load_arm_params()
 TOOL = PARAMS.tool("peg")
@@ -45,7 +45,7 @@ def test_on_the_realistic_arm_friction_comes_within_5_percent_and_the_weight_wit
     assert calibration.gravity_rms_after_Nm < 0.2 * calibration.gravity_rms_before_Nm
     nominal, identified_arm = Puma560(TOOL, PARAMS), Puma560(TOOL, calibration.params(PARAMS))
     rng = np.random.default_rng(seed)
-    centre = np.radians(np.array(POSES_DEG)).mean(axis=0)
+    centre = np.array(PARAMS.calibration_poses_rad).mean(axis=0)
     errors_before, errors_after = [], []
     for _ in range(20):
         q = centre + rng.uniform(-0.4, 0.4, 6)
@@ -62,3 +62,19 @@ def test_on_the_ideal_arm_the_calibration_gives_back_the_drawing():
     calibration = identified(PARAMS, TOOL, ideal, 0)
     np.testing.assert_allclose(calibration.friction.coulomb_Nm, [link.coulomb_Nm for link in PARAMS.links], rtol=0.02)
     assert calibration.gravity_rms_before_Nm < 0.02 and calibration.gravity_rms_after_Nm < 0.02
+
+
+def test_the_calibration_poses_are_the_parameter_files():
+    """sim/puma560.toml's [calibration] poses_deg (the poses this module held before they moved to the file)."""
+    np.testing.assert_allclose(np.degrees(PARAMS.calibration_poses_rad)[0], [0, 45, -160, 0, 45, 0], atol=1e-12)
+    assert len(PARAMS.calibration_poses_rad) == 5
+
+
+def test_an_arm_without_calibration_poses_is_refused_with_a_hint():
+    from dataclasses import replace
+
+    from cosmos_lang.errors import ModelError
+
+    with pytest.raises(ModelError, match="has no calibration poses") as caught:
+        identified(replace(PARAMS, calibration_poses_rad=()), TOOL, REALISTIC, 1)
+    assert "--model nominal" in caught.value.hint
