@@ -49,9 +49,9 @@ def _median_us(fn, calls: int, repeats: int) -> float:
     return statistics.median(samples)
 
 
-def ten_second_task(arm: Arm) -> CartesianTable:
-    """Five 2 s legs of straight-line moves between two poses 15 cm and 20 deg apart."""
-    start = Pose.from_matrix(arm.tool_pose(Q_START))
+def ten_second_task(arm: Arm, q_start_rad=Q_START) -> CartesianTable:
+    """Five 2 s legs of straight-line moves between two poses 15 cm and 20 deg apart, from `q_start_rad`'s tool pose."""
+    start = Pose.from_matrix(arm.tool_pose(q_start_rad))
     other = Pose((start.position_m[0] + 0.1, start.position_m[1] + 0.1, start.position_m[2] - 0.05), start.quat_wxyz) @ Pose(
         (0, 0, 0), (np.cos(np.radians(10)), np.sin(np.radians(10)), 0.0, 0.0)
     )
@@ -72,18 +72,24 @@ def ten_second_task(arm: Arm) -> CartesianTable:
     )
 
 
-def run_bench(repeats: int = 7, task_repeats: int = 5) -> list[BenchRow]:
-    arm = Arm(TOOL)
-    plant = Plant(Scene(tool=TOOL))
+def run_bench(repeats: int = 7, task_repeats: int = 5, robot: str | None = None) -> list[BenchRow]:
+    """Every row; `robot` another built-in arm (the Panda: the controller's rows, from its ready pose; the task
+    program, contact and sweep rows are the PUMA's programs and are left out)."""
+    from cosmos_lang.robot.params import built_in_params_path, load_arm_params
+
+    params = load_arm_params(built_in_params_path(robot)) if robot is not None else load_arm_params()
+    q_start = Q_START if robot is None else params.configuration("ready" if "ready" in params.configurations_rad else "qdown")
+    arm = Arm(TOOL, params)
+    plant = Plant(Scene(params=params, tool=TOOL))
     controller = OperationalSpaceController(arm, ControllerConfig())
-    plant.reset(Q_START)
+    plant.reset(q_start)
     model, data = plant.model, plant.mujoco_data
-    T = arm.tool_pose(Q_START)
+    T = arm.tool_pose(q_start)
     row = setpoint_row(CartesianSample(T[:3, 3], T[:3, :3], np.zeros(6), np.zeros(6)))
-    q, qd = plant.q, np.full(6, 0.1)
+    q, qd = plant.q, np.full(arm.dof, 0.1)
     terms = controller.evaluate_parameters(q)
     out = np.empty(controller.layout.OUT_SIZE)
-    run_two_rate(plant, controller, ten_second_task(arm), 0.05)  # compile and warm up
+    run_two_rate(plant, controller, ten_second_task(arm, q_start), 0.05)  # compile and warm up
 
     scratch = mujoco.MjData(model)  # the bare step runs on a copy: it is a measurement, not the plant
     mujoco.mj_copyData(scratch, model, data)
@@ -92,10 +98,10 @@ def run_bench(repeats: int = 7, task_repeats: int = 5) -> list[BenchRow]:
     servo_us = _median_us(lambda: controller.servo_row(terms, q, qd, wrench, row, compliance, state, wrench, out), 2000, repeats)
     param_us = _median_us(lambda: controller.evaluate_parameters(q), 500, repeats)
 
-    task = ten_second_task(arm)
+    task = ten_second_task(arm, q_start)
     full_ms, rtf = [], []
     for _ in range(task_repeats):
-        plant.reset(Q_START)
+        plant.reset(q_start)
         start = time.perf_counter()
         run_two_rate(plant, controller, task, 10.0)
         wall = time.perf_counter() - start
@@ -109,7 +115,7 @@ def run_bench(repeats: int = 7, task_repeats: int = 5) -> list[BenchRow]:
     def peer_millisecond() -> None:
         plant.step(peer.torque(goal_p, goal_R))
 
-    plant.reset(Q_START)
+    plant.reset(q_start)
     peer_us = _median_us(peer_millisecond, 2000, repeats)
     rtf_median = statistics.median(rtf)
     rows = [
@@ -130,6 +136,8 @@ def run_bench(repeats: int = 7, task_repeats: int = 5) -> list[BenchRow]:
     ]
     from cosmos_lang.bench.sweep_rows import sweep_rows  # (a module of its own: it imports the sweeps)
 
+    if robot is not None:
+        return rows
     return rows + contact_rows(max(3, repeats // 2)) + program_rows(step_us, full_us, max(3, task_repeats // 2)) + sweep_rows()
 
 

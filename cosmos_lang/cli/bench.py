@@ -10,6 +10,7 @@ from rich.table import Table
 
 from cosmos_lang.cli.common import console, say_if_compiling
 from cosmos_lang.errors import CosmosError
+from cosmos_lang.robot.params import BUILT_IN_ARMS, DEFAULT_ARM
 from cosmos_lang.recording.files import check_destination, write_atomically
 from cosmos_lang.platform_info import describe_machine
 from cosmos_lang.wording import counted
@@ -29,6 +30,9 @@ def add_parser(commands) -> None:
     parser.add_argument("--json", metavar="FILE", help="also write the table as JSON")
     parser.add_argument("--markdown", metavar="FILE", help="also write the table as Markdown (for docs/controller.md)")
     parser.add_argument("--repeats", type=int, default=7, help="repeats per micro-benchmark (default 7)")
+    parser.add_argument("--robot", metavar="NAME", choices=sorted(BUILT_IN_ARMS), default=None,
+                        help="another built-in arm (panda): the controller's rows on it, from its ready pose; the task "
+                        "program, contact and sweep rows are the PUMA's (default: puma560, every row)")
     parser.set_defaults(run=run)
 
 
@@ -53,7 +57,7 @@ def run(args: argparse.Namespace) -> int:
     out = console()
     say_if_compiling("bench")
     out.print("benchmarking...")
-    rows = run_bench(repeats=args.repeats)
+    rows = run_bench(repeats=args.repeats, robot=None if args.robot in (None, DEFAULT_ARM) else args.robot)
     stamp = datetime.now(timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
     machine = describe_machine()
     table = Table(title=f"cosmos bench - {stamp} - {machine}", title_justify="left")

@@ -22,8 +22,18 @@ UNTARGETED = BenchRow("bare mj_step of the same model (the unit)", 21.0, "us", 1
 
 @pytest.fixture()
 def rows(monkeypatch):
-    chosen = []
-    monkeypatch.setattr(suite, "run_bench", lambda repeats: list(chosen))
+    class Rows(list):
+        asked: list
+
+    chosen = Rows()
+    asked = []
+
+    def run_bench(repeats, robot=None):
+        asked.append(robot)
+        return list(chosen)
+
+    monkeypatch.setattr(suite, "run_bench", run_bench)
+    chosen.asked = asked
     return chosen
 
 
@@ -52,3 +62,10 @@ def test_an_unwritable_file_or_no_repeats_is_a_one_line_error(rows, tmp_path, ca
     assert "Traceback" not in captured.err and "benchmarking" not in captured.out  # refused before the timing
     assert main(["bench", "--repeats", "0"]) == 2
     assert "--repeats must be at least 1" in capsys.readouterr().err
+
+
+def test_robot_panda_benches_the_panda(rows, capsys):
+    rows += [UNTARGETED, MET]
+    assert main(["bench", "--robot", "panda"]) == 0
+    assert main(["bench", "--robot", "puma560"]) == 0
+    assert rows.asked == ["panda", None]  # the default arm: every row (None)

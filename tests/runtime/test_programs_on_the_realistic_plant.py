@@ -20,12 +20,21 @@ PROGRAMS = sorted((ROOT / "programs").glob("*.cos"))
 SEEDS = (1, 2, 3, 4, 5)
 PEG = ("the peg lurches sideways with the joints' stick-slip under the force axis and rubs the hole's wall: the wall's "
        "friction reads as seated, or the tilted peg wedges short of the floor")
+PANDA_START = ("the Panda's joint 7, its lightest (no rotor inertia is published), limit-cycles on the encoders' counts "
+               "with the tick of delay: its estimated rate stays above the start's hold threshold (0.05-0.3 rad/s)")
 FAILING = {
     **{("05_peg_in_hole.cos", seed): PEG for seed in (1, 2, 3)},
     **{("06_procedures_and_loops.cos", seed): PEG for seed in SEEDS},
     **{("07_spiral_search.cos", seed): "the spiral's step over the hole drops the peg while it moves sideways: the "
        "wall's impact trips the 40 N guard" for seed in (1, 2)},
     ("08_polishing_contour.cos", 2): "the circle's radius is 0.5 mm off at its first expect (0.5 mm allowed)",
+    # The Panda on the realistic plant (issue 15: not done; measured 2026-12-18)
+    **{(name, seed): PANDA_START for name, seed in (("10_panda_peg_in_hole.cos", 2), ("11_panda_contour.cos", 2),
+                                                    ("12_panda_elbow_obstacle.cos", 1), ("12_panda_elbow_obstacle.cos", 5))},
+    **{("10_panda_peg_in_hole.cos", seed): "the peg wedges 8 mm into the hole (as program 05's on the PUMA)" for seed in (1, 3, 5)},
+    ("10_panda_peg_in_hole.cos", 4): "the insertion presses 56 N: the 50 N guard trips",
+    **{("11_panda_contour.cos", seed): "the radius is 1.1 mm off at the first expect (0.5 mm allowed)" for seed in (1, 3, 5)},
+    ("11_panda_contour.cos", 4): "the second arc ends 1.6 mm / 1.1 deg from its target: not reached",
 }
 MARGINAL = {("06_procedures_and_loops.cos", 5), ("08_polishing_contour.cos", 2)}
 
