@@ -35,7 +35,7 @@ from cosmos_lang.control.model_terms import TASK_CODES, ModelTerms, ParameterEva
 from cosmos_lang.control.servo_kernel import servo_kernel_for, work_size
 from cosmos_lang.robot.arm import Arm
 from cosmos_lang.setpoints.obstacles import eta_for
-from cosmos_lang.setpoints.compliance import Compliance
+from cosmos_lang.setpoints.compliance import Compliance, ForceGains
 from cosmos_lang.setpoints.motion import CartesianSample, CartesianTable, GoalAttraction
 from cosmos_lang.setpoints.task import ControllerConfig
 
@@ -112,6 +112,8 @@ class OperationalSpaceController:
         self._params = self._pack_params()
         self._servo = servo_kernel_for(arm.dof)  # the tick compiled for this arm's joint count
         self._work = np.empty(work_size(arm.dof))  # scratch for the compiled servo (not thread-safe: one controller per thread)
+        loop = arm.params.force_loop  # the arm's own force-loop defaults, if its file gives them
+        self._default_force_gains = ForceGains() if loop is None else ForceGains(kp=loop[0], ki_1_s=loop[1], kv_1_s=loop[2])
         self._position_row = self.compliance_row(Compliance.position())
 
     def _pack_params(self) -> np.ndarray:
@@ -233,7 +235,7 @@ class OperationalSpaceController:
         c[K.C_DEV : K.C_DEV + 6] = np.minimum(compliance.max_deviation, 1e30)
         c[K.C_FD : K.C_FD + 6] = compliance.wrench_N
         c[K.C_VLIM : K.C_VLIM + 6] = compliance.velocity_limit
-        fg = compliance.force_gains
+        fg = compliance.force_gains if compliance.force_gains is not None else self._default_force_gains
         c[K.C_FKP], c[K.C_FKI], c[K.C_FKV], c[K.C_FLIM] = fg.kp, fg.ki_1_s, fg.kv_1_s, fg.pi_limit_N
         c[K.C_TSW] = compliance.switch_time_s
         c[K.C_DECOUPLE] = 1.0 if compliance.decouple_external else 0.0

@@ -155,6 +155,8 @@ class ArmParams:
     tools: Mapping[str, Tool]
     # the poses a calibration passes through (runtime/identification.py; [calibration] poses_deg); none: it has none
     calibration_poses_rad: tuple[tuple[float, ...], ...] = ()
+    # the force loop's defaults on this arm, (kp, ki [1/s], kv [1/s]) ([force_loop]); None: the PUMA's (setpoints.ForceGains)
+    force_loop: tuple[float, float, float] | None = None
 
     @property
     def dof(self) -> int:
@@ -253,7 +255,16 @@ def _parse(top: Table) -> ArmParams:
         configurations_rad=MappingProxyType(configurations),
         tools=MappingProxyType(tools),
         calibration_poses_rad=_parse_calibration(top, links),
+        force_loop=_parse_force_loop(top),
     )
+
+
+def _parse_force_loop(top: Table) -> tuple[float, float, float] | None:
+    """[force_loop] kp, ki_1_s, kv_1_s: the arm's force-loop defaults (each >= 0)."""
+    if "force_loop" not in top.data:
+        return None
+    t = top.table("force_loop")
+    return (t.number("kp", nonnegative=True), t.number("ki_1_s", nonnegative=True), t.number("kv_1_s", nonnegative=True))
 
 
 def _parse_calibration(top: Table, links: tuple[Link, ...]) -> tuple[tuple[float, ...], ...]:

@@ -65,7 +65,7 @@ class Compliance:
     damping_1_s: tuple[float, ...] | None = None  # per position axis; None: the controller's task gains
     max_deviation: tuple[float, ...] = (INF,) * 6  # [m, rad] per position axis
     velocity_limit: tuple[float, ...] = (0.05, 0.05, 0.05, 0.5, 0.5, 0.5)  # [m/s, rad/s] along force axes
-    force_gains: ForceGains = field(default_factory=ForceGains)
+    force_gains: ForceGains | None = None  # None: the arm's own ([force_loop] in its file; else ForceGains())
     switch_time_s: float = 0.05  # a changed selection blends over this long (bumpless)
     # Sensed external forces on position axes act on each axis alone (no inertial cross-coupling:
     # a push along x does not move z). Off for plain motion, where nothing external is expected.

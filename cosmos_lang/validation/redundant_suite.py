@@ -79,7 +79,7 @@ def force_rows() -> list[Row]:
             Measure("steady error", r.steady_error_N, "N", FORCE_STEADY_N),
             Measure("2% settling", r.settling_s, "s", FORCE_SETTLING_S),
             Measure("overshoot", 100 * r.overshoot, "%", 100 * FORCE_OVERSHOOT),
-        ), "contact force from the simulator; at qdown; the PUMA's force-loop gains"))
+        ), "contact force from the simulator; at qdown; the Panda's force loop (sim/panda.toml: kp 0.5, ki 30 /s, kv 120 /s)"))
     s = R.slide()
     rows.append(Row("force", "sliding 10 cm at 5 cm/s while pressing 10 N (probe)", (
         Measure("RMS force error", s.rms_error_N, "N", SLIDE_RMS_N),

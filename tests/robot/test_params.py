@@ -118,7 +118,23 @@ def test_unknown_tool_and_configuration_list_the_known_ones(params):
         ('\ndh_convention = "modified"', '\ndh_convention = "craig"', r"dh_convention: unknown DH convention 'craig'"),
         ("tool_point_quat_wxyz = [0.9238795325112867, 0.0, 0.0, -0.3826834323650898]", "tool_point_quat_wxyz = [0, 0, 0, 0]",
          r"tools\.hand\.tool_point_quat_wxyz: the quaternion .* has no direction"),
+        ("coulomb_smoothing_rad_s = 0.39077", "coulomb_smoothing_rad_s = 0", r"link\[1\]\.coulomb_smoothing_rad_s: must be > 0"),
+        ("kv_1_s = 120.0", "kv_1_s = -1", r"force_loop\.kv_1_s: must be >= 0"),
+        ("  [0.0, -45.0, 0.0, -135.0, 0.0, 90.0, 45.0],\n  [30.0", "  [0.0, -45.0, 0.0, -135.0, 0.0, 90.0, 200.0],\n  [30.0",
+         r"calibration\.poses_deg: link7 angle 200\.000 deg of a calibration pose is outside its limits"),
+        ("  [0.0, -45.0, 0.0, -135.0, 0.0, 90.0, 45.0],\n  [30.0", "  [0.0, -45.0, 0.0],\n  [30.0",
+         r"calibration\.poses_deg: poses_deg must be a list of configurations of 7 angles each"),
     ],
 )
 def test_a_broken_panda_file_names_the_file_and_the_key(tmp_path, old, new, expected):
     assert_refused_naming_file_and_key(broken_copy(tmp_path, old, new, built_in_params_path("panda")), expected)
+
+
+def test_the_pandas_friction_force_loop_and_calibration_come_from_its_file():
+    """Gaz et al.'s 2 / phi2 per joint, the Panda's own force loop, five calibration poses; the PUMA has neither of the
+    first two (dry friction, the default force loop)."""
+    panda = load_arm_params(built_in_params_path("panda"))
+    assert panda.links[0].coulomb_smoothing_rad_s == pytest.approx(2.0 / 5.1181, rel=1e-4)
+    assert panda.force_loop == (0.5, 30.0, 120.0) and len(panda.calibration_poses_rad) == 5
+    puma = load_arm_params()
+    assert all(link.coulomb_smoothing_rad_s is None for link in puma.links) and puma.force_loop is None

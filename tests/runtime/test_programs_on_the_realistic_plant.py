@@ -31,10 +31,9 @@ FAILING = {
     # The Panda on the realistic plant (issue 15: not done; measured 2026-12-18)
     **{(name, seed): PANDA_START for name, seed in (("10_panda_peg_in_hole.cos", 2), ("11_panda_contour.cos", 2),
                                                     ("12_panda_elbow_obstacle.cos", 1), ("12_panda_elbow_obstacle.cos", 5))},
-    **{("10_panda_peg_in_hole.cos", seed): "the peg wedges 8 mm into the hole (as program 05's on the PUMA)" for seed in (1, 3, 5)},
-    ("10_panda_peg_in_hole.cos", 4): "the insertion presses 56 N: the 50 N guard trips",
+    **{("10_panda_peg_in_hole.cos", seed): "the peg wedges 8 mm into the hole (as program 05's on the PUMA)" for seed in (1, 3, 4, 5)},
     **{("11_panda_contour.cos", seed): "the radius is 1.1 mm off at the first expect (0.5 mm allowed)" for seed in (1, 3, 5)},
-    ("11_panda_contour.cos", 4): "the second arc ends 1.6 mm / 1.1 deg from its target: not reached",
+    ("11_panda_contour.cos", 4): "the second arc ends 1.5 mm / 1.2 deg from its target: not reached",
 }
 MARGINAL = {("06_procedures_and_loops.cos", 5), ("08_polishing_contour.cos", 2)}
 

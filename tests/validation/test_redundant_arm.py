@@ -62,10 +62,9 @@ def test_a_pushed_elbow_yields_and_comes_back_without_moving_the_tool():
 
 
 def test_the_panda_presses_and_slides_at_10_n():
-    """Measured: mean errors below 0.001 N, settling 0.10-0.14 s touching, 0.19 s from the approach, RMS 0.03 N
-    sliding; the overshoot is 45 % (peg) and 63 % (probe) touching, 31 % from the approach (issue 15 asks for the
-    PUMA's bound, 25 %: not met with the force gains tuned on the PUMA)."""
+    """The PUMA's bounds (issue 15): 0.2 N, 0.5 s, 25 %. Measured with the Panda's own force loop (sim/panda.toml):
+    mean errors below 0.001 N, settling 0.25 / 0.09 s touching (peg, probe), 0.13 s from the approach, overshoot
+    13 / 11 / 14 %; RMS 0.06 N sliding (with the PUMA's force loop: 45 / 63 / 31 % overshoot)."""
     r = R.presses()
-    assert all(p.steady_error_N < 0.1 for p in r.values()), r
-    assert r["peg"].settling_s < 0.3 and r["probe"].settling_s < 0.3 and r["approach"].settling_s < 0.6, r
+    assert all(p.steady_error_N < 0.2 and p.settling_s <= 0.5 and p.overshoot <= 0.25 for p in r.values()), r
     assert R.slide().rms_error_N < 0.2

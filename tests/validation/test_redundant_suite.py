@@ -10,11 +10,7 @@ import pytest
 
 from cosmos_lang.validation.redundant_suite import run_redundant_validation
 
-NOT_YET = {  # issue 15 asks for the PUMA's 25 % overshoot; the PUMA's force-loop gains give the Panda 45 / 63 / 31 %
-    "pressing a table with 10 N along its normal (peg)",
-    "pressing a table with 10 N along its normal (probe)",
-    "pressing a table with 10 N from a guarded approach, 5 mm above it at 20 mm/s (peg)",
-}
+NOT_YET: set[str] = set()  # every row holds (the presses since the Panda's file has its own force loop)
 
 
 @pytest.fixture(scope="module")
@@ -30,6 +26,7 @@ def test_every_section_is_there(report):
 def test_the_rows_that_hold_and_those_that_do_not_yet(report):
     failing = {row.claim for row in report.rows if row.passed is False}
     assert failing == NOT_YET, failing
+    assert len(report.rows) == 15
     assert all(row.passed is not None for row in report.rows)  # every row has a bound
 
 
