@@ -13,6 +13,7 @@ from typing import Callable
 
 import numpy as np
 
+from cosmos_lang.validation import avoidance as AV
 from cosmos_lang.validation import redundant_arm as R
 from cosmos_lang.validation.report import Measure, Report, Row
 from cosmos_lang.validation.suite import (DECOUPLED_FREE, DECOUPLED_FRICTION, FORCE_OVERSHOOT, FORCE_SETTLING_S, FORCE_STEADY_N,
@@ -88,9 +89,28 @@ def force_rows() -> list[Row]:
     return rows
 
 
-def obstacle_rows() -> list[Row]:
+def obstacle_rows(quick: bool) -> list[Row]:
+    """The PUMA's obstacle rows (validation/avoidance.py: goals behind obstacles, a goal past joint 1's limit) from the
+    Panda's ready pose, then program 12's elbow post."""
+    params = R.panda().params
+    rows = []
+    cases = AV.scenarios(AV.Arm(AV.TOOL, params), AV.redundant_start(params))
+    for name in ("box", "moving") if quick else tuple(cases):
+        on, off = AV.reach(cases[name], True, params), AV.reach(cases[name], False, params)
+        rows.append(Row("obstacles", f"goal behind a {name} obstacle (FIRAS on every link)", (
+            Measure("contact ticks", on.contact_ticks, "", 0),
+            Measure("goal error", 1e3 * on.goal_error_m, "mm", 1e3 * GOAL_M),
+            Measure("min clearance", 1e3 * on.min_clearance_m, "mm", None),
+            Measure("without avoidance: contact ticks", off.contact_ticks, "", None),
+        ), f"from the ready pose, 45 cm along y; without avoidance: clearance {1e3 * off.min_clearance_m:.1f} mm"))
+    on, off = AV.joint_limit(True, params), AV.joint_limit(False, params)
+    rows.append(Row("obstacles", "joint limits: a goal that needs joint 1 past its limit", (
+        Measure("limit contact ticks", on.limit_contact_ticks, "", 0),
+        Measure("margin to the limit", float(np.degrees(on.margin_rad)), "deg", at_least=0.5),
+        Measure("without the potentials: limit contact ticks", off.limit_contact_ticks, "", None),
+    ), "the goal 15 deg past the limit; the other joints take up the rest"))
     on, off = R.elbow_post(True), R.elbow_post(False)
-    return [Row("obstacles", "the tool straight along 500 mm past a post where the elbow goes (programs/12), links repelled in the null space", (
+    return rows + [Row("obstacles", "the tool straight along 500 mm past a post where the elbow goes (programs/12), links repelled in the null space", (
         Measure("contact ticks", on.contact_ticks, "", 0),
         Measure("tool off its line", on.off_line_mm, "mm", STRAIGHT_MM),
         Measure("tool turns", on.turn_deg, "deg", None),
@@ -120,7 +140,7 @@ def run_redundant_validation(quick: bool = False, progress: Callable[[str], None
     start = time.perf_counter()
     rows: list[Row] = []
     for name, make in (("decoupling", lambda: decoupling_rows(quick)), ("null space", null_space_rows), ("force", force_rows),
-                       ("obstacles", obstacle_rows), ("singularities", singularity_rows)):
+                       ("obstacles", lambda: obstacle_rows(quick)), ("singularities", singularity_rows)):
         if progress:
             progress(name)
         rows.extend(make())

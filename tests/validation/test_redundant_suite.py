@@ -10,7 +10,9 @@ import pytest
 
 from cosmos_lang.validation.redundant_suite import run_redundant_validation
 
-NOT_YET: set[str] = set()  # every row holds (the presses since the Panda's file has its own force loop)
+NOT_YET = {  # the goal attraction stops behind the box (0.33 m short, a local minimum of the potentials; in the full run
+    "goal behind a box obstacle (FIRAS on every link)",  # the composite too, and it touches: 183 ticks)
+}
 
 
 @pytest.fixture(scope="module")
@@ -26,7 +28,7 @@ def test_every_section_is_there(report):
 def test_the_rows_that_hold_and_those_that_do_not_yet(report):
     failing = {row.claim for row in report.rows if row.passed is False}
     assert failing == NOT_YET, failing
-    assert len(report.rows) == 15
+    assert len(report.rows) == 18
     assert all(row.passed is not None for row in report.rows)  # every row has a bound
 
 
