@@ -131,7 +131,7 @@ class Avoidance:
                null_out: np.ndarray | None = None) -> None:
         """The servo level: out = FIRAS torques at the fresh q plus the joint-limit torques [N m].
 
-        With `links_in_null_space`, `null_out` gets the repulsion of the links before the last (the
+        With `links_in_null_space`, `null_out` gets the repulsion of the links before the wrist (the
         servo loop passes it through the null space, `null_space_torque`) and `out` the rest.
         """
         out[:] = 0.0
@@ -140,8 +140,8 @@ class Avoidance:
         if terms is not None and terms.count:
             dt = t_s - terms.time_s
             if null_out is not None and self.links_in_null_space:
-                # the pairs come link by link (firas_pairs): those of the links before the last first
-                split = int(np.count_nonzero(terms.pairs[: terms.count, A.PA_LINK] < self.arm.dof - 1))
+                # the pairs come link by link (firas_pairs): those of the links before the wrist (the last two) first
+                split = int(np.count_nonzero(terms.pairs[: terms.count, A.PA_LINK] < self.arm.dof - 2))
                 A.firas_torque(q_rad, terms.q_rad, dt, terms.pairs[:split], split, null_out)
                 A.firas_torque(q_rad, terms.q_rad, dt, terms.pairs[split:], terms.count - split, out)
             else:

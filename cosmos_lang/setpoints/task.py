@@ -126,10 +126,12 @@ class ControllerConfig:
     null_space_joint_limits: bool | None = None
     null_space_limit_zone_rad: float = 0.35  # [rad] rho0 of the null-space potential
     null_space_limit_accel_rad_s2: float = 200.0  # [rad/s^2] its pull at a fifth of the zone
-    # On such an arm an obstacle's repulsion of the links before the last (the elbow, the forearm)
+    # On such an arm an obstacle's repulsion of the links before the wrist (the elbow, the forearm)
     # acts in the task's null space, N^T J_p^T F_p: the arm's self-motion takes the link away and
-    # the tool keeps to its path; the last link and the tool are repelled as the paper has it,
-    # through the task (section 10). None = on for arms of more than 6 joints, True or False.
+    # the tool keeps to its path; the wrist (the last two links) and the tool are repelled as the
+    # paper has it, through the task (section 10): routed through the null space, a wrist under an
+    # obstacle could not lower the tool and touched it (183 ticks, the composite of validation/
+    # avoidance.py on the Panda; none through the task). None = on beyond 6 joints, True or False.
     null_space_link_avoidance: bool | None = None
     # A force axis out of contact pulls the position axes along through Lambda^-1; the term that
     # cancels it comes in once the force axes have sensed nothing for this long [s] (a tool resting

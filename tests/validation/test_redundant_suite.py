@@ -11,7 +11,7 @@ import pytest
 from cosmos_lang.validation.redundant_suite import run_redundant_validation
 
 NOT_YET = {  # the goal attraction stops behind the box (0.33 m short, a local minimum of the potentials; in the full run
-    "goal behind a box obstacle (FIRAS on every link)",  # the composite too, and it touches: 183 ticks)
+    "goal behind a box obstacle (FIRAS on every link)",  # the composite too, 0.12 m short, without touching it)
 }
 
 
