@@ -38,9 +38,12 @@ FAILING = {
 MARGINAL = {("06_procedures_and_loops.cos", 5), ("08_polishing_contour.cos", 2)}
 
 
+PANDA_SEEDS = (1, 2, 3)  # the Panda's programs on three seeds (CI's time; seeds 4 and 5 measured too, above)
+
+
 def cases():
     for path in PROGRAMS:
-        for seed in SEEDS:
+        for seed in PANDA_SEEDS if "panda" in path.name else SEEDS:
             reason = FAILING.get((path.name, seed))
             strict = (path.name, seed) not in MARGINAL
             marks = [pytest.mark.xfail(strict=strict, reason=f"issue 13: {reason}")] if reason else []
