@@ -8,21 +8,13 @@ import numpy as np
 import pytest
 
 from cosmos_lang import compile_file, compile_source
-from cosmos_lang.lang.source import CompileError, CompileErrors
+from cosmos_lang.lang.source import CompileError
+
+from .test_files import errors as _errors
 from cosmos_lang.resources import sim_file
 from cosmos_lang.robot.choice import DEFAULT_ROBOT, RobotSource, built_in
 
 DOWN = "trans(500 mm, 0 mm, 400 mm) * rotx(180 deg)"  # the Panda's tool pointing down, in front of it
-
-
-def _errors(path) -> list[CompileError]:
-    try:
-        compile_file(path)
-    except CompileErrors as many:
-        return many.errors
-    except CompileError as one:
-        return [one]
-    return []
 
 
 def test_a_program_without_the_statement_is_for_the_puma(compile_ok):
