@@ -9,9 +9,9 @@ from lark import Lark, Tree, UnexpectedCharacters, UnexpectedInput, UnexpectedTo
 from lark.exceptions import VisitError
 
 from cosmos_lang.lang import ast
+from cosmos_lang.lang.parsing import tables
 from cosmos_lang.lang.parsing.transform import ToAst
 from cosmos_lang.lang.source import CompileError, CompileErrors, Sources, Span
-from cosmos_lang.resources import data_dir
 
 MAX_SOURCE_BYTES = 1_000_000  # a task program is a page or ten, not a megabyte
 MAX_RECOVERY_CHARS = 1_500_000  # text re-parsed in search of further syntax errors (a bound on the time)
@@ -38,8 +38,7 @@ WORDS = {
 
 @lru_cache(maxsize=1)
 def _parser() -> Lark:
-    grammar = (data_dir("grammar") / "cosmos.lark").read_text(encoding="utf-8")
-    return Lark(grammar, parser="lalr", lexer="contextual", propagate_positions=True, maybe_placeholders=False)
+    return tables.parser()
 
 
 @lru_cache(maxsize=1)
