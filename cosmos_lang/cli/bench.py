@@ -6,7 +6,6 @@ import argparse
 import json
 from datetime import datetime, timezone
 
-from rich.table import Table
 
 from cosmos_lang.cli.common import console, say_if_compiling
 from cosmos_lang.errors import CosmosError
@@ -47,6 +46,8 @@ def _figure(row) -> str:
 
 
 def run(args: argparse.Namespace) -> int:
+    from rich.table import Table
+
     from cosmos_lang.bench.suite import run_bench, to_dict
 
     if args.repeats < 1:

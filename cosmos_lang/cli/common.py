@@ -5,11 +5,13 @@ from __future__ import annotations
 import argparse
 import sys
 from pathlib import Path
-
-from rich.console import Console
+from typing import TYPE_CHECKING
 
 from cosmos_lang.errors import ModelError
 from cosmos_lang.robot.params import BUILT_IN_ARMS, DEFAULT_ARM, ArmParams, built_in_params_path, load_arm_params
+
+if TYPE_CHECKING:
+    from rich.console import Console
 
 
 def add_model_options(parser: argparse.ArgumentParser) -> None:
@@ -104,8 +106,10 @@ def load_params(args: argparse.Namespace) -> ArmParams:
     return params
 
 
-def console() -> Console:
+def console() -> "Console":
     """A console for tables. Markup is off: our units are written in [brackets]."""
+    from rich.console import Console  # here, not at the top: a command that prints no table does not pay rich's import
+
     out = Console(markup=False, highlight=False)
     # Wide enough for the tables when output goes to a file or a pipe (rich assumes 80 there).
     return out if out.is_terminal else Console(markup=False, highlight=False, width=160)

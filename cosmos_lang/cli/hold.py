@@ -6,7 +6,6 @@ import argparse
 import math
 
 import numpy as np
-from rich.table import Table
 
 from cosmos_lang.cli.common import add_model_options, console, load_params
 from cosmos_lang.errors import CosmosError
@@ -30,6 +29,8 @@ def add_parser(commands) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    from rich.table import Table
+
     from cosmos_lang.plant import Plant, Scene
     from cosmos_lang.robot.arm import Arm
     from cosmos_lang.runtime.gravity_hold import hold_with_gravity_compensation

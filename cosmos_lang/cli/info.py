@@ -5,7 +5,6 @@ from __future__ import annotations
 import argparse
 
 import numpy as np
-from rich.table import Table
 
 from cosmos_lang.cli.common import add_model_options, console, load_params
 
@@ -55,6 +54,8 @@ def _turn(quat_wxyz) -> str:
 
 
 def run(args: argparse.Namespace) -> int:
+    from rich.table import Table
+
     params = load_params(args)
     tool = params.tool(args.tool)
     out = console()

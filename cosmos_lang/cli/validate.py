@@ -6,7 +6,6 @@ import argparse
 import sys
 from pathlib import Path
 
-from rich.table import Table
 
 from cosmos_lang.cli.common import add_controller_options, add_plant_options, console, controller_from_args, plant_from_args, say_if_compiling
 from cosmos_lang.errors import CosmosError
@@ -43,7 +42,9 @@ def add_parser(commands) -> None:
     parser.set_defaults(run=run)
 
 
-def render(report) -> Table:
+def render(report):
+    from rich.table import Table
+
     table = Table(title=f"cosmos validate ({report.mode}, plant: {report.plant}) - {report.measured_at} - {report.machine}", title_justify="left")
     for header in ("section", "claim", "figure", "threshold", "result"):
         table.add_column(header, overflow="fold")

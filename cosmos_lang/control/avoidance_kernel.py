@@ -27,7 +27,7 @@ from numba import njit
 from cosmos_lang.control.buffer_layout import Layout
 from cosmos_lang.control.chain_kernel import chain_frames
 from cosmos_lang.control.kernel_layout import SPACE
-from cosmos_lang.geometry.distance import capsule_distance
+from cosmos_lang.geometry.distance_kernel import capsule_distance
 
 # The rows of the kernels' 2-D arrays (one row per capsule, primitive, obstacle, pair).
 CAPSULE = Layout("capsule row")  # a link shape as a capsule, in the link's joint frame

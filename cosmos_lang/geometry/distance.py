@@ -1,4 +1,8 @@
-"""Signed distance between a link's capsule and an obstacle primitive, compiled with numba.
+"""Signed distance between a link's capsule and an obstacle primitive: plain Python, compiled by numba.
+
+These functions are the readable reference and what the checker calls (a program's check needs a few
+hundred distances, not numba's 0.2 s import); `distance_kernel.py` compiles the very same functions for
+the avoidance kernel, which calls them every millisecond.
 
 Conventions (those of shapes.py): every primitive is centred on its own frame.
   BOX      (0) dims = (hx, hy, hz) half extents.
@@ -22,14 +26,12 @@ The minimiser t* is found
     1e-12 m and the normal's tilt by 1e-12 m / |b - a|.
 Everything else (closest points, normal) comes from the point distance at x(t*), so
 pa - pb = rho * n holds by construction, penetrating or not.
-numba: no np.dot / @ / np.linalg (they need SciPy's BLAS), and no allocation: scalars and tuples.
+Written for numba: no np.dot / @ / np.linalg (they need SciPy's BLAS), and no allocation: scalars and tuples.
 """
 
 from __future__ import annotations
 
 import math
-
-from numba import njit
 
 BOX, CYLINDER, CONE, SPHERE, CAPSULE = 0, 1, 2, 3, 4
 
@@ -37,7 +39,6 @@ _SLOPE = 1e-12  # [m] |f'(t)| at which the cylinder's and the cone's search stop
 _MAX_STEPS = 200  # a safeguard: the bracket at least halves every 3 steps, 1e-15 wide in ~150
 
 
-@njit(cache=True)
 def _box(hx, hy, hz, x, y, z):
     qx, qy, qz = abs(x) - hx, abs(y) - hy, abs(z) - hz
     if qx > 0.0 or qy > 0.0 or qz > 0.0:
@@ -55,7 +56,6 @@ def _box(hx, hy, hz, x, y, z):
     return qz, x, y, sz * hz, 0.0, 0.0, sz
 
 
-@njit(cache=True)
 def _cylinder2(radius, half, r, z):
     """(d, r_c, z_c, n_r, n_z) in the half-plane r >= 0: a 2-D box [-radius, radius] x [-half, half]."""
     qr, qz = r - radius, abs(z) - half
@@ -70,7 +70,6 @@ def _cylinder2(radius, half, r, z):
     return qz, r, sz * half, 0.0, sz
 
 
-@njit(cache=True)
 def _cone2(radius, height, r, z):
     """(d, r_c, z_c, n_r, n_z) to the triangle (0,-h/2), (radius,-h/2), (0,h/2), for r >= 0: only
     the base and the slant, the axis edge being no surface (and, for r >= 0, never the nearest)."""
@@ -98,7 +97,6 @@ def _cone2(radius, height, r, z):
     return d, rc, zc, nr, nz
 
 
-@njit(cache=True)
 def _point(kind, d0, d1, d2, x, y, z):
     """Signed distance, closest surface point and outward normal, all primitive-local."""
     if kind == BOX:
@@ -124,14 +122,12 @@ def _point(kind, d0, d1, d2, x, y, z):
     return d, rc * ux, rc * uy, zc, nr * ux, nr * uy, nz
 
 
-@njit(cache=True)
 def point_signed_distance(kind, dims, x_local):
     """(d, cx, cy, cz, nx, ny, nz): signed distance from a primitive-local point to the surface,
     the closest surface point and the outward unit normal there (local coordinates)."""
     return _point(kind, dims[0], dims[1], dims[2], x_local[0], x_local[1], x_local[2])
 
 
-@njit(cache=True)
 def _piece(A, B, v, a, u, h):
     """Add coordinate a + t u's term to the quadratic A t^2 + 2 B t + ... if outside its slab at v."""
     if v > h:
@@ -141,18 +137,15 @@ def _piece(A, B, v, a, u, h):
     return A, B
 
 
-@njit(cache=True)
 def _box_inside(h0, h1, h2, a0, a1, a2, u0, u1, u2, t):
     """max_i |x_i(t)| - h_i: sd inside the box, below it outside."""
     return max(abs(a0 + t * u0) - h0, abs(a1 + t * u1) - h1, abs(a2 + t * u2) - h2)
 
 
-@njit(cache=True)
 def _div(x, y):
     return x / y if y != 0.0 else -1.0  # -1: no candidate in [0, 1]
 
 
-@njit(cache=True)
 def _box_t(h0, h1, h2, a0, a1, a2, u0, u1, u2):
     """Exact minimiser over [0, 1] of the box's signed distance along a + t u."""
     lo, hi = 0.0, 1.0  # clip the segment to the box (Liang-Barsky): does it enter?
@@ -201,7 +194,6 @@ def _box_t(h0, h1, h2, a0, a1, a2, u0, u1, u2):
     return best_t
 
 
-@njit(cache=True)
 def _segment_axis_t(a0, a1, a2, u0, u1, u2, half):
     """Closed-form t of the closest pair between a + t u and the z-axis segment [-half, half].
 
@@ -226,7 +218,6 @@ def _segment_axis_t(a0, a1, a2, u0, u1, u2, half):
     return t
 
 
-@njit(cache=True)
 def _crossings(a0, a1, u0, u1, cross, k, m):
     """The t where |(a0, a1) + t (u0, u1)| = k + m t (the squared equation: a spurious root is harmless).
 
@@ -242,7 +233,6 @@ def _crossings(a0, a1, u0, u1, cross, k, m):
     return (q / A if A != 0.0 else math.nan), (C / q if q != 0.0 else math.nan)
 
 
-@njit(cache=True)
 def _inside_t(kind, d0, d1, a0, a1, a2, u0, u1, u2):
     """(t, m): the minimum m over [0, 1] of the max of the faces' functions, which is sd inside
     (r - R, +-z - L; or the base's and the slant's) and below sd outside: when m <= 0, m = min f.
@@ -278,13 +268,11 @@ def _inside_t(kind, d0, d1, a0, a1, a2, u0, u1, u2):
     return best_t, best_f
 
 
-@njit(cache=True)
 def _f_slope(kind, d0, d1, a0, a1, a2, u0, u1, u2, t):
     d, cx, cy, cz, nx, ny, nz = _point(kind, d0, d1, 0.0, a0 + t * u0, a1 + t * u1, a2 + t * u2)
     return d, nx * u0 + ny * u1 + nz * u2  # f(t) and a subgradient (the normal is sd's gradient)
 
 
-@njit(cache=True)
 def _search_t(kind, d0, d1, a0, a1, a2, u0, u1, u2):
     """Minimiser over [0, 1] of f(t) = sd(a + t u) when the segment is outside the solid.
 
@@ -319,20 +307,17 @@ def _search_t(kind, d0, d1, a0, a1, a2, u0, u1, u2):
     return lo if f_lo <= f_hi else hi
 
 
-@njit(cache=True)
 def _to_local(R, p, x0, x1, x2):
     x0, x1, x2 = x0 - p[0], x1 - p[1], x2 - p[2]  # R^T (x - p)
     return (R[0, 0] * x0 + R[1, 0] * x1 + R[2, 0] * x2, R[0, 1] * x0 + R[1, 1] * x1 + R[2, 1] * x2,
             R[0, 2] * x0 + R[1, 2] * x1 + R[2, 2] * x2)
 
 
-@njit(cache=True)
 def _rotate(R, x0, x1, x2):
     return (R[0, 0] * x0 + R[0, 1] * x1 + R[0, 2] * x2, R[1, 0] * x0 + R[1, 1] * x1 + R[1, 2] * x2,
             R[2, 0] * x0 + R[2, 1] * x1 + R[2, 2] * x2)
 
 
-@njit(cache=True)
 def capsule_distance(a, b, radius, kind, dims, R, p):
     """Signed distance between the capsule (segment a-b in world, plus radius) and a primitive.
 

@@ -15,7 +15,8 @@ from dataclasses import dataclass
 import coal
 import numpy as np
 
-from cosmos_lang.geometry.distance import BOX, CAPSULE, CONE, CYLINDER, SPHERE, capsule_distance
+from cosmos_lang.geometry.distance import BOX, CAPSULE, CONE, CYLINDER, SPHERE
+from cosmos_lang.geometry.distance_kernel import capsule_distance
 from cosmos_lang.geometry.rotations import exp_so3
 from cosmos_lang.geometry.transforms import rotation_aligning_z
 

@@ -25,15 +25,9 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from numba import njit
 
-from cosmos_lang.geometry.distance import (
-    BOX,
-    CAPSULE,
-    CONE,
-    CYLINDER,
-    SPHERE,
-    capsule_distance,
-    point_signed_distance,
-)
+from cosmos_lang.geometry import distance as plain
+from cosmos_lang.geometry.distance import BOX, CAPSULE, CONE, CYLINDER, SPHERE
+from cosmos_lang.geometry.distance_kernel import capsule_distance, point_signed_distance  # what the kernel calls
 from cosmos_lang.validation.distances import coal_shape  # coal's conventions for our primitives
 
 KINDS = (BOX, CYLINDER, CONE, SPHERE, CAPSULE)
@@ -547,6 +541,20 @@ def test_capsule_distance_closed_cases():
     box = np.array([0.1, 0.2, 0.3])
     rho, *_ = capsule_distance(np.array([-1.0, 0.5, 0.3]), np.array([1.0, 0.5, 0.3]), 0.1, BOX, box, I, o)
     assert rho == pytest.approx(0.2, abs=1e-15)
+
+
+@pytest.mark.parametrize("kind", KINDS, ids=NAMES.get)
+def test_the_plain_functions_are_the_compiled_ones(kind):
+    """The checker's plain Python (distance.py) and the kernel's compiled twins (distance_kernel.py) agree to
+    rounding on the oracle tests' cases: the oracles above, run on the compiled twins, hold for both."""
+    cases = make_cases(kind, 200, seed=90 + kind)
+    compiled = np.array([capsule_distance(a, b, r, kind, dims, R, p) for dims, R, p, a, b, r in cases])
+    python = np.array([plain.capsule_distance(a, b, r, kind, dims, R, p) for dims, R, p, a, b, r in cases])
+    np.testing.assert_allclose(python, compiled, rtol=0, atol=1e-14)
+    x = np.array([c[3] for c in cases])
+    compiled = np.array([point_signed_distance(kind, dims, xi) for (dims, *_), xi in zip(cases, x)])
+    python = np.array([plain.point_signed_distance(kind, dims, xi) for (dims, *_), xi in zip(cases, x)])
+    np.testing.assert_allclose(python, compiled, rtol=0, atol=1e-14)
 
 
 @njit(cache=False)

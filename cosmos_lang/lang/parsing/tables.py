@@ -51,20 +51,31 @@ def build(grammar: str | None = None) -> Lark:
     return Lark(grammar if grammar is not None else grammar_text(), **OPTIONS)
 
 
-def _int_keys(pairs: list[tuple[str, object]]) -> dict:
-    # JSON turns the tables' integer keys (parser states, memo ids) into strings; no grammar name is all digits
-    return {int(key) if key.isdigit() else key: value for key, value in pairs}
+def _int_keys(table: dict) -> dict:
+    return {int(key): value for key, value in table.items()}
+
+
+def _restore_int_keys(envelope: dict) -> dict:
+    """JSON made strings of the integer keys of Lark's serialisation: the memo's ids, the LALR table's states
+    and tokens (the places `memo_serialize` puts ints as keys, in lark 1.x; another layout fails to load and
+    the fingerprint's lark version makes that a rebuild, not an error)."""
+    table = envelope["data"]["parser"]["parser"]
+    table["tokens"] = _int_keys(table["tokens"])
+    table["states"] = {int(state): _int_keys(actions) for state, actions in table["states"].items()}
+    envelope["memo"] = _int_keys(envelope["memo"])
+    return envelope
 
 
 def load(path: Path | None = None, grammar: str | None = None) -> Lark | None:
     """The parser from the shipped tables, or None when they are missing or stale for this grammar and lark."""
     path = path if path is not None else data_dir("grammar") / TABLES_FILE
     try:
-        envelope = json.loads(path.read_text(encoding="utf-8"), object_pairs_hook=_int_keys)
+        envelope = json.loads(path.read_text(encoding="utf-8"))
     except (OSError, ValueError):
         return None
     if not isinstance(envelope, dict) or envelope.get("fingerprint") != fingerprint(grammar if grammar is not None else grammar_text()):
         return None
+    envelope = _restore_int_keys(envelope)
     return Lark._load_from_dict(envelope["data"], envelope["memo"])
 
 
