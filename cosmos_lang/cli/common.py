@@ -115,42 +115,16 @@ def console() -> "Console":
     return out if out.is_terminal else Console(markup=False, highlight=False, width=160)
 
 
-# The compiled functions every run calls from Python; the rest compile inside them. Their cache index files
-# (numba's `<module>.<function>-<line>.py3X.nbi`, in __pycache__ beside the source or under NUMBA_CACHE_DIR)
-# say whether a run will compile first. The servo is made per joint count (servo_kernel_for(n)): the PUMA's.
-ENTRY_KERNELS = (
-    ("cosmos_lang.control.servo_kernel", "servo_kernel_for", (6,)),
-    ("cosmos_lang.control.parameter_kernel", "assemble_terms", None),
-    ("cosmos_lang.control.velocity_products", "velocity_product_tensor", None),
-    ("cosmos_lang.control.avoidance_kernel", "firas_pairs", None),
-    ("cosmos_lang.control.avoidance_kernel", "joint_limit_torque", None),
-)
-COMPILING = "compiling the controller's kernels (first run after an install or an update; about a minute, more on a busy machine)"
+COMPILING = ("compiling the controller's kernels (first run after an install or an update; about 15 s on two cores, "
+             "more on a busy machine)")
 
 
-def kernels_compiled() -> bool | None:
-    """Whether numba's cache holds a fresh compiled copy of every entry kernel (None: cannot tell)."""
-    import importlib
+def say_if_compiling(command: str, n_joints: int = 6, obstacles: bool = True) -> None:
+    """Before the controller's first use: say on stderr that it will compile first, if it will (numba's cache
+    lacks a kernel that an arm of `n_joints` joints, with or without `obstacles`, calls: control/precompile.py)."""
+    from cosmos_lang.control.precompile import cached, groups_for
 
-    try:
-        for module, name, factory_args in ENTRY_KERNELS:
-            kernel = getattr(importlib.import_module(module), name)
-            if factory_args is not None:
-                kernel = kernel(*factory_args)
-            cache = getattr(kernel, "_cache", None)
-            if cache is None:  # NUMBA_DISABLE_JIT: plain Python, nothing compiles
-                continue
-            # numba's own reading of its index: empty if missing, of another numba, or older than the source
-            if not cache._cache_file._load_index():
-                return False
-        return True
-    except Exception:  # noqa: BLE001 - numba's cache internals changed: say nothing rather than fail
-        return None
-
-
-def say_if_compiling(command: str) -> None:
-    """Before the controller's first use: say on stderr that it will compile first, if it will."""
-    if kernels_compiled() is False:
+    if cached(groups_for(obstacles), n_joints) is False:
         print(f"cosmos {command}: {COMPILING}...", file=sys.stderr, flush=True)
 
 

@@ -93,7 +93,7 @@ def run(args) -> int:
     except CosmosError as error:
         print(f"cosmos repl: error: {error}", file=sys.stderr)
         return 2
-    say_if_compiling("repl")
+    say_if_compiling("repl", robot.model().dof if robot is not None else 6, obstacles=False)  # obstacles compile when declared
     from cosmos_lang.runtime.controller_choice import identifies
 
     if identifies(plant_spec, model):

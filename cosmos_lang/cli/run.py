@@ -103,7 +103,7 @@ def run(args: argparse.Namespace) -> int:
 
     out = console()
     if not args.quiet:
-        say_if_compiling("run")
+        say_if_compiling("run", plan.robot.model().dof, bool(plan.obstacles))
         say_if_calibrating("run", plan.controller)
     view = _live_view(plan, out) if args.viz else None
     try:  # from here on the view's server is closed however the run ends (a signal too)

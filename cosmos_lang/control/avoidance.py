@@ -121,9 +121,11 @@ class Avoidance:
 
     def evaluate(self, q_rad: np.ndarray, t_s: float, pose_of: PoseSource | None = None) -> AvoidanceTerms:
         """The parameter level: distances, closest points, normals and J_p^T n of the pairs in reach."""
-        prims, obst = self._static if self._static is not None else self.primitives_at(t_s, pose_of)
         q = np.array(q_rad, dtype=float)
         pairs, clearance = np.empty((MAX_PAIRS, A.pair_size(self.arm.dof))), np.empty(len(self.obstacles))
+        if not self.obstacles:  # no pair, no clearance: what firas_pairs returns then, without compiling it (6 s)
+            return AvoidanceTerms(q, t_s, pairs, 0, clearance)
+        prims, obst = self._static if self._static is not None else self.primitives_at(t_s, pose_of)
         count = A.firas_pairs(q, self.placements, self.capsules, prims, obst, self.margin_m, pairs, clearance)
         return AvoidanceTerms(q, t_s, pairs, int(count), clearance)
 

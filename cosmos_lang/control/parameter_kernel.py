@@ -35,6 +35,21 @@ from cosmos_lang.control.kernel_layout import (
 
 
 @njit(cache=True)
+def _ascending_order(a, m):
+    """The indices of a's diagonal in ascending order: np.argsort's for m < 16 (numba sorts so few by this same
+    insertion sort, NaN last), without compiling numba's quicksort (about 1 s on a cold start)."""
+    order = np.arange(m)
+    for i in range(1, m):
+        k, v = order[i], a[order[i], order[i]]
+        j = i
+        while j > 0 and (v < a[order[j - 1], order[j - 1]] or (math.isnan(a[order[j - 1], order[j - 1]]) and not math.isnan(v))):
+            order[j] = order[j - 1]
+            j -= 1
+        order[j] = k
+    return order
+
+
+@njit(cache=True)
 def symmetric_eigen(S, values, vectors):
     """Eigenvalues (ascending) and eigenvectors (columns) of a small symmetric matrix (cyclic Jacobi).
 
@@ -71,7 +86,7 @@ def symmetric_eigen(S, values, vectors):
                 for k in range(m):
                     vkp, vkr = v[k, p], v[k, r]
                     v[k, p], v[k, r] = c * vkp - s * vkr, s * vkp + c * vkr
-    order = np.argsort(np.diag(a))
+    order = _ascending_order(a, m)
     for i in range(m):
         values[i] = a[order[i], order[i]]
         for k in range(m):
@@ -192,9 +207,7 @@ def assemble_terms(
         norm = math.sqrt(u[0] * u[0] + u[1] * u[1] + u[2] * u[2])
         for c in range(3):
             basis[0, c] = u[c] / norm
-        w = np.empty(3)
-        _cross(z_tool, basis[0], w)
-        basis[1, :] = w
+        _cross(z_tool, basis[0], basis[1])  # in place: an array assigned to a slice costs numba seconds to compile
     Jt = np.zeros((m, n))
     Jdot_t = np.zeros((m, n * n))  # the task rows of J_dot slices, flattened [i, k] -> n * i + k
     for i in range(n):

@@ -9,6 +9,7 @@ import numpy as np
 from cosmos_lang.control.avoidance import Avoidance
 from cosmos_lang.control.disturbance_observer import DisturbanceObserver
 from cosmos_lang.control.osc import OperationalSpaceController
+from cosmos_lang.control.precompile import compile_ahead
 from cosmos_lang.lang.plan import AsBuilt, Plan
 from cosmos_lang.plant.parity import parity_of, require_parity
 from cosmos_lang.plant.plant import Plant
@@ -71,6 +72,7 @@ def build(plan: Plan, params: ArmParams | None = None, plant_spec: PlantSpec = I
     if plant_params is not params:  # two readings of one description (robot/choice.py): refused unless they agree
         require_parity(parity_of(Scene(params=plant_params, tool=tool), Arm(tool, params)))
     scene, draw = realise(Scene(params=plant_params, tool=tool, objects=objects), plant_spec, seed)
+    compile_ahead(params, plan.robot, bool(plan.obstacles))  # on a cold cache, the kernels on two cores first
     plant = Plant(scene)
     plant.reset(q=np.array(plan.start_q_rad))
     move_obstacles(plant, plan.obstacles, 0.0)  # where the moving ones are at the start

@@ -115,25 +115,23 @@ def test_bench_reports_ratios_to_mj_step(capsys, tmp_path):
 
 
 def test_the_compile_notice_reads_numbas_cache_and_comes_only_when_it_will_compile(capsys, tmp_path):
-    import importlib
-
     import numba
 
-    from cosmos_lang.cli.common import ENTRY_KERNELS, kernels_compiled
+    from cosmos_lang.control.precompile import KernelGroup, cached, dispatchers, groups_for
 
-    for module, name, factory_args in ENTRY_KERNELS:  # a renamed kernel breaks this test, not the notice
-        kernel = getattr(importlib.import_module(module), name)
-        kernel = kernel(*factory_args) if factory_args is not None else kernel
-        assert isinstance(kernel, numba.core.dispatcher.Dispatcher), name
+    for group in KernelGroup:  # a renamed kernel breaks this test, not the notice
+        for kernel in dispatchers(group, 6):
+            assert isinstance(kernel, numba.core.dispatcher.Dispatcher), group
     program = tmp_path / "w.cos"
     program.write_text("wait 100 ms\n")
     assert main(["run", str(program), "--no-record"]) == 0  # compiled now if it was not
-    assert kernels_compiled() is True
+    assert cached(groups_for(obstacles=False), 6) is True
     assert "compiling" not in capsys.readouterr().err
     assert main(["run", str(program), "--no-record"]) == 0
     assert "compiling" not in capsys.readouterr().err  # warm: no notice
-    cold = subprocess.run([sys.executable, "-c", "from cosmos_lang.cli.common import kernels_compiled; print(kernels_compiled())"],
-                          capture_output=True, text=True, env={**os.environ, "NUMBA_CACHE_DIR": str(tmp_path / "empty")})
+    probe = "from cosmos_lang.control.precompile import cached, groups_for; print(cached(groups_for(False), 6))"
+    cold = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True,
+                          env={**os.environ, "NUMBA_CACHE_DIR": str(tmp_path / "empty")})
     assert cold.stdout.strip() == "False", cold.stderr
 
 
