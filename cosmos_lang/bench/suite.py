@@ -1,4 +1,4 @@
-"""Benchmarks: medians over repeats, each also as a ratio to one bare mj_step of the same model.
+"""Benchmarks: medians over repeats, each also as a ratio to its floor (one bare mj_step of the same model unless named).
 
 The machines are shared and noisy, so every figure is measured in the same
 run as the bare step it is divided by.
@@ -15,7 +15,6 @@ import numpy as np
 
 from cosmos_lang.bench.contact_scene import contact_task_costs
 from cosmos_lang.bench.peer import PeerOSC
-from cosmos_lang.control import kernel_layout as K
 from cosmos_lang.control.osc import OperationalSpaceController, setpoint_row
 from cosmos_lang.geometry.pose import Pose
 from cosmos_lang.plant import Plant, Scene
@@ -26,6 +25,8 @@ from cosmos_lang.setpoints import CartesianSample, CartesianTable, ControllerCon
 from cosmos_lang.wording import counted
 
 TOOL = "peg"
+LOOP_X = 3.0  # one simulated ms of the controller loop, as a multiple of mj_step (the speed issue's target)
+PROGRAM_X = 1.3  # one simulated ms of a task program under cosmos run, as a multiple of the loop alone
 Q_START = np.radians([0, 45, -160, 0, 45, 0])
 
 
@@ -34,9 +35,10 @@ class BenchRow:
     name: str
     value: float  # median over repeats
     unit: str
-    ratio_to_mj_step: float | None  # value / bare mj_step, both measured in this run
+    ratio: float | None  # value / its floor, both measured in this run
     target: str = ""
     met: bool | None = None
+    floor: str = "mj_step"  # what `ratio` divides by: a bare mj_step of the same model unless named
 
 
 def _median_us(fn, calls: int, repeats: int) -> float:
@@ -72,9 +74,13 @@ def ten_second_task(arm: Arm, q_start_rad=Q_START) -> CartesianTable:
     )
 
 
-def run_bench(repeats: int = 7, task_repeats: int = 5, robot: str | None = None) -> list[BenchRow]:
-    """Every row; `robot` another built-in arm (the Panda: the controller's rows, from its ready pose; the task
-    program, contact and sweep rows are the PUMA's programs and are left out)."""
+def run_bench(repeats: int = 7, task_repeats: int = 5, robot: str | None = None, only: str | None = None) -> list[BenchRow]:
+    """Every row (`only`: one of ROW_GROUPS); `robot` another built-in arm (the Panda: the controller's rows, from
+    its ready pose; the task program, contact, sweep and latency rows are the PUMA's and are left out)."""
+    if only == "latency":
+        from cosmos_lang.bench.latency_rows import check_rows, first_run_rows, parameter_rows
+
+        return first_run_rows() + check_rows(max(3, repeats)) + parameter_rows(repeats)
     from cosmos_lang.robot.params import built_in_params_path, load_arm_params
 
     params = load_arm_params(built_in_params_path(robot)) if robot is not None else load_arm_params()
@@ -123,22 +129,23 @@ def run_bench(repeats: int = 7, task_repeats: int = 5, robot: str | None = None)
         BenchRow("one servo tick (pose estimator + compiled servo)", servo_us, "us", servo_us / step_us),
         BenchRow("one parameter evaluation", param_us, "us", param_us / step_us),
         BenchRow(
-            "one simulated ms (servo + parameters at 1/4 + physics), 10 s task",
+            "one simulated ms, the controller loop alone (servo + parameters at 1/4 + physics), 10 s task",
             full_us,
             "us",
             full_us / step_us,
-            "<= 5x mj_step and faster than the peer",
-            bool(full_us <= 5 * step_us and full_us < peer_us),
+            f"<= {LOOP_X:g}x mj_step and faster than the peer",
+            bool(full_us <= LOOP_X * step_us and full_us < peer_us),
         ),
         BenchRow("peer: Python OSC recomputing with MuJoCo functions, one simulated ms", peer_us, "us", peer_us / step_us),
         BenchRow("speed-up over the peer", peer_us / full_us, "x", None),
-        BenchRow("real-time factor of the 10 s task", rtf_median, "sim s / wall s", None, ">= 40", bool(rtf_median >= 40)),
+        BenchRow("real-time factor of the 10 s task (reported: the machine's load sets it)", rtf_median, "sim s / wall s", None),
     ]
     from cosmos_lang.bench.sweep_rows import sweep_rows  # (a module of its own: it imports the sweeps)
 
     if robot is not None:
         return rows
-    return rows + contact_rows(max(3, repeats // 2)) + program_rows(step_us, full_us, max(3, task_repeats // 2)) + sweep_rows()
+    rows += contact_rows(max(3, repeats // 2)) + program_rows(step_us, full_us, max(3, task_repeats // 2)) + sweep_rows()
+    return rows if only == "controller" else rows + run_bench(repeats, task_repeats, robot, only="latency")
 
 
 # A task program as `cosmos run` executes it: guarded approach, a 10 N press, a slide (as programs/04).
@@ -176,8 +183,9 @@ def program_rows(step_us: float, loop_us: float, repeats: int) -> list[BenchRow]
     us, factor = statistics.median(per_ms), statistics.median(rtf)
     return [
         BenchRow("a task program under cosmos run (approach, press 10 N, slide): one simulated ms", us, "us", us / step_us),
-        BenchRow("  the same, as a multiple of the controller loop alone (10 s task above)", us / loop_us, "x", None),
-        BenchRow("real-time factor of that program", factor, "sim s / wall s", None, ">= 5", bool(factor >= 5)),
+        BenchRow("  the same, as a multiple of the controller loop alone (10 s task above)", us / loop_us, "x", us / loop_us,
+                 f"<= {PROGRAM_X:g}x the loop alone", bool(us <= PROGRAM_X * loop_us), floor="the loop alone"),
+        BenchRow("real-time factor of that program (reported: the machine's load sets it)", factor, "sim s / wall s", None),
     ]
 
 

@@ -9,6 +9,7 @@ from datetime import datetime, timezone
 
 from cosmos_lang.cli.common import console, say_if_compiling
 from cosmos_lang.errors import CosmosError
+from cosmos_lang.bench import ROW_GROUPS
 from cosmos_lang.robot.params import BUILT_IN_ARMS, DEFAULT_ARM
 from cosmos_lang.recording.files import check_destination, write_atomically
 from cosmos_lang.platform_info import describe_machine
@@ -19,13 +20,20 @@ def add_parser(commands) -> None:
     parser = commands.add_parser(
         "bench",
         help="time the servo, the parameter evaluation and a whole simulated task, against a bare mj_step",
-        description="Benchmark the two-rate controller on the simulated PUMA 560. Every figure is a median over "
-        "repeats and a ratio to one bare mujoco.mj_step of the same model measured in the same run, so it "
-        "means something on a shared machine. A peer (the usual Python OSC recomputing everything each tick "
-        "with MuJoCo's functions) runs side by side. Run it on an otherwise idle core.",
-        epilog="exit codes: 0 every target met, 1 a target missed (each one is named), 2 misuse "
-        "(a --json or --markdown file that cannot be written, found before the timing starts; --repeats below 1).",
+        description="Benchmark the two-rate controller on the simulated PUMA 560, and what a user waits for. Every "
+        "figure is a median (a latency: the fastest) over repeats and a ratio to its floor measured in the same run, "
+        "so it means something on a shared machine: one bare mujoco.mj_step of the same model, or the floor the row "
+        "names (a warm run, `cosmos --version`, Lark's parse alone, pinocchio's computeAllTerms). A peer (the usual "
+        "Python OSC recomputing everything each tick with MuJoCo's functions) runs side by side. Absolute real-time "
+        "factors are reported, not targeted. Run it on an otherwise idle machine.",
+        epilog="Each missed target is named after the table. exit codes: 0 done (with --check: every target met), "
+        "1 with --check, a target missed, 2 misuse (a --json or --markdown file that cannot be written, found before "
+        "the timing starts; --repeats below 1).",
     )
+    parser.add_argument("--check", action="store_true", help="exit 1 if a target is missed (default: report and exit 0)")
+    parser.add_argument("--only", choices=ROW_GROUPS, default=None,
+                        help="only the controller's rows (servo, parameters, loop, task program, contact, sweep) or "
+                        "only the latency rows (first run on an empty cache, cosmos check, parameter level floor)")
     parser.add_argument("--json", metavar="FILE", help="also write the table as JSON")
     parser.add_argument("--markdown", metavar="FILE", help="also write the table as Markdown (for docs/controller.md)")
     parser.add_argument("--repeats", type=int, default=7, help="repeats per micro-benchmark (default 7)")
@@ -41,8 +49,12 @@ def _write(path: str, text: str, what: str) -> None:
 
 
 def _figure(row) -> str:
-    ratio = "" if row.ratio_to_mj_step is None else f" ({row.ratio_to_mj_step:.2f}x mj_step)"
+    ratio = "" if row.ratio is None else f" ({row.ratio:.3g}x {row.floor})"
     return f"{row.value:.3g} {row.unit}{ratio}"
+
+
+def _ratio(row) -> str:
+    return "" if row.ratio is None else f"{row.ratio:.3g}x {row.floor}"
 
 
 def run(args: argparse.Namespace) -> int:
@@ -58,17 +70,17 @@ def run(args: argparse.Namespace) -> int:
     out = console()
     say_if_compiling("bench")
     out.print("benchmarking...")
-    rows = run_bench(repeats=args.repeats, robot=None if args.robot in (None, DEFAULT_ARM) else args.robot)
+    rows = run_bench(repeats=args.repeats, robot=None if args.robot in (None, DEFAULT_ARM) else args.robot, only=args.only)
     stamp = datetime.now(timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
     machine = describe_machine()
     table = Table(title=f"cosmos bench - {stamp} - {machine}", title_justify="left")
-    for header, justify in (("measure", "left"), ("median", "right"), ("x mj_step", "right"), ("target", "left"), ("met", "left")):
+    for header, justify in (("measure", "left"), ("median", "right"), ("ratio to its floor", "right"), ("target", "left"), ("met", "left")):
         table.add_column(header, justify=justify)
     for row in rows:
         table.add_row(
             row.name,
             f"{row.value:.3g} {row.unit}",
-            "" if row.ratio_to_mj_step is None else f"{row.ratio_to_mj_step:.2f}",
+            _ratio(row),
             row.target,
             {True: "yes", False: "NO", None: ""}[row.met],
         )
@@ -77,9 +89,9 @@ def run(args: argparse.Namespace) -> int:
         _write(args.json, json.dumps({"measured_at": stamp, "machine": machine, "rows": to_dict(rows)}, indent=2), "figures")
         out.print(f"figures written to {args.json}")
     if args.markdown:
-        lines = [f"Measured {stamp} on {machine}.", "", "| measure | median | x mj_step | target | met |", "|---|---|---|---|---|"]
+        lines = [f"Measured {stamp} on {machine}.", "", "| measure | median | ratio to its floor | target | met |", "|---|---|---|---|---|"]
         for row in rows:
-            ratio = "" if row.ratio_to_mj_step is None else f"{row.ratio_to_mj_step:.2f}"
+            ratio = _ratio(row)
             met = {True: "yes", False: "**no**", None: ""}[row.met]
             lines.append(f"| {row.name} | {row.value:.3g} {row.unit} | {ratio} | {row.target} | {met} |")
         _write(args.markdown, "\n".join(lines) + "\n", "table")
@@ -90,6 +102,6 @@ def run(args: argparse.Namespace) -> int:
         out.print(f"target missed: {row.name.strip()}: {_figure(row)}, target {row.target}", soft_wrap=True)
     if missed:
         out.print(f"{counted(len(missed), 'target')} of {len(targets)} missed")
-        return 1
+        return 1 if args.check else 0
     out.print(f"{'all ' if len(targets) > 1 else ''}{counted(len(targets), 'target')} met")
     return 0

@@ -1,4 +1,4 @@
-"""`cosmos bench` exits 1 when a target is missed and names it; its files are written either way.
+"""`cosmos bench` names a missed target; `--check` exits 1 on one; its files are written either way.
 
 The timings themselves are not run here (they belong to `cosmos bench`): the suite is replaced by
 rows whose `met` is known.
@@ -28,7 +28,7 @@ def rows(monkeypatch):
     chosen = Rows()
     asked = []
 
-    def run_bench(repeats, robot=None):
+    def run_bench(repeats, robot=None, only=None):
         asked.append(robot)
         return list(chosen)
 
@@ -37,14 +37,16 @@ def rows(monkeypatch):
     return chosen
 
 
-def test_a_missed_target_exits_1_and_is_named_with_its_figure(rows, tmp_path, capsys):
+def test_a_missed_target_is_named_with_its_figure_and_fails_only_with_check(rows, tmp_path, capsys):
     rows += [UNTARGETED, MET, MISSED]
-    assert main(["bench", "--json", str(tmp_path / "b.json")]) == 1
+    assert main(["bench", "--check", "--json", str(tmp_path / "b.json")]) == 1
     out = capsys.readouterr().out
     assert ("target missed: one simulated ms, 3 obstacles and a force-controlled axis (press and slide): "
-            "200 us (9.50x mj_step), target <= 8x mj_step") in out
+            "200 us (9.5x mj_step), target <= 8x mj_step") in out
     assert "1 target of 2 missed" in out
     assert [r["met"] for r in json.loads((tmp_path / "b.json").read_text())["rows"]] == [None, True, False]
+    assert main(["bench"]) == 0  # a report: the miss is named, the exit is 0
+    assert "1 target of 2 missed" in capsys.readouterr().out
 
 
 def test_every_target_met_exits_0(rows, capsys):
@@ -69,3 +71,24 @@ def test_robot_panda_benches_the_panda(rows, capsys):
     assert main(["bench", "--robot", "panda"]) == 0
     assert main(["bench", "--robot", "puma560"]) == 0
     assert rows.asked == ["panda", None]  # the default arm: every row (None)
+
+
+def test_only_picks_a_group_of_rows(rows, capsys):
+    rows += [MET]
+    assert main(["bench", "--only", "latency"]) == 0
+    with pytest.raises(SystemExit) as usage:
+        main(["bench", "--only", "nothing"])
+    assert usage.value.code == 2 and "invalid choice" in capsys.readouterr().err
+
+
+def test_the_latency_rows_divide_by_the_floor_they_name():
+    """The rows themselves, small: every targeted row's ratio is its value over the floor row measured beside it."""
+    from cosmos_lang.bench.latency_rows import big_program, check_rows
+    from cosmos_lang.lang.api import compile_source
+
+    assert len(compile_source(big_program(50), "big.cos").segments()) == 50  # every generated move is reachable
+    measured = check_rows(1, statements=100)
+    check, version, big, lark, growth = measured
+    assert check.floor == "cosmos --version" and check.ratio == pytest.approx(check.value / version.value)
+    assert big.floor == "Lark alone" and big.ratio == pytest.approx(big.value / lark.value)
+    assert growth.met is not None and all(row.met is not None for row in (check, big))

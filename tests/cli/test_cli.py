@@ -110,7 +110,7 @@ def test_bench_reports_ratios_to_mj_step(capsys, tmp_path):
     missed = [r for r in rows if r.get("met") is False]
     assert code == (1 if missed else 0), (code, missed)
     assert all(f"target missed: {r['name'].strip()}" in out for r in missed)
-    assert rows[0]["ratio_to_mj_step"] == 1.0
+    assert rows[0]["ratio"] == 1.0 and rows[0]["floor"] == "mj_step"
     assert all(r["value"] > 0 for r in rows)  # timings exist; their size is the benchmark's business, not a test's
 
 
