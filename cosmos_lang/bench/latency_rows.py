@@ -99,9 +99,7 @@ def first_run_rows() -> list[BenchRow]:
 
 def check_rows(repeats: int, statements: int = 10_000) -> list[BenchRow]:
     """`cosmos check` of a short program against `cosmos --version`; of `statements` moves against Lark alone."""
-    from lark import Lark
-
-    from cosmos_lang.lang.parsing.tables import grammar_text
+    from cosmos_lang.lang.parsing.tables import bare_lalr
 
     with tempfile.TemporaryDirectory(prefix="cosmos-bench-") as folder:
         short, big, tenth = Path(folder) / "short.cos", Path(folder) / "big.cos", Path(folder) / "tenth.cos"
@@ -116,7 +114,7 @@ def check_rows(repeats: int, statements: int = 10_000) -> list[BenchRow]:
         check_big = _cosmos("check", str(big))
         check_tenth = _best(lambda: _cosmos("check", str(tenth)), 2)
         check_empty = _best(lambda: _cosmos("check", str(empty)), 2)
-    lark = Lark(grammar_text(), parser="lalr", lexer="contextual")
+    lark = bare_lalr()
     parses = []
     for _ in range(3):
         start = time.perf_counter()

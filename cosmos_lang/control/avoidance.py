@@ -98,6 +98,8 @@ class Avoidance:
         spare_joints = arm.dof > 6
         self.links_in_null_space = (spare_joints if config.null_space_link_avoidance is None
                                     else bool(config.null_space_link_avoidance))
+        self.circulation = spare_joints if config.obstacle_circulation is None else bool(config.obstacle_circulation)
+        self.circulation_gain = config.obstacle_circulation_gain
 
     def primitives_at(self, t_s: float, pose_of: PoseSource | None = None) -> tuple[np.ndarray, np.ndarray]:
         """(primitive rows, obstacle rows) at time `t_s`: every primitive posed in the world.
@@ -150,3 +152,44 @@ class Avoidance:
                 A.firas_torque(q_rad, terms.q_rad, dt, terms.pairs, terms.count, out)
         if self.enabled_limits:
             A.joint_limit_torque(q_rad, self.q_min, self.q_max, self.limit_rho0, self.limit_eta, out)
+
+    def circulation_torque(self, terms: AvoidanceTerms | None, goal_m: np.ndarray, J_tool: np.ndarray, out: np.ndarray) -> None:
+        """out += the torque of a force tangent to the obstacles the wrist is repelled by, towards the goal.
+
+        FIRAS is a local method: a goal straight behind an obstacle's face is a minimum of the potential, where the
+        repulsion balances the attraction and the arm stops short. Where a wrist link (the last two, repelled
+        through the task) is repelled and the goal
+        lies behind the obstacle, a force of `circulation_gain` times the repulsion, normal to it, turns the tool
+        round the obstacle (a vortex field, De Luca and Oriolo 1994; for manipulators Haddadin et al. 2010's
+        circular fields): along the goal direction's part across the normal, or, the goal dead ahead, away from the
+        obstacle's centre across the normal (round the nearer edge). It acts at the tool point (J_tool's rows).
+        """
+        if terms is None or not terms.count or not self.circulation:
+            return
+        prims, obst = self._static if self._static is not None else self.primitives_at(terms.time_s)
+        force_tool = np.zeros(3)
+        wrist = self.arm.dof - 2  # the last two links: those repelled through the task (links_in_null_space)
+        for row in terms.pairs[: terms.count]:
+            if int(row[A.PA_LINK]) < wrist:
+                continue
+            force = A.firas_force(row[A.PA_RHO], row[A.PA_RHO0], row[A.PA_ETA])
+            if force <= 0.0:
+                continue
+            pa, pb = row[A.PA_PA : A.PA_PA + 3], row[A.PA_PB : A.PA_PB + 3]
+            normal = pa - pb
+            length = np.linalg.norm(normal)
+            if length <= 0.0:
+                continue
+            normal /= length
+            to_goal = goal_m - pa
+            if to_goal @ normal >= 0.0:
+                continue  # the goal is on the link's side: the repulsion does not hold it back
+            across = to_goal - (to_goal @ normal) * normal
+            if np.linalg.norm(across) < 0.1 * np.linalg.norm(to_goal):  # dead ahead: round the nearer edge
+                centre = obst[int(row[A.PA_OBST]), A.OB_O : A.OB_O + 3]
+                across = (pa - centre) - ((pa - centre) @ normal) * normal
+            size = np.linalg.norm(across)
+            if size > 0.0:
+                force_tool += self.circulation_gain * force * across / size
+        out += J_tool[:3].T @ force_tool
+

@@ -124,6 +124,10 @@ class ServoLoop:
             if self._link_torque is not None:
                 L = self._layout
                 null_space_torque(self.terms.packed, L.T_NTA, L.T_AINV, self._n, self._link_torque, self.obstacle_torque)
+            if self.avoidance.circulation and self._avoid_terms is not None and self._avoid_terms.count:
+                n = self._n
+                J_tool = self.terms.packed[K.T_J : K.T_J + 6 * n].reshape(6, n)
+                self.avoidance.circulation_torque(self._avoid_terms, row[K.R_P : K.R_P + 3], J_tool, self.obstacle_torque)
         observer = self.observer
         if observer is not None:
             observer.update(q)

@@ -139,6 +139,11 @@ class ControllerConfig:
     # joints (the PUMA), 0.02 s on one of more (the Panda's light links couple more).
     force_free_after_s: float | None = None
     joint_velocity_damping_1_s: float = 50.0
+    # Round an obstacle rather than stop in front of it: where the tool's link is repelled and its goal lies behind
+    # the obstacle, a force tangent to the obstacle (this fraction of the repulsion) turns it round
+    # (control/avoidance.py, circulation_torque). None = on beyond 6 joints (the PUMA keeps the paper's FIRAS).
+    obstacle_circulation: bool | None = None
+    obstacle_circulation_gain: float = 1.0
 
     def __post_init__(self) -> None:
         if not (self.servo_rate_hz > 0 and self.parameter_rate_hz > 0):

@@ -102,9 +102,11 @@ def redundant_start(params: ArmParams) -> np.ndarray:
     return params.configuration("ready" if "ready" in params.configurations_rad else "qdown")
 
 
-def reach(obstacle: Obstacle, avoid: bool, params: ArmParams | None = None) -> ReachResult:
-    """From the start to a goal 45 cm along y past `obstacle`; `params`: another arm than the PUMA (`_arm_plant_controller`)."""
-    arm, plant, config, q_start = _arm_plant_controller(params, scene_objects([obstacle]))
+def reach(obstacle: Obstacle, avoid: bool, params: ArmParams | None = None, circulation: bool | None = None) -> ReachResult:
+    """From the start to a goal 45 cm along y past `obstacle`; `params`: another arm than the PUMA (`_arm_plant_controller`);
+    `circulation`: ControllerConfig.obstacle_circulation (None: the arm's default)."""
+    options = {} if circulation is None else {"obstacle_circulation": circulation}
+    arm, plant, config, q_start = _arm_plant_controller(params, scene_objects([obstacle]), **options)
     plant.reset(q_start)
     controller = OperationalSpaceController(arm, config)
     avoidance = Avoidance(arm, [obstacle] if avoid else [], controller.config)

@@ -97,12 +97,15 @@ def obstacle_rows(quick: bool) -> list[Row]:
     cases = AV.scenarios(AV.Arm(AV.TOOL, params), AV.redundant_start(params))
     for name in ("box", "moving") if quick else tuple(cases):
         on, off = AV.reach(cases[name], True, params), AV.reach(cases[name], False, params)
+        local = AV.reach(cases[name], True, params, circulation=False)
         rows.append(Row("obstacles", f"goal behind a {name} obstacle (FIRAS on every link)", (
             Measure("contact ticks", on.contact_ticks, "", 0),
             Measure("goal error", 1e3 * on.goal_error_m, "mm", 1e3 * GOAL_M),
             Measure("min clearance", 1e3 * on.min_clearance_m, "mm", None),
             Measure("without avoidance: contact ticks", off.contact_ticks, "", None),
-        ), f"from the ready pose, 45 cm along y; without avoidance: clearance {1e3 * off.min_clearance_m:.1f} mm"))
+            Measure("FIRAS alone (no circulation): goal error", 1e3 * local.goal_error_m, "mm", None),
+        ), f"from the ready pose, 45 cm along y; the wrist's repulsion turned round the obstacle (obstacle_circulation); "
+           f"without avoidance: clearance {1e3 * off.min_clearance_m:.1f} mm"))
     on, off = AV.joint_limit(True, params), AV.joint_limit(False, params)
     rows.append(Row("obstacles", "joint limits: a goal that needs joint 1 past its limit", (
         Measure("limit contact ticks", on.limit_contact_ticks, "", 0),

@@ -12,9 +12,9 @@ import pytest
 
 from cosmos_lang.validation.redundant_suite import run_redundant_validation
 
-NOT_YET = {  # the goal attraction stops behind the box (0.33 m short, a local minimum of the potentials; in the full run
-    "goal behind a box obstacle (FIRAS on every link)",  # the composite too, 0.12 m short, without touching it)
-}
+# Every quick row holds. (The full run's composite still does not: its bar, with a post above and a knob at one end,
+# holds the wrist 0.29 m short, without touching it, with or without the circulation.)
+NOT_YET: set[str] = set()
 
 
 @pytest.fixture(scope="module")
@@ -55,3 +55,5 @@ def test_the_experiments_show_what_they_claim(report):
     assert measure(report, "the elbow pushed", "without the observer: tool") > 0.2
     assert measure(report, "the tool straight along 500 mm", "links repelled through the task: tool off its line") > 10.0
     assert measure(report, "the elbow pushed", "joints swing") > 5.0  # the push does swing the elbow
+    # FIRAS alone stops in front of the box's face (a local minimum, measured 0.33 m short); the circulation goes round
+    assert measure(report, "goal behind a box", "FIRAS alone (no circulation): goal error") > 100.0

@@ -51,6 +51,11 @@ def build(grammar: str | None = None) -> Lark:
     return Lark(grammar if grammar is not None else grammar_text(), **OPTIONS)
 
 
+def bare_lalr(grammar: str | None = None) -> Lark:
+    """Lark's LALR parser of the grammar without positions or our tree: the floor `cosmos bench` divides a check by."""
+    return Lark(grammar if grammar is not None else grammar_text(), parser="lalr", lexer="contextual")
+
+
 def _int_keys(table: dict) -> dict:
     return {int(key): value for key, value in table.items()}
 
