@@ -50,6 +50,12 @@ def _capsule_rows(link_index: int, T_body_shape: np.ndarray, placed: PlacedShape
     return [float(link_index), *a[:3], *b[:3], radius]
 
 
+
+
+
+
+
+
 @dataclass(frozen=True, eq=False)
 class AvoidanceTerms:
     """The parameter level's avoidance terms: pairs within reach, evaluated at (q_c, t_c)."""
@@ -154,19 +160,21 @@ class Avoidance:
             A.joint_limit_torque(q_rad, self.q_min, self.q_max, self.limit_rho0, self.limit_eta, out)
 
     def circulation_torque(self, terms: AvoidanceTerms | None, goal_m: np.ndarray, J_tool: np.ndarray, out: np.ndarray) -> None:
-        """out += the torque of a force tangent to the obstacles the wrist is repelled by, towards the goal.
+        """out += the torque of a force tangent to the obstacles the wrist is repelled by, while its goal is behind them.
 
         FIRAS is a local method: a goal straight behind an obstacle's face is a minimum of the potential, where the
         repulsion balances the attraction and the arm stops short. Where a wrist link (the last two, repelled
-        through the task) is repelled and the goal
-        lies behind the obstacle, a force of `circulation_gain` times the repulsion, normal to it, turns the tool
-        round the obstacle (a vortex field, De Luca and Oriolo 1994; for manipulators Haddadin et al. 2010's
-        circular fields): along the goal direction's part across the normal, or, the goal dead ahead, away from the
-        obstacle's centre across the normal (round the nearer edge). It acts at the tool point (J_tool's rows).
+        through the task) is repelled and the goal lies behind the obstacle, a force of `circulation_gain` times
+        the repulsion, across it, turns the tool round the obstacle (a vortex field, De Luca and Oriolo 1994; for
+        manipulators Haddadin et al. 2010's circular fields): away from the obstacle's centre across the normal,
+        round the nearer edge, which for a convex obstacle is the shorter way. (Following the goal's side instead
+        held the Panda's wrist in front of validation/avoidance.py's composite, or ran it into the bar.) A link
+        exactly in line with the centre along the normal has no nearer edge and gets none. It acts at the tool
+        point (J_tool's rows).
         """
         if terms is None or not terms.count or not self.circulation:
             return
-        prims, obst = self._static if self._static is not None else self.primitives_at(terms.time_s)
+        _, obst = self._static if self._static is not None else self.primitives_at(terms.time_s)
         force_tool = np.zeros(3)
         wrist = self.arm.dof - 2  # the last two links: those repelled through the task (links_in_null_space)
         for row in terms.pairs[: terms.count]:
@@ -184,10 +192,8 @@ class Avoidance:
             to_goal = goal_m - pa
             if to_goal @ normal >= 0.0:
                 continue  # the goal is on the link's side: the repulsion does not hold it back
-            across = to_goal - (to_goal @ normal) * normal
-            if np.linalg.norm(across) < 0.1 * np.linalg.norm(to_goal):  # dead ahead: round the nearer edge
-                centre = obst[int(row[A.PA_OBST]), A.OB_O : A.OB_O + 3]
-                across = (pa - centre) - ((pa - centre) @ normal) * normal
+            centre = obst[int(row[A.PA_OBST]), A.OB_O : A.OB_O + 3]
+            across = (pa - centre) - ((pa - centre) @ normal) * normal  # round the nearer edge
             size = np.linalg.norm(across)
             if size > 0.0:
                 force_tool += self.circulation_gain * force * across / size

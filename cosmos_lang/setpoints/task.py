@@ -154,6 +154,8 @@ class ControllerConfig:
             raise ValueError("the velocity limits' filter needs a cutoff > 0 Hz (None: unfiltered)")
         if self.force_free_after_s is not None and not self.force_free_after_s > 0:
             raise ValueError("force_free_after_s must be > 0 s (None: the arm's default)")
+        if not self.obstacle_circulation_gain >= 0:
+            raise ValueError("the obstacle circulation's gain must be >= 0 (a fraction of the repulsion)")
         if self.coulomb_slew_1_s is not None and not self.coulomb_slew_1_s > 0:
             raise ValueError("the Coulomb term's slew must be > 0 (None: not limited)")
         if not 0 < self.singular_low_1_kg < self.singular_high_1_kg:

@@ -39,7 +39,8 @@ ADDED_SINCE = {"j_max_m_s3": 40.0, "j_max_rad_s3": 80.0, "blend_m": 0.0, "coulom
                "identify_model": False, "tolerances": [], "friction": None, "null_space_joint_limits": None,
                "null_space_limit_zone_rad": 0.35, "null_space_limit_accel_rad_s2": 200.0,
                "robot": {"type": "RobotChoice", "source": "built-in", "name": "puma560", "path": ""},
-               "null_space_link_avoidance": None, "force_free_after_s": None, "disturbance_task_only": None}  # fields newer than the fixtures, at their defaults
+               "null_space_link_avoidance": None, "force_free_after_s": None, "disturbance_task_only": None,
+               "obstacle_circulation": None, "obstacle_circulation_gain": 1.0}  # fields newer than the fixtures, at their defaults
 
 
 def _holds(new, old) -> bool:

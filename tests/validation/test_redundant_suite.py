@@ -12,9 +12,7 @@ import pytest
 
 from cosmos_lang.validation.redundant_suite import run_redundant_validation
 
-# Every quick row holds. (The full run's composite still does not: its bar, with a post above and a knob at one end,
-# holds the wrist 0.29 m short, without touching it, with or without the circulation.)
-NOT_YET: set[str] = set()
+NOT_YET: set[str] = set()  # every row holds (the full run's too: `cosmos validate --robot panda`)
 
 
 @pytest.fixture(scope="module")
