@@ -18,7 +18,8 @@ def add_model_options(parser: argparse.ArgumentParser) -> None:
     arm = parser.add_mutually_exclusive_group()
     arm.add_argument("--robot", metavar="NAME", choices=sorted(BUILT_IN_ARMS),
                      help=f"a built-in arm: {', '.join(BUILT_IN_ARMS)} (default: {DEFAULT_ARM}; docs/robots.md)")
-    arm.add_argument("--params", metavar="FILE", help="an arm parameter file instead (the format of sim/puma560.toml)")
+    arm.add_argument("--params", metavar="FILE", help="an arm's file instead: a parameter file (.toml, the format of "
+                     "sim/puma560.toml), or a URDF (.urdf) or MJCF (.xml) with its sidecar (docs/robots.md)")
     parser.add_argument("--tool", default="none", help="tool on the flange: none, peg, probe, or one the arm's file "
                         "defines (the Panda's hand) (default: none)")
 
@@ -99,11 +100,27 @@ def plant_from_args(args: argparse.Namespace):
     return load_plant_spec(args.plant), args.seed
 
 
-def load_params(args: argparse.Namespace) -> ArmParams:
+def load_models(args: argparse.Namespace) -> tuple[ArmParams, ArmParams]:
+    """(the controller's model, the plant's) of --robot or --params: one parameter file gives both; a URDF or MJCF
+    description gives pinocchio's reading and MuJoCo's (robot/choice.py), which the parity check compares."""
     robot = getattr(args, "robot", None)
-    params = load_arm_params(built_in_params_path(robot) if robot else args.params)
-    params.tool(args.tool)  # an unknown tool is reported before any work
-    return params
+    if robot or args.params is None or Path(args.params).suffix.lower() == ".toml":
+        params = load_arm_params(built_in_params_path(robot) if robot else args.params)
+        models = (params, params)
+    else:
+        from cosmos_lang.robot.choice import from_file
+
+        path = Path(args.params)
+        if not path.is_file():
+            raise ModelError(f"no arm's file '{args.params}'", path=path, hint="give the path of a .toml, .urdf or .xml file")
+        models = from_file(path, args.params).models()
+    models[0].tool(args.tool)  # an unknown tool is reported before any work
+    return models
+
+
+def load_params(args: argparse.Namespace) -> ArmParams:
+    """The controller's model of --robot or --params (`load_models`)."""
+    return load_models(args)[0]
 
 
 def console() -> "Console":

@@ -7,7 +7,7 @@ import math
 
 import numpy as np
 
-from cosmos_lang.cli.common import add_model_options, console, load_params
+from cosmos_lang.cli.common import add_model_options, console, load_models
 from cosmos_lang.errors import CosmosError
 
 
@@ -39,9 +39,9 @@ def run(args: argparse.Namespace) -> int:
         raise CosmosError(f"--seconds must be a finite time > 0, got {args.seconds:g}")
     if args.timestep is not None and not (math.isfinite(args.timestep) and args.timestep > 0):
         raise CosmosError(f"--timestep must be a finite time > 0, got {args.timestep:g}")
-    params = load_params(args)
+    params, plant_params = load_models(args)
     q = params.configuration(args.configuration)
-    plant = Plant(Scene(params=params, tool=args.tool, friction=not args.no_friction, timestep_s=args.timestep))
+    plant = Plant(Scene(params=plant_params, tool=args.tool, friction=not args.no_friction, timestep_s=args.timestep))
     arm = Arm(tool=args.tool, params=params)
     result = hold_with_gravity_compensation(plant, arm, q, args.seconds)
 

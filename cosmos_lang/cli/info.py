@@ -6,7 +6,7 @@ import argparse
 
 import numpy as np
 
-from cosmos_lang.cli.common import add_model_options, console, load_params
+from cosmos_lang.cli.common import add_model_options, console, load_models
 
 
 def add_parser(commands) -> None:
@@ -56,7 +56,7 @@ def _turn(quat_wxyz) -> str:
 def run(args: argparse.Namespace) -> int:
     from rich.table import Table
 
-    params = load_params(args)
+    params, plant_params = load_models(args)
     tool = params.tool(args.tool)
     out = console()
     gravity = ", ".join(f"{g:g}" for g in params.gravity_m_s2)
@@ -73,7 +73,7 @@ def run(args: argparse.Namespace) -> int:
         from cosmos_lang.plant.scene import Scene
         from cosmos_lang.robot.arm import Arm
 
-        report = parity_of(Scene(params=params, tool=tool.name), Arm(tool.name, params))
+        report = parity_of(Scene(params=plant_params, tool=tool.name), Arm(tool.name, params))
         out.print(f"{'parity':<12} {report.summary()}", soft_wrap=True)
         if not report.ok:
             out.print(f"{'':<12} worst: {report.worst.quantity} {report.worst.value:.3g} (limit {report.worst.limit:g})")

@@ -2,8 +2,14 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
+import pytest
+
 from cosmos_lang.cli.main import main
 from cosmos_lang.resources import sim_file
+
+DATA = Path(__file__).resolve().parents[1] / "robot" / "data"
 
 
 def test_link_1s_placeholder_mass_is_marked_and_explained(capsys):
@@ -46,3 +52,21 @@ def test_parity_compares_the_plant_and_the_model(capsys):
     assert main(["info", "--robot", "panda", "--tool", "hand", "--parity"]) == 0
     line = next(line for line in capsys.readouterr().out.splitlines() if line.startswith("parity"))
     assert "plant and model agree at 20 random configurations" in line and "mass matrix (relative)" in line
+
+
+@pytest.mark.parametrize("description", ["arm4.urdf", "arm4.xml"])
+def test_a_users_description_is_shown_and_its_two_readings_compared(description, capsys):
+    """A URDF or MJCF arm (tests/robot/data, with its sidecar): pinocchio's reading is shown, MuJoCo's is compared
+    with it (--parity), and `cosmos hold` holds it on the plant MuJoCo built."""
+    path = str(DATA / description)
+    assert main(["info", "--params", path, "--parity"]) == 0
+    out = capsys.readouterr().out
+    assert "4 revolute joints" in out and "plant and model agree" in out
+    assert main(["hold", "qdown", "--params", path, "--seconds", "0.2"]) == 0
+    assert "held qdown for 0.2 s" in capsys.readouterr().out
+
+
+def test_a_missing_description_is_a_one_line_error(capsys, tmp_path):
+    assert main(["info", "--params", str(tmp_path / "arm.urdf")]) == 2
+    err = capsys.readouterr().err
+    assert "no arm's file" in err and "Traceback" not in err
