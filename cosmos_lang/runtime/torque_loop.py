@@ -12,7 +12,7 @@ TorqueLaw = Callable[[np.ndarray, np.ndarray], np.ndarray]
 
 
 def run_torque_law(plant: Plant, law: TorqueLaw, duration_s: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Apply `law(q, qd)` each step for `duration_s`: returns (times, q (n, 6), applied torque (n, 6))."""
+    """Apply `law(q, qd)` each step for `duration_s`: returns (times, q (steps, joints), applied torque (steps, joints))."""
     n = int(round(duration_s / plant.timestep_s))
     times, q_log, tau_log = np.empty(n), np.empty((n, plant.dof)), np.empty((n, plant.dof))
     t0 = plant.time_s

@@ -32,17 +32,17 @@ class Trace:
     """What happened at each servo tick (arrays indexed by tick)."""
 
     time_s: np.ndarray  # (n,) since the start of the run
-    q_rad: np.ndarray  # (n, 6) measured
-    qd_rad_s: np.ndarray  # (n, 6)
-    tau_Nm: np.ndarray  # (n, 6) commanded, after saturation
-    tau_unsaturated_Nm: np.ndarray  # (n, 6)
+    q_rad: np.ndarray  # (ticks, joints) measured
+    qd_rad_s: np.ndarray  # (ticks, joints)
+    tau_Nm: np.ndarray  # (ticks, joints) commanded, after saturation
+    tau_unsaturated_Nm: np.ndarray  # (ticks, joints)
     saturated: np.ndarray  # (n,) bool
     position_m: np.ndarray  # (n, 3) tool point
     rotation: np.ndarray  # (n, 3, 3)
     error: np.ndarray  # (n, 6) [x_d - x; rotation vector of R_d R^T]
     wrench: np.ndarray  # (n, 6) sensed, robot on environment, compliance frame [N, N m]
     selection: np.ndarray  # (n, 6) per compliance axis: 1 position, 0 force
-    obstacle_torque_Nm: np.ndarray  # (n, 6) the avoidance torques applied
+    obstacle_torque_Nm: np.ndarray  # (ticks, joints) the avoidance torques applied
     parameter_ticks: np.ndarray  # (n,) bool: parameters were evaluated at this tick
     clearance_m: np.ndarray  # (n, obstacles) each obstacle's smallest distance to the arm at the last evaluation
     state: np.ndarray  # the servo state after the last tick (to carry into the next segment)
