@@ -102,7 +102,8 @@ def test_validate_quick_prints_the_table_and_writes_json(capsys, tmp_path):
 @pytest.mark.slow
 def test_bench_reports_ratios_to_mj_step(capsys, tmp_path):
     path = tmp_path / "bench.json"
-    code, out, _ = run(capsys, "bench", "--repeats", "1", "--json", str(path))
+    # the controller's rows (the latency rows' own test, tests/cli/test_bench.py, runs them small)
+    code, out, _ = run(capsys, "bench", "--check", "--only", "controller", "--repeats", "1", "--json", str(path))
     assert "real-time factor" in out
     rows = json.loads(path.read_text())["rows"]
     # Whether a speed target is met depends on the machine's load (this test runs beside others): the exit
