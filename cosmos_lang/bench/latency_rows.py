@@ -11,7 +11,6 @@ evaluation within twice pinocchio's computeAllTerms plus one 6x6 inverse.
 from __future__ import annotations
 
 import os
-import statistics
 import subprocess
 import sys
 import tempfile
@@ -20,7 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
-from cosmos_lang.bench.suite import PROGRAM, BenchRow
+from cosmos_lang.bench.suite import PROGRAM, BenchRow, median_us
 
 FIRST_RUN_X = 15.0 / 4.3
 CHECK_X = 0.5 / 0.46
@@ -152,17 +151,8 @@ def parameter_rows(repeats: int) -> list[BenchRow]:
         pin.computeAllTerms(arm.model, data, q, v)
         np.linalg.inv(M6)
 
-    def median_us(fn, calls: int = 500) -> float:
-        fn()
-        samples = []
-        for _ in range(repeats):
-            start = time.perf_counter()
-            for _ in range(calls):
-                fn()
-            samples.append((time.perf_counter() - start) / calls * 1e6)
-        return statistics.median(samples)
-
-    ours, base = median_us(lambda: controller.evaluate_parameters(q)), median_us(floor)
+    floor()  # warm
+    ours, base = median_us(lambda: controller.evaluate_parameters(q), 500, repeats), median_us(floor, 500, repeats)
     return [
         BenchRow("one parameter evaluation (J, Lambda, mu, p, N)", ours, "us", ours / base,
                  f"<= {PARAMETERS_X:g}x the floor", bool(ours <= PARAMETERS_X * base), floor="computeAllTerms + inv"),

@@ -41,7 +41,8 @@ class BenchRow:
     floor: str = "mj_step"  # what `ratio` divides by: a bare mj_step of the same model unless named
 
 
-def _median_us(fn, calls: int, repeats: int) -> float:
+def median_us(fn, calls: int, repeats: int) -> float:
+    """The median over `repeats` of fn's time per call [us], `calls` calls each."""
     samples = []
     for _ in range(repeats):
         start = time.perf_counter()
@@ -99,10 +100,10 @@ def run_bench(repeats: int = 7, task_repeats: int = 5, robot: str | None = None,
 
     scratch = mujoco.MjData(model)  # the bare step runs on a copy: it is a measurement, not the plant
     mujoco.mj_copyData(scratch, model, data)
-    step_us = _median_us(lambda: mujoco.mj_step(model, scratch), 2000, repeats)
+    step_us = median_us(lambda: mujoco.mj_step(model, scratch), 2000, repeats)
     wrench, compliance, state = np.zeros(6), controller.compliance_row(Compliance.position()), controller.new_state()
-    servo_us = _median_us(lambda: controller.servo_row(terms, q, qd, wrench, row, compliance, state, wrench, out), 2000, repeats)
-    param_us = _median_us(lambda: controller.evaluate_parameters(q), 500, repeats)
+    servo_us = median_us(lambda: controller.servo_row(terms, q, qd, wrench, row, compliance, state, wrench, out), 2000, repeats)
+    param_us = median_us(lambda: controller.evaluate_parameters(q), 500, repeats)
 
     task = ten_second_task(arm, q_start)
     full_ms, rtf = [], []
@@ -122,7 +123,7 @@ def run_bench(repeats: int = 7, task_repeats: int = 5, robot: str | None = None,
         plant.step(peer.torque(goal_p, goal_R))
 
     plant.reset(q_start)
-    peer_us = _median_us(peer_millisecond, 2000, repeats)
+    peer_us = median_us(peer_millisecond, 2000, repeats)
     rtf_median = statistics.median(rtf)
     rows = [
         BenchRow("bare mj_step of the same model (the unit)", step_us, "us", 1.0),

@@ -18,6 +18,7 @@ from cosmos_lang.geometry.shapes import (
 )
 from cosmos_lang.geometry.transforms import matrix_from_quat, rotx
 from cosmos_lang.plant.scene import FIXTURE_RGBA, Scene, SceneObject, compile_scene
+from cosmos_lang.robot.choice import built_in
 from cosmos_lang.robot.params import load_arm_params
 from cosmos_lang.robot.tools import sized_tool
 from cosmos_lang.runtime.obstacle_scene import scene_objects
@@ -189,8 +190,15 @@ def plant_model():
     return params, compile_scene(Scene(params=params, tool="peg"))
 
 
-def test_body_poses_match_mujoco_for_random_q(plant_model):
-    params, model = plant_model
+@pytest.fixture(scope="module")
+def panda_model():
+    params = built_in("panda").model()
+    return params, compile_scene(Scene(params=params, tool="hand"))
+
+
+@pytest.mark.parametrize("arm", ["plant_model", "panda_model"], ids=["puma560", "panda"])
+def test_body_poses_match_mujoco_for_random_q(arm, request):
+    params, model = request.getfixturevalue(arm)
     data = mujoco.MjData(model)  # the test's own data: nothing of a running plant is touched
     rng = np.random.default_rng(7)
     lo = np.array([link.q_min_rad for link in params.links])
