@@ -137,7 +137,8 @@ def compile_ahead(params, robot, obstacles: bool) -> None:
         except OSError:
             helper = None
     try:
-        compile_group(KernelGroup.SERVO, arm) if KernelGroup.SERVO in cold else None
+        if KernelGroup.SERVO in cold:
+            compile_group(KernelGroup.SERVO, arm)
         if helper is not None:
             try:
                 helper.wait(timeout=HELPER_DEADLINE_S)
