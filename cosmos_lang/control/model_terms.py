@@ -113,6 +113,7 @@ class ParameterEvaluator:
     def __init__(self, arm: Arm, config: ControllerConfig):
         self.model, self.data = arm.model, arm.model.createData()
         self.frame = arm.frame_ids.tool_point
+        self._frame_placements = self.data.oMf  # (a reference into `data`, updated in place: looked up once, not per call)
         self.dof = arm.dof
         self.task = TASK_CODES[config.task]
         self.task_dim = config.task.dim
@@ -128,17 +129,14 @@ class ParameterEvaluator:
         model, data, m = self.model, self.data, self.task_dim
         q = np.array(q_rad, dtype=float)
         J_tool = pin.computeFrameJacobian(model, data, q, self.frame, _LWA)  # runs the kinematics too
-        tool = data.oMf[self.frame]  # the geometric model (eq. 1), for the servo's pose estimator
+        tool = self._frame_placements[self.frame]  # the geometric model (eq. 1), for the servo's pose estimator
         A = pin.crba(model, data, q)
         A_inv = pin.computeMinverse(model, data, q)
         gravity = pin.computeGeneralizedGravity(model, data, q)
         products = self._products
         velocity_product_tensor(q, *self._tree, products)
-        size = self.layout.TERMS_SIZE
-        buffer = np.empty(size + 2 * m * m)
-        packed = buffer[:size]
-        Phi = buffer[size : size + m * m].reshape(m, m)
-        Lambda = buffer[size + m * m :].reshape(m, m)
+        # three allocations: cheaper than slicing and reshaping one buffer (this runs at the parameter rate)
+        packed, Phi, Lambda = np.empty(self.layout.TERMS_SIZE), np.empty((m, m)), np.empty((m, m))
         assemble_terms(
             q, J_tool, tool.translation, tool.rotation, A, A_inv, gravity, products,
             self.task, self.scale, self.low, self.high, packed, Phi, Lambda, self._offsets,

@@ -51,8 +51,13 @@ class Pose:
 
     @property
     def rotation(self) -> np.ndarray:
-        """(3, 3) R_parent_child."""
-        return matrix_from_quat(self.quat_wxyz)
+        """(3, 3) R_parent_child (a new array each time)."""
+        # computed once per quaternion: the runtime asks a compliance frame's rotation every servo tick
+        cached = self.__dict__.get("_rotation")
+        if cached is None or cached[0] != self.quat_wxyz:
+            cached = (self.quat_wxyz, matrix_from_quat(self.quat_wxyz))
+            object.__setattr__(self, "_rotation", cached)
+        return cached[1].copy()
 
     @property
     def position(self) -> np.ndarray:

@@ -74,11 +74,13 @@ class SegmentRunner:
                              obstacles={o.name: o for o in executor.plan.obstacles})
         self.layout = self.controller.layout
         self.out = np.zeros(self.layout.OUT_SIZE)
+        self._qd_slice = slice(self.layout.O_QD, self.layout.O_QD + self.arm.dof)  # the joint rates in `out`
         self.hold = Pose.from_matrix(T)  # what a dwell holds: the last target reached, or where the arm is
         self.compliance: Compliance | None = None  # of the last segment (a selection blends out in its frame)
         self.rate_limit = RUNAWAY_FACTOR * self.controller.config.joint_velocity_limit_rad_s
         self.wall0 = None
         self._current = Compliance.position()
+        self._rotation_of, self._R_frame = None, None  # compliance_frame_rotation's
         self._ticks_since_contact_check = 0
         self._saturated_since_s: float | None = None
 
@@ -192,8 +194,8 @@ class SegmentRunner:
                     result.start_s = self.t
                     stops, timeout = self._begin(pc, segment, result)
                 self._measure(result)
-                speed = math.hypot(*(self.sensed.position_m - previous)) / self.period_s
-                previous = self.sensed.position_m.copy()
+                speed = math.hypot(*(self.sensed.position_m - previous).tolist()) / self.period_s
+                previous = self.sensed.position_m  # (each tick's reading is a new array)
                 if along is not None:
                     along.tick(result, row, self.sensed.position_m, speed, k)
                 ended = self._checks(pc, segment, motion, result, stops, guards, timeout, elapsed, stiff, speed, elapsed - leg_start_s)
@@ -241,11 +243,12 @@ class SegmentRunner:
     def _fault(self, result: O.SegmentResult) -> bool:
         """A fault at this tick (a diverged or runaway state, saturation too long, deep contact): fills in `result`."""
         out = self.out
-        qd = out[self.layout.O_QD : self.layout.O_QD + self.arm.dof]
-        if not np.all(np.isfinite(out)):
+        qd = out[self._qd_slice]
+        # (a sum is finite when every term is, short of an overflow, which the exact test below then confirms)
+        if not math.isfinite(out.sum()) and not np.all(np.isfinite(out)):
             result.outcome, result.detail = SegmentOutcome.FAULT, f"the state is not finite at t = {self.t:.3f} s (the simulation diverged)"
             return True
-        if np.max(np.abs(qd)) > self.rate_limit:
+        if np.abs(qd).max() > self.rate_limit:
             j = int(np.argmax(np.abs(qd)))
             result.outcome = SegmentOutcome.FAULT
             result.detail = f"runaway: joint {j + 1} at {qd[j]:.1f} rad/s, beyond {self.rate_limit:g} rad/s (t = {self.t:.3f} s)"
@@ -349,7 +352,7 @@ class SegmentRunner:
         self._saturated_since_s = None
 
     def _measure(self, result: O.SegmentResult) -> None:
-        result.max_force_N = max(result.max_force_N, math.hypot(*self.sensed.wrench_world[:3]))
+        result.max_force_N = max(result.max_force_N, math.hypot(*self.sensed.wrench_world[:3].tolist()))
         if len(self.loop.clearance_m):
             result.min_clearance_mm = min(result.min_clearance_mm, float(np.min(self.loop.clearance_m)) * 1e3)
         result.max_error_mm = max(result.max_error_mm, self.position_error_m() * 1e3)
@@ -363,7 +366,8 @@ class SegmentRunner:
         """
         c = self.compliance_frame_rotation()
         e_frame = c.T @ self.out[K.O_ERR : K.O_ERR + 3]
-        return float(np.linalg.norm(self.out[K.O_SEL : K.O_SEL + 3] * e_frame))
+        e_free = self.out[K.O_SEL : K.O_SEL + 3] * e_frame
+        return math.sqrt(e_free.dot(e_free))  # (what np.linalg.norm computes, without its overhead every tick)
 
     def _stiff_axes(self, compliance: Compliance, crow: np.ndarray) -> np.ndarray:
         """Which compliance-frame axes must settle: position-controlled with a stiffness."""
@@ -379,9 +383,11 @@ class SegmentRunner:
         return float(np.max(e_frame[:3])), float(np.max(e_frame[3:]))
 
     def compliance_frame_rotation(self) -> np.ndarray:
-        """R_world_frame of the running segment's compliance frame."""
+        """R_world_frame of the running segment's compliance frame (not to be written to)."""
         c = self._current
-        return self.sensed.rotation @ c.frame.rotation if c.attached_to_tool else c.frame.rotation
+        if c is not self._rotation_of:  # the frame's own rotation, once per compliance
+            self._rotation_of, self._R_frame = c, c.frame.rotation
+        return self.sensed.rotation @ self._R_frame if c.attached_to_tool else self._R_frame
 
     def _penetration(self) -> str | None:
         """A contact deeper than the fault depth, in words (checked every PENETRATION_CHECK_TICKS ticks)."""
@@ -440,8 +446,8 @@ class PathMeasure:
     @classmethod
     def of(cls, motion: SegmentMotion, start: Pose, period_s: float) -> PathMeasure:
         if motion.path is None:  # a line: the segment from start to target
-            points = np.array([start.position, motion.target.position], dtype=float)
-            return cls(float(np.linalg.norm(points[1] - points[0])), lambda p, s: _to_polyline(points, p), period_s)
+            a, b = start.position_m, motion.target.position_m
+            return cls(math.dist(a, b), lambda p, s: _to_segment(a, b, p.tolist()), period_s)
         length_m = motion.path.length_m
         # the path as a polyline of chords at most SAMPLE_M long (on a 40 mm radius the chord is 0.8 um off the arc)
         n = max(2, int(math.ceil(length_m / SAMPLE_M)) + 1)
@@ -455,7 +461,8 @@ class PathMeasure:
         return cls(length_m, near_setpoint, period_s)
 
     def tick(self, result: O.SegmentResult, row: np.ndarray, position_m: np.ndarray, speed_m_s: float, k: int) -> None:
-        step_m = float(np.linalg.norm(row[K.R_V : K.R_V + K.SPACE])) * self.period_s
+        v = row[K.R_V : K.R_V + K.SPACE]
+        step_m = math.sqrt(v.dot(v)) * self.period_s  # |v| dt (np.linalg.norm's sum, without its overhead)
         self.travelled_m += step_m
         result.path_length_mm = (result.path_length_mm or 0.0) + step_m * 1e3
         if k % DEVIATION_EVERY == 0:
@@ -464,6 +471,16 @@ class PathMeasure:
         if PATH_END_M <= self.travelled_m <= self.length_m - PATH_END_M:
             v_mm_s = speed_m_s * 1e3
             result.min_speed_mm_s = v_mm_s if result.min_speed_mm_s is None else min(result.min_speed_mm_s, v_mm_s)
+
+
+def _to_segment(a, b, p) -> float:
+    """The distance from `p` to the segment from `a` to `b` (3-sequences of floats; plain Python: once in
+    DEVIATION_EVERY ticks, where numpy's overhead on three numbers would be most of the tick's work)."""
+    ab = [b[i] - a[i] for i in range(3)]
+    ap = [p[i] - a[i] for i in range(3)]
+    span2 = ab[0] * ab[0] + ab[1] * ab[1] + ab[2] * ab[2]
+    u = min(1.0, max(0.0, (ap[0] * ab[0] + ap[1] * ab[1] + ap[2] * ab[2]) / span2)) if span2 > 0.0 else 0.0
+    return math.dist(p, [a[i] + u * ab[i] for i in range(3)])
 
 
 def _to_polyline(points: np.ndarray, p: np.ndarray) -> float:

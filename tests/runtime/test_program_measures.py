@@ -9,9 +9,12 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from cosmos_lang import compile_source, load_recording
 from cosmos_lang.runtime.api import run_plan
+from cosmos_lang.runtime.segment_runner import _to_polyline, _to_segment
 
 
 def run(text: str, tmp_path):
@@ -88,3 +91,15 @@ depart 30 mm
     assert plan.instructions[slide.instruction].compliance.force_axes[2]
     assert slide.max_error_mm > 0.5  # the sliding axis lags: not the 0.00 mm of a motion whose force axis hid it
     assert rec.meta["summary"]["segments"][2]["max_error_mm"] == slide.max_error_mm  # the recording says the same
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.lists(st.floats(-2.0, 2.0), min_size=9, max_size=9), st.booleans())
+def test_the_distance_to_a_line_segment_is_the_polylines(coordinates, degenerate):
+    """A line's deviation is measured in plain Python (segment_runner._to_segment); it is the polyline
+    measure's (numpy) on the same two points, to 1e-12 m, a zero-length segment included."""
+    a, b, p = (coordinates[i : i + 3] for i in (0, 3, 6))
+    if degenerate:
+        b = list(a)
+    expected = _to_polyline(np.array([a, b], dtype=float), np.array(p, dtype=float))
+    assert abs(_to_segment(a, b, p) - expected) <= 1e-12
