@@ -56,8 +56,20 @@ print "done"
 """
 
 
+def as_installed() -> dict:
+    """The environment of a command as a user's install runs it: with its bytecode compiled (pip compiles it
+    at install time; an editable install writes it at the first import), which PYTHONDONTWRITEBYTECODE, set
+    on some machines, would otherwise make every command compile again from source (0.1 s of `cosmos check`)."""
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
+    package = Path(__file__).resolve().parents[1]  # cosmos_lang/
+    subprocess.run([sys.executable, "-m", "compileall", "-q", str(package)],
+                   capture_output=True, env=env)  # (a read-only install has its bytecode already)
+    return env
+
+
 def _cosmos(*args: str, env: dict | None = None, cwd: str | None = None) -> float:
-    """Wall time [s] of one `cosmos ARGS` in a fresh interpreter; a failure is a bench error, not a figure."""
+    """Wall time [s] of one `cosmos ARGS` in a fresh interpreter, as installed; a failure is a bench error."""
+    env = as_installed() if env is None else env
     start = time.perf_counter()
     done = subprocess.run([sys.executable, "-m", "cosmos_lang.cli.main", *args], capture_output=True, text=True,
                           env=env, cwd=cwd)
@@ -86,7 +98,7 @@ def first_run_rows() -> list[BenchRow]:
     with tempfile.TemporaryDirectory(prefix="cosmos-bench-") as folder:
         program = Path(folder) / "bench.cos"
         program.write_text(PROGRAM, encoding="utf-8")
-        env = {**os.environ, "NUMBA_CACHE_DIR": str(Path(folder) / "numba-cache")}
+        env = {**as_installed(), "NUMBA_CACHE_DIR": str(Path(folder) / "numba-cache")}
         cold = _cosmos("run", str(program), "--no-record", "--quiet", env=env, cwd=folder)
         warm = _best(lambda: _cosmos("run", str(program), "--no-record", "--quiet", env=env, cwd=folder), 2)
     return [
@@ -106,13 +118,14 @@ def check_rows(repeats: int, statements: int = 10_000) -> list[BenchRow]:
         text = big_program(statements)
         big.write_text(text, encoding="utf-8")
         tenth.write_text(big_program(statements // 10), encoding="utf-8")
-        version = _best(lambda: _cosmos("--version"), repeats)
-        check = _best(lambda: _cosmos("check", str(short)), repeats)
+        env = as_installed()
+        version = _best(lambda: _cosmos("--version", env=env), repeats)
+        check = _best(lambda: _cosmos("check", str(short), env=env), repeats)
         empty = Path(folder) / "empty.cos"
         empty.write_text("tool peg\n", encoding="utf-8")
-        check_big = _cosmos("check", str(big))
-        check_tenth = _best(lambda: _cosmos("check", str(tenth)), 2)
-        check_empty = _best(lambda: _cosmos("check", str(empty)), 2)
+        check_big = _cosmos("check", str(big), env=env)
+        check_tenth = _best(lambda: _cosmos("check", str(tenth), env=env), 2)
+        check_empty = _best(lambda: _cosmos("check", str(empty), env=env), 2)
     lark = bare_lalr()
     parses = []
     for _ in range(3):
