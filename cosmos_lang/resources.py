@@ -1,4 +1,4 @@
-"""Locate the data that ships with COSMOS: `sim/` (models) and `grammar/`.
+"""Locate the data that ships with COSMOS: `sim/` (models), `grammar/` and `docs/language.md` (the editor's hover).
 
 In a wheel the build places both inside the package (`cosmos_lang/sim`,
 `cosmos_lang/grammar`, see pyproject.toml). In a source checkout or an
@@ -13,11 +13,11 @@ from pathlib import Path
 from cosmos_lang.errors import ResourceError
 
 _PACKAGE_DIR = Path(__file__).resolve().parent
-_DATA_DIRS = ("sim", "grammar")
+_DATA_DIRS = ("sim", "grammar", "docs")  # docs: the wheel ships language.md alone
 
 
 def data_dir(name: str) -> Path:
-    """The folder of shipped data called `name` ("sim" or "grammar")."""
+    """The folder of shipped data called `name` ("sim", "grammar" or "docs")."""
     if name not in _DATA_DIRS:
         raise ValueError(f"unknown data folder {name!r}; expected one of {_DATA_DIRS}")
     for candidate in (_PACKAGE_DIR / name, _PACKAGE_DIR.parent / name):

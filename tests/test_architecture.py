@@ -29,11 +29,11 @@ RANKS = {  # the pipeline's order: source -> AST -> check -> plan -> control -> 
     "validation": 9, "plots": 9, "sweeps": 9,
     "bench": 10,  # times the stages before it, the sweeps' backends too
     "viz": 10,
-    "repl": 11,
+    "repl": 11, "lsp": 11,  # front ends of the language: the REPL, the editor's language server
     "cli": 12,
     "__init__": 13,  # the public API: run_file, compile_file, load_recording
 }
-ALLOWED = {("runtime", "__init__"), ("cli", "__init__")}  # for cosmos_lang.__version__ (recordings, --version)
+ALLOWED = {("runtime", "__init__"), ("cli", "__init__"), ("lsp", "__init__")}  # for cosmos_lang.__version__ (recordings, --version)
 MUTATING_MUJOCO = re.compile(r"\bmujoco\.(mj_step|mj_step1|mj_step2|mj_forward|mj_kinematics|mj_resetData|mj_setState|mj_resetDataKeyframe)\s*\(")
 
 

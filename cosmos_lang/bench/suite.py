@@ -79,9 +79,10 @@ def run_bench(repeats: int = 7, task_repeats: int = 5, robot: str | None = None,
     """Every row (`only`: one of ROW_GROUPS); `robot` another built-in arm (the Panda: the controller's rows, from
     its ready pose; the task program, contact, sweep and latency rows are the PUMA's and are left out)."""
     if only == "latency":
+        from cosmos_lang.bench.editor_rows import editor_rows
         from cosmos_lang.bench.latency_rows import check_rows, first_run_rows, parameter_rows
 
-        return first_run_rows() + check_rows(max(3, repeats)) + parameter_rows(repeats)
+        return first_run_rows() + check_rows(max(3, repeats)) + parameter_rows(repeats) + editor_rows()
     from cosmos_lang.robot.params import built_in_params_path, load_arm_params
 
     params = load_arm_params(built_in_params_path(robot)) if robot is not None else load_arm_params()

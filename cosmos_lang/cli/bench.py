@@ -33,7 +33,8 @@ def add_parser(commands) -> None:
     parser.add_argument("--check", action="store_true", help="exit 1 if a target is missed (default: report and exit 0)")
     parser.add_argument("--only", choices=ROW_GROUPS, default=None,
                         help="only the controller's rows (servo, parameters, loop, task program, contact, sweep) or "
-                        "only the latency rows (first run on an empty cache, cosmos check, parameter level floor)")
+                        "only the latency rows (first run on an empty cache, cosmos check, parameter level floor, the editor's "
+                        "diagnostics from cosmos lsp)")
     parser.add_argument("--json", metavar="FILE", help="also write the table as JSON")
     parser.add_argument("--markdown", metavar="FILE", help="also write the table as Markdown (for docs/controller.md)")
     parser.add_argument("--repeats", type=int, default=7, help="repeats per micro-benchmark (default 7)")

@@ -37,6 +37,7 @@ examples:
   cosmos validate --json v.json    measure the controller against the paper's claims
   cosmos sweep prog.cos -n 200     its success rate over 200 trials on varied plants
   cosmos bench                     time the controller against a bare mj_step
+  cosmos lsp                       the language server an editor starts (pip install 'cosmos-lang[lsp]')
   cosmos traceback run.npz         the traceback a bug in COSMOS left in a recording (for a bug report)
 
 exit codes: 0 success, 1 the task failed (or a bug in COSMOS: one line; --debug shows its traceback), 2 bad input or misuse, 130 interrupted (Ctrl-C, SIGTERM,
@@ -44,7 +45,7 @@ SIGHUP: a run still writes its recording), 141 the output pipe closed early (e.g
 
 
 def build_parser() -> argparse.ArgumentParser:
-    from cosmos_lang.cli import bench, check, debug, hold, info, plot, repl, replay, run, sweep, validate
+    from cosmos_lang.cli import bench, check, debug, hold, info, lsp, plot, repl, replay, run, sweep, validate
 
     parser = argparse.ArgumentParser(
         prog="cosmos", description=DESCRIPTION, epilog=EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter
@@ -52,7 +53,7 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--version", action="version", version=f"cosmos {__version__}")
     debug.add_debug_option(parser)
     commands = parser.add_subparsers(dest="command", metavar="COMMAND")
-    for module in (run, check, plot, replay, repl, info, hold, validate, sweep, bench, debug):
+    for module in (run, check, plot, replay, repl, info, hold, validate, sweep, bench, lsp, debug):
         module.add_parser(commands)
     for sub in commands.choices.values():
         debug.add_debug_option(sub)

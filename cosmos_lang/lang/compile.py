@@ -64,8 +64,13 @@ class Compiler:
         return self.ctx.globals
 
     # ------------------------------------------------------------ driver
-    def compile(self) -> plan.Plan:
-        program = parse(self.ctx.source, self.ctx.filename, self.ctx.sources)
+    def compile(self, program: ast.Program | None = None) -> plan.Plan:
+        """The plan; every error at once (`CompileErrors`). `program`: the source's syntax tree, if the caller
+        parsed it already (the language server, which walks the tree too)."""
+        if program is None:
+            program = parse(self.ctx.source, self.ctx.filename, self.ctx.sources)
+        else:
+            self.ctx.sources.add(self.ctx.filename, self.ctx.source)
         self._choose_robot(program.statements)
         ctx = self.ctx
         try:

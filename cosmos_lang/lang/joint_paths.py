@@ -17,6 +17,7 @@ A joint that starts within the margin may stay there; it may not turn closer.
 
 from __future__ import annotations
 
+from collections import OrderedDict
 from dataclasses import dataclass
 from enum import StrEnum
 from typing import Callable
@@ -32,6 +33,8 @@ from cosmos_lang.robot.numeric_branch import NumericPathFollower, joined
 from cosmos_lang.robot.arm import Arm
 from cosmos_lang.setpoints.task import ControllerConfig
 
+CHECKED_SIZE = 20_000  # motions remembered by PathLimits.check (a few kB each): a 10,000-line program twice over
+_CHECKED: OrderedDict = OrderedDict()  # (arm, margin, start, goal, start joints) -> (arm parameters, the answer)
 ZONE_FRACTION = 0.5  # of the controller's joint-limit zone: the margin a path must keep from a limit
 MIRROR_MIN_RAD = np.radians(175.0)  # "turn the other way" to the mirrored goal: only when it is this near (10 deg)
 LONG_WAY_MIN_RAD = np.pi / 2  # the long way round in two moves: only for turns this large (each half <= 135 deg)
@@ -195,7 +198,25 @@ class PathLimits:
         return found[1].path.q_rad[-1]
 
     def check(self, start: Pose, goal: Pose, q_near_rad) -> tuple[JointLimitHit | None, np.ndarray | None]:
-        """(the hit, or None; the joints at the end of the motion when it has none)."""
+        """(the hit, or None; the joints at the end of the motion when it has none).
+
+        Remembered (`_CHECKED`): the same motion from the same joints on the same arm gives the same answer, and
+        an editor checks a program again at every keystroke, all of it but the line typed unchanged."""
+        q_near = np.asarray(q_near_rad, dtype=float)
+        key = (id(self.arm.params), self.arm.tool, self.margin_rad, start.position_m, start.quat_wxyz,
+               goal.position_m, goal.quat_wxyz, q_near.tobytes())
+        found = _CHECKED.get(key)
+        if found is not None and found[0] is self.arm.params:  # (the parameters held: their id is not another's)
+            _CHECKED.move_to_end(key)
+            hit, q_end = found[1]
+        else:
+            hit, q_end = self._check(start, goal, q_near)
+            _CHECKED[key] = (self.arm.params, (hit, q_end))
+            while len(_CHECKED) > CHECKED_SIZE:
+                _CHECKED.popitem(last=False)
+        return hit, (q_end.copy() if q_end is not None else None)
+
+    def _check(self, start: Pose, goal: Pose, q_near_rad) -> tuple[JointLimitHit | None, np.ndarray | None]:
         found = self.follow(start, goal, q_near_rad)
         if found is None:
             return None, None
