@@ -26,6 +26,7 @@ class Analysis:
     errors: list[CompileError] = field(default_factory=list)
     table: SymbolTable | None = None  # None when the text does not parse
     bindings: dict[str, Binding] = field(default_factory=dict)  # the top-level names the compiler bound
+    tools: tuple[str, ...] = ()  # the arm's tools (`tool NAME`)
 
     @property
     def filename(self) -> str:
@@ -55,5 +56,6 @@ def analyse(text: str, path: str | Path) -> Analysis:
     except CompileError as error:
         analysis.errors = _errors_of(error)
     analysis.bindings = dict(compiler.globals.names)
+    analysis.tools = tuple(sorted(compiler.ctx.params.tools))
     return analysis
 

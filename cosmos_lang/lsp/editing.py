@@ -48,6 +48,8 @@ def completions(analysis: Analysis, line: int, column: int) -> list[Completion]:
     start = prefix[: typed.start()] if typed else prefix
     if _NUMBER_BEFORE.search(start.split("\n")[-1]):
         return [Completion(unit, CompletionKind.UNIT) for unit in UNITS]
+    if re.search(r"(^|\n)[ \t]*tool[ \t]+$", start):
+        return [Completion(name, CompletionKind.NAME, "tool") for name in analysis.tools]
     expected = expected_after(start)
     if expected is None:  # an error before the cursor: what may follow on this line alone
         expected = expected_after(code_of(start.split("\n")[-1]) + " " if start.split("\n")[-1].strip() else "")

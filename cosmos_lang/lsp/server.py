@@ -140,7 +140,7 @@ class CosmosServer(LanguageServer):
         being typed does not parse, and the names declared above it are what completion needs then."""
         latest, text = self.analysis(uri), self.workspace.get_text_document(uri).source
         named = latest if latest.table is not None else self._named.get(uri, latest)
-        return Analysis(latest.path, text, latest.errors, named.table, named.bindings)
+        return Analysis(latest.path, text, latest.errors, named.table, named.bindings, named.tools)
 
 
 server = CosmosServer()

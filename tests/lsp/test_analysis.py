@@ -79,3 +79,10 @@ def test_rename_refuses_words_and_taken_names(tmp_path):
             assert why in str(error)
         else:
             raise AssertionError(f"renaming to {name!r} was accepted")
+
+
+def test_completion_after_tool_offers_the_arms_tools(tmp_path):
+    text = "tool "
+    a = analyse("tool peg\n", tmp_path / "p.cos")
+    a.text = text
+    assert {"peg", "probe"} <= {c.label for c in editing.completions(a, 1, len(text) + 1)}
