@@ -207,7 +207,10 @@ class PathLimits:
                goal.position_m, goal.quat_wxyz, q_near.tobytes())
         found = _CHECKED.get(key)
         if found is not None and found[0] is self.arm.params:  # (the parameters held: their id is not another's)
-            _CHECKED.move_to_end(key)
+            try:
+                _CHECKED.move_to_end(key)
+            except KeyError:  # dropped meanwhile by another thread (the language server checks on two)
+                pass
             hit, q_end = found[1]
         else:
             hit, q_end = self._check(start, goal, q_near)

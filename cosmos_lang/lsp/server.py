@@ -11,6 +11,7 @@ to and from the encoding agreed with the client (UTF-16 by default, UTF-8 for Ne
 from __future__ import annotations
 
 import asyncio
+import traceback
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
@@ -100,7 +101,13 @@ class CosmosServer(LanguageServer):
                 self._dirty.discard(uri)
                 document = self.workspace.get_text_document(uri)
                 text, version, path = document.source, document.version, to_fs_path(uri) or uri
-                analysis = await asyncio.get_running_loop().run_in_executor(self._worker, analyse, text, path)
+                try:
+                    analysis = await asyncio.get_running_loop().run_in_executor(self._worker, analyse, text, path)
+                except Exception:  # noqa: BLE001 - a bug of ours: say so in the editor's log, keep serving
+                    self.window_log_message(types.LogMessageParams(
+                        type=types.MessageType.Error, message=f"cosmos lsp: analysing {uri} failed (a bug in COSMOS):\n"
+                        + traceback.format_exc()))
+                    continue
                 if uri in self._dirty:
                     continue  # a newer text came in: publish only its analysis
                 self.analyses[uri] = analysis

@@ -74,7 +74,10 @@ def parse_in_pieces(text: str, filename: str = "<input>", sources: Sources | Non
             while len(_PIECES) > PIECES_KEPT:
                 _PIECES.popitem(last=False)
         else:
-            _PIECES.move_to_end(key)
+            try:
+                _PIECES.move_to_end(key)
+            except KeyError:  # dropped meanwhile by another thread (the language server parses on two)
+                pass
         statements.extend(found)
     sources.add(filename, text)
     return ast.Program(filename, tuple(statements))
