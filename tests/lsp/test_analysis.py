@@ -86,3 +86,15 @@ def test_completion_after_tool_offers_the_arms_tools(tmp_path):
     a = analyse("tool peg\n", tmp_path / "p.cos")
     a.text = text
     assert {"peg", "probe"} <= {c.label for c in editing.completions(a, 1, len(text) + 1)}
+
+
+def test_a_keywords_entry_is_where_the_reference_defines_it():
+    from cosmos_lang.lsp.reference import keyword_entry
+
+    expected = {"move": "8. Motion", "speed": "8. Motion", "expect": "9. Conditions", "guard": "9. Conditions",
+                "comply": "10. Compliance", "repeat": "11. Control flow", "include": "11. Control flow",
+                "trans": "4. Frames", "mm": "3. Units", "fixture": "7. Objects"}
+    for word, section in expected.items():
+        entry = keyword_entry(word)
+        assert entry is not None and f"language reference: {section}" in entry, (word, entry)
+    assert keyword_entry("xyzzy") is None
