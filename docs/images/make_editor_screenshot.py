@@ -71,6 +71,10 @@ set -g status off
 """
 
 
+# SGR codes that turn one attribute on or off: code -> (attribute, value)
+SGR_FLAGS = {1: ("bold", True), 3: ("italic", True), 4: ("underline", True), 7: ("reverse", True),
+             22: ("bold", False), 23: ("italic", False), 24: ("underline", False), 27: ("reverse", False)}
+
 def tool(env: str, *names: str) -> str:
     found = os.environ.get(env) or next((shutil.which(n) for n in names if shutil.which(n)), None)
     if not found:
@@ -133,22 +137,9 @@ def screen_html(ansi: str, cursor: tuple[int, int], columns: int, rows: int, fon
                     c = codes[k]
                     if c == 0:
                         state.update(fg=None, bg=None, bold=False, italic=False, underline=False, ul=None, reverse=False)
-                    elif c == 1:
-                        state["bold"] = True
-                    elif c == 3:
-                        state["italic"] = True
-                    elif c == 4:
-                        state["underline"] = True
-                    elif c == 7:
-                        state["reverse"] = True
-                    elif c == 22:
-                        state["bold"] = False
-                    elif c == 23:
-                        state["italic"] = False
-                    elif c == 24:
-                        state["underline"] = False
-                    elif c == 27:
-                        state["reverse"] = False
+                    elif c in SGR_FLAGS:
+                        key, value = SGR_FLAGS[c]
+                        state[key] = value
                     elif 30 <= c <= 37 or 90 <= c <= 97:
                         state["fg"] = PALETTE[c - 30 if c < 90 else c - 90 + 8]
                     elif 40 <= c <= 47 or 100 <= c <= 107:
