@@ -164,6 +164,11 @@ class OperationalSpaceController:
         """The servo kernel's params buffer (kernel_layout.PARAMS), constant for this controller: not to be modified."""
         return self._params
 
+    @property
+    def kernel_work(self) -> np.ndarray:
+        """The servo kernel's scratch buffer (work_size(n) floats), for a compiled loop calling the tick itself."""
+        return self._work
+
     # -- the two levels --------------------------------------------------------
 
     def evaluate_parameters(self, q_rad) -> ModelTerms:

@@ -8,6 +8,8 @@ torques, energy) at the current state.
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import mujoco
 import numpy as np
 
@@ -15,6 +17,9 @@ from cosmos_lang.errors import ModelError, SimulationError
 from cosmos_lang.geometry.pose import Pose
 from cosmos_lang.plant.arm_spec import FORCE_SENSOR, SENSOR_SITE, TOOL_POINT_SITE, TORQUE_SENSOR
 from cosmos_lang.plant.scene import Scene, compile_scene
+
+if TYPE_CHECKING:
+    from cosmos_lang.plant.compiled_step import StepHandles
 
 _BAD_CTRL = int(mujoco.mjtWarning.mjWARN_BADCTRL)
 _BAD_QPOS = int(mujoco.mjtWarning.mjWARN_BADQPOS)
@@ -133,6 +138,22 @@ class Plant:
         warnings = self._warnings
         if warnings[_BAD_CTRL] or warnings[_BAD_QPOS] or warnings[_BAD_QVEL] or warnings[_BAD_QACC]:
             self._raise_warning(t0, tau)
+
+    def compiled_handles(self) -> StepHandles | None:
+        """What a compiled servo loop needs to step this plant as `step` does. None when it cannot: the two wrist
+        sensors not side by side in MuJoCo's sensor data, a smooth Coulomb friction model (compiled_step.py says
+        why), or the MuJoCo library not found; the loop then runs tick by tick."""
+        from cosmos_lang.plant import compiled_step  # numba: only for a compiled loop
+
+        if self._wrench is None or self._smooth_friction is not None or not compiled_step.AVAILABLE:
+            return None
+        return compiled_step.StepHandles(model_address=self.model._address, data_address=self._data._address,
+                                         qpos=self._qpos, qvel=self._qvel, wrench=self._wrench, ctrl=self._ctrl,
+                                         warnings=self._warnings)
+
+    def raise_step_warning(self, t0: float, tau) -> None:
+        """Raise the SimulationError of a step (from `t0` [s], torque `tau`) after which MuJoCo counted a warning."""
+        self._raise_warning(t0, tau)
 
     def _raise_warning(self, t0: float, tau) -> None:
         warnings = self._warnings

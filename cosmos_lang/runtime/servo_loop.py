@@ -94,6 +94,7 @@ class ServoLoop:
         self.terms = None  # the parameter level's latest evaluation
         self._avoid_terms = None
         self._next_parameters_s = -np.inf  # the first tick evaluates them
+        self._handles = plant.compiled_handles() if self.interface.exact else None
 
     def tick(
         self,
@@ -107,18 +108,7 @@ class ServoLoop:
         """One tick at task time `t_s`: `out` gets the tick's log line; returns (saturated, parameters evaluated)."""
         reading = self.interface.read(t_s)
         q, qd = reading.q_rad, reading.qd_rad_s
-        # Parameters are due when their period has come round; ticks come only on the servo grid,
-        # so at 125/40 Hz they are evaluated at the first tick at or after each 25 ms mark.
-        evaluated = t_s >= self._next_parameters_s - 1e-9
-        if evaluated:
-            self.terms = self.controller.evaluate_parameters(q)
-            if self.avoidance is not None:
-                self._avoid_terms = self.avoidance.evaluate(q, t_s, self._pose_of)
-                self.clearance_m = self._avoid_terms.clearance_m
-            if not np.isfinite(self._next_parameters_s):
-                self._next_parameters_s = t_s
-            while self._next_parameters_s <= t_s + 1e-9:
-                self._next_parameters_s += self.parameter_period_s
+        evaluated = self._evaluate_if_due(q, t_s)
         if self.avoidance is not None:
             self.avoidance.torque(q, t_s, self._avoid_terms, self.obstacle_torque, self._link_torque)
             if self._link_torque is not None:
@@ -142,6 +132,57 @@ class ServoLoop:
         if self.moving:  # the simulation's obstacles, where they are at the end of this step
             move_obstacles(self.plant, self.moving, t_s + self.period_s)
         return saturated, evaluated
+
+    def _due(self, t_s: float) -> bool:
+        # Parameters are due when their period has come round; ticks come only on the servo grid,
+        # so at 125/40 Hz they are evaluated at the first tick at or after each 25 ms mark.
+        return t_s >= self._next_parameters_s - 1e-9
+
+    def _evaluate_if_due(self, q: np.ndarray, t_s: float) -> bool:
+        """The parameter level at `q` if its period has come round at `t_s`: whether it was evaluated."""
+        if not self._due(t_s):
+            return False
+        self.terms = self.controller.evaluate_parameters(q)
+        if self.avoidance is not None:
+            self._avoid_terms = self.avoidance.evaluate(q, t_s, self._pose_of)
+            self.clearance_m = self._avoid_terms.clearance_m
+        if not np.isfinite(self._next_parameters_s):
+            self._next_parameters_s = t_s
+        while self._next_parameters_s <= t_s + 1e-9:
+            self._next_parameters_s += self.parameter_period_s
+        return True
+
+    # -- runs of ticks as one compiled call (runtime/servo_burst.py) ----------------
+
+    @property
+    def burst_ready(self) -> bool:
+        """Whether `run_ticks` applies: the ideal plant's readings and commands, nothing per tick in Python
+        (no obstacles or joint-limit potentials, no moving objects, no disturbance observer)."""
+        return (self.interface.exact and self.interface.actuators is None and self.avoidance is None and not self.moving
+                and self.observer is None and self._handles is not None)
+
+    def run_ticks(self, t0_s: float, rows: np.ndarray, per_tick_rows: bool, compliance_row: np.ndarray, state: np.ndarray,
+                  log: np.ndarray, saturated: np.ndarray, parameter_ticks: np.ndarray) -> None:
+        """`tick` for each line of `log` from task time `t0_s`, the ticks between two parameter evaluations
+        in one compiled call (only when `burst_ready`). rows[k] is tick k's setpoint row (rows[0] for all
+        when not `per_tick_rows`); saturated[k] and parameter_ticks[k] are set as `tick` returns them."""
+        from cosmos_lang.runtime.servo_burst import NO_WARNING, burst_kernel_for, plant_operands  # numba: compiled at first use
+
+        kernel, controller, period_s = burst_kernel_for(self._n), self.controller, self.period_s
+        operands = (compliance_row, state, self.obstacle_torque)
+        buffers = (controller.kernel_params, controller.kernel_work, log, saturated) + plant_operands(self._handles, self.steps)
+        ticks, k = len(log), 0
+        while k < ticks:
+            t_s = t0_s + k * period_s
+            parameter_ticks[k] = self._evaluate_if_due(self.interface.angles(), t_s)
+            end, next_s = k + 1, self._next_parameters_s - 1e-9  # the ticks until the next evaluation is due
+            while end < ticks and t0_s + end * period_s < next_s:
+                end += 1
+            plant_t0_s = self.plant.time_s
+            warned = kernel(k, end, rows, per_tick_rows, *operands, self.terms.packed, *buffers)
+            if warned != NO_WARNING:
+                self.plant.raise_step_warning(plant_t0_s + (warned - k) * period_s, log[warned, K.O_TAU : K.O_TAU + self._n])
+            k = end
 
     def _compensate(self, observer: DisturbanceObserver, q, qd, wrench_sensor, state: np.ndarray, out: np.ndarray) -> bool:
         """Add the observer's cancellation of the unmodelled torque to the tick's command; saturation anew."""

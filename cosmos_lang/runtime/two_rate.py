@@ -48,11 +48,10 @@ class Trace:
     state: np.ndarray  # the servo state after the last tick (to carry into the next segment)
 
 
-def _tick_rows(setpoint: SetpointSource, tick_times_s: np.ndarray) -> Callable[[int, float], np.ndarray]:
-    """The kernel row for tick k at time t. Tables are looked up once, before the loop."""
+def _row_table(setpoint: SetpointSource, tick_times_s: np.ndarray) -> np.ndarray | None:
+    """The kernel rows of the ticks at `tick_times_s` (one row: the same for every tick); None for a callable."""
     if isinstance(setpoint, (CartesianSample, GoalAttraction)):
-        row = setpoint_row(setpoint)
-        return lambda k, t: row
+        return setpoint_row(setpoint)[None, :]
     if isinstance(setpoint, CartesianTable):
         rows = table_rows(setpoint)
         at_rest = rows[-1].copy()  # after the table ends: hold its last pose, at rest
@@ -60,9 +59,18 @@ def _tick_rows(setpoint: SetpointSource, tick_times_s: np.ndarray) -> Callable[[
         rows = np.vstack([rows, at_rest])
         index = np.searchsorted(setpoint.times_s, tick_times_s + 1e-12, side="right") - 1
         index = np.where(tick_times_s > setpoint.times_s[-1] + 1e-12, len(rows) - 1, np.maximum(index, 0))
-        per_tick = rows[index]
-        return lambda k, t: per_tick[k]
-    return lambda k, t: setpoint_row(setpoint(t))
+        return np.ascontiguousarray(rows[index])
+    return None
+
+
+def _tick_rows(setpoint: SetpointSource, table: np.ndarray | None) -> Callable[[int, float], np.ndarray]:
+    """The kernel row for tick k at time t, from `_row_table`'s table (None: the callable's sample at t)."""
+    if table is None:
+        return lambda k, t: setpoint_row(setpoint(t))
+    if len(table) == 1:
+        row = table[0]
+        return lambda k, t: row
+    return lambda k, t: table[k]
 
 
 def _settle(loop: ServoLoop, controller, plant: Plant, settle_s: float, compliance, state, task_time_s: float):
@@ -121,19 +129,22 @@ def run_two_rate(
         state, task_time_s = _settle(loop, controller, plant, settle_s, compliance, state, task_time_s)
     n = int(round(duration_s / loop.period_s))
     time_s = np.arange(n) * loop.period_s
-    rows = _tick_rows(setpoint, time_s)
     compliance_row = controller.compliance_row(compliance or Compliance.position())
     state = controller.new_state(compliance) if state is None else state
     clearance = np.full((n, len(loop.clearance_m)), np.inf)
     L, dof = controller.layout, controller.arm.dof
     log = np.empty((n, L.OUT_SIZE))  # one complete line per tick, written by the servo kernel
     saturated, parameter_ticks = np.zeros(n, dtype=bool), np.zeros(n, dtype=bool)
-    tick = loop.tick  # hot loop: bind once
-    for k in range(n):
-        t = k * loop.period_s
-        hook = (lambda k=k, t=t: before_step(k, t)) if before_step is not None else None
-        saturated[k], parameter_ticks[k] = tick(task_time_s + t, rows(k, t), compliance_row, state, log[k], hook)
-        clearance[k] = loop.clearance_m
+    table = _row_table(setpoint, time_s)
+    if table is not None and before_step is None and loop.burst_ready:  # the ticks between evaluations compiled
+        loop.run_ticks(task_time_s, table, len(table) > 1, compliance_row, state, log, saturated, parameter_ticks)
+    else:
+        rows, tick = _tick_rows(setpoint, table), loop.tick  # hot loop: bind once
+        for k in range(n):
+            t = k * loop.period_s
+            hook = (lambda k=k, t=t: before_step(k, t)) if before_step is not None else None
+            saturated[k], parameter_ticks[k] = tick(task_time_s + t, rows(k, t), compliance_row, state, log[k], hook)
+            clearance[k] = loop.clearance_m
     return Trace(
         time_s=time_s,
         q_rad=log[:, L.O_Q : L.O_Q + dof],
