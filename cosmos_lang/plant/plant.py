@@ -57,6 +57,7 @@ class Plant:
         # Views of the arm's part of the state and controls: the per-tick accessors stay cheap.
         self._qpos, self._qvel = self._data.qpos[: self.dof], self._data.qvel[: self.dof]
         self._ctrl = self._data.ctrl[: self.dof]
+        self._actuator_force = self._data.actuator_force[: self.dof]
         self._smooth_friction = _smooth_friction(self.scene)  # (Tc, v_s) [N m, rad/s] of the joints that have one
         self.reset()
 
@@ -94,7 +95,7 @@ class Plant:
     @property
     def applied_torque(self) -> np.ndarray:
         """(n,) motor torques of the last step after clamping at the limits [N m]."""
-        return self._data.actuator_force[: self.dof].copy()
+        return self._actuator_force.copy()
 
     def reset(self, q=None, qd=None) -> None:
         """Time 0, at rest at `q` (default: all joints 0), moving objects at their initial poses."""

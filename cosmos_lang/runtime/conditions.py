@@ -12,6 +12,7 @@ measures to where the obstacle is at the tick's time.
 from __future__ import annotations
 
 import math
+import operator
 
 from dataclasses import dataclass, field
 from typing import Callable
@@ -143,13 +144,13 @@ def _angle_reader(value: plan.AngleValue) -> Reader:
     return angle
 
 
-_OPS = {
-    "<": np.less,
-    "<=": np.less_equal,
-    ">": np.greater,
-    ">=": np.greater_equal,
-    "==": np.equal,  # run-time variables only (the checker refuses them on sensor readings)
-    "!=": np.not_equal,
+_OPS = {  # (Python's own comparisons: on two floats what numpy's ufuncs give, without a ufunc call every tick)
+    "<": operator.lt,
+    "<=": operator.le,
+    ">": operator.gt,
+    ">=": operator.ge,
+    "==": operator.eq,  # run-time variables only (the checker refuses them on sensor readings)
+    "!=": operator.ne,
 }
 
 

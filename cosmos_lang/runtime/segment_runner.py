@@ -28,6 +28,8 @@ from cosmos_lang.runtime.recorder import EventKind
 from cosmos_lang.runtime.segment_motion import SegmentMotion, dwell_motion, path_motion, segment_motion
 from cosmos_lang.setpoints.compliance import Compliance
 
+_add_reduce = np.add.reduce
+
 POSITION_TOLERANCE_M = 1e-3  # reached: within 1 mm on every stiff position axis...
 ROTATION_TOLERANCE_RAD = np.radians(0.5)  # ...and 0.5 deg on every stiff rotation axis...
 SPEED_TOLERANCE_M_S = 5e-3  # ...and moving slower than 5 mm/s
@@ -244,11 +246,12 @@ class SegmentRunner:
         """A fault at this tick (a diverged or runaway state, saturation too long, deep contact): fills in `result`."""
         out = self.out
         qd = out[self._qd_slice]
-        # (a sum is finite when every term is, short of an overflow, which the exact test below then confirms)
-        if not math.isfinite(out.sum()) and not np.all(np.isfinite(out)):
+        # (a sum is finite when every term is, short of an overflow, which the exact test below then confirms;
+        # np.add.reduce is ndarray.sum without its Python wrapper)
+        if not math.isfinite(_add_reduce(out)) and not np.all(np.isfinite(out)):
             result.outcome, result.detail = SegmentOutcome.FAULT, f"the state is not finite at t = {self.t:.3f} s (the simulation diverged)"
             return True
-        if np.abs(qd).max() > self.rate_limit:
+        if max(map(abs, qd.tolist())) > self.rate_limit:  # (|qd|'s largest: exact, without two numpy calls on n numbers)
             j = int(np.argmax(np.abs(qd)))
             result.outcome = SegmentOutcome.FAULT
             result.detail = f"runaway: joint {j + 1} at {qd[j]:.1f} rad/s, beyond {self.rate_limit:g} rad/s (t = {self.t:.3f} s)"
@@ -364,10 +367,15 @@ class SegmentRunner:
         blending in between; Khatib 1987, section 9): a force axis's position
         error is what the force control lets go, not an error.
         """
-        c = self.compliance_frame_rotation()
-        e_frame = c.T @ self.out[K.O_ERR : K.O_ERR + 3]
-        e_free = self.out[K.O_SEL : K.O_SEL + 3] * e_frame
-        return math.sqrt(e_free.dot(e_free))  # (what np.linalg.norm computes, without its overhead every tick)
+        # in plain Python on three numbers (numpy's calls cost more than the arithmetic, every tick); the same as
+        # |sel * (C^T e)| in numpy to rounding (tests/runtime/test_program_measures.py)
+        (c00, c01, c02), (c10, c11, c12), (c20, c21, c22) = self.compliance_frame_rotation().tolist()
+        e0, e1, e2 = self.out[K.O_ERR : K.O_ERR + 3].tolist()
+        s0, s1, s2 = self.out[K.O_SEL : K.O_SEL + 3].tolist()
+        f0 = s0 * (c00 * e0 + c10 * e1 + c20 * e2)
+        f1 = s1 * (c01 * e0 + c11 * e1 + c21 * e2)
+        f2 = s2 * (c02 * e0 + c12 * e1 + c22 * e2)
+        return math.sqrt(f0 * f0 + f1 * f1 + f2 * f2)
 
     def _stiff_axes(self, compliance: Compliance, crow: np.ndarray) -> np.ndarray:
         """Which compliance-frame axes must settle: position-controlled with a stiffness."""

@@ -31,6 +31,7 @@ from cosmos_lang.control.servo_kernel import servo_kernel_for
 from cosmos_lang.plant.compiled_step import StepHandles, step_plant
 
 NO_WARNING = -1  # burst_kernel's answer when every tick stepped cleanly
+servo_tick = None  # the burst's call of the servo tick: bound per joint count in burst_kernel_for's copy of these globals
 
 
 def _kernel_sources_stamp() -> int:
@@ -64,7 +65,7 @@ def _template(n_joints: int, sources_stamp: int):
                 wrench_raw[i] = wrench[i]
             row = rows[k] if per_tick_rows else rows[0]
             out = log[k]
-            saturated[k] = servo_tick(q, qd, wrench_raw, row, compliance, state, obstacle_torque, terms, params, out, work)  # noqa: F821
+            saturated[k] = servo_tick(q, qd, wrench_raw, row, compliance, state, obstacle_torque, terms, params, out, work)
             if step_plant(model_address, data_address, ctrl, out[O_TAU : O_TAU + n], steps, warnings):
                 return k
         return -1
