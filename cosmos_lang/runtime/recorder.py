@@ -3,9 +3,11 @@
 Everything is kept from the first tick, so a run that fails (a fault, a
 guard, Ctrl-C) still yields its recording up to that point. Each tick stores
 the controller's raw lines (its log line, the setpoint row, the force
-setpoint and selection) with a few scalars; the channels of the recording
-(`CHANNELS`) are decoded from them when asked for, so logging costs a handful
-of copies per servo tick.
+setpoint and selection) with a few scalars, so logging costs a handful of
+copies per servo tick. The raw lines fill a chunk of CHUNK_TICKS ticks; a full
+chunk is decoded into the recording's channels (`CHANNELS`), which go to a
+`ChannelStore` (on disk until the run ends), and its space is used again: a
+long run holds its channels once, at the end, and one chunk of raw lines.
 """
 
 from __future__ import annotations
@@ -17,6 +19,7 @@ import numpy as np
 from cosmos_lang.control import kernel_layout as K
 from cosmos_lang.recording.meta import RecordingMeta
 from cosmos_lang.recording.recording import CHANNELS, Recording
+from cosmos_lang.runtime.channel_store import ChannelStore
 from cosmos_lang.setpoints.obstacles import Obstacle
 
 
@@ -43,33 +46,38 @@ class EventKind(StrEnum):
 _T, _INSTRUCTION, _LINE, _PARAMETERS, _SATURATED, _SCALARS = 0, 1, 2, 3, 4, 5
 
 
+CHUNK_TICKS = 16_384  # raw lines kept before they are decoded into channels: 16 s at 1 kHz, about 25 MB
+
+
 class Recorder:
-    def __init__(self, obstacles: tuple[Obstacle, ...], layout: K.JointLayout, capacity: int = 4096):
+    def __init__(self, obstacles: tuple[Obstacle, ...], layout: K.JointLayout, chunk_ticks: int | None = None):
         self.obstacles = obstacles
         self.layout = layout  # the servo's buffers for the arm's joints
         self.k = len(obstacles)
-        self.n = 0
-        self._out = np.zeros((capacity, layout.OUT_SIZE))
-        self._row = np.zeros((capacity, K.ROW_SIZE))
-        self._force = np.zeros((capacity, 12))  # the compliance row's desired wrench and selection
-        self._scalars = np.zeros((capacity, _SCALARS))
-        self._tau_applied = np.zeros((capacity, layout.n))
-        self._clearance = np.zeros((capacity, self.k))
+        self.n = 0  # ticks logged
+        self._decoded = 0  # ticks decoded into `_store`; the raw chunk holds the ticks after them
+        self._store = ChannelStore()
+        chunk_ticks = CHUNK_TICKS if chunk_ticks is None else chunk_ticks
+        self._out = np.zeros((chunk_ticks, layout.OUT_SIZE))
+        self._row = np.zeros((chunk_ticks, K.ROW_SIZE))
+        self._force = np.zeros((chunk_ticks, 12))  # the compliance row's desired wrench and selection
+        self._scalars = np.zeros((chunk_ticks, _SCALARS))
+        self._tau_applied = np.zeros((chunk_ticks, layout.n))
+        self._clearance = np.zeros((chunk_ticks, self.k))
         self.events: list[dict] = []
 
-    def _grow(self) -> None:
-        for name in ("_out", "_row", "_force", "_scalars", "_tau_applied", "_clearance"):
-            array = getattr(self, name)
-            bigger = np.zeros((2 * len(array), *array.shape[1:]))
-            bigger[: len(array)] = array
-            setattr(self, name, bigger)
+    def _decode_chunk(self) -> None:
+        """Move the raw chunk's ticks into the store as channels; the chunk starts empty again."""
+        self._store.append(self._decode(0, self.n - self._decoded))
+        self._decoded = self.n
 
     def tick(self, t_s: float, out: np.ndarray, row: np.ndarray, compliance_row: np.ndarray, instruction: int, line: int,
              parameter_tick: bool, saturated: bool, clearance_m: np.ndarray, tau_applied_Nm: np.ndarray) -> None:
         """Log one servo tick: `out` is the kernel's log line, `row` the setpoint row it tracked."""
-        if self.n == len(self._out):
-            self._grow()
-        i = self.n
+        i = self.n - self._decoded
+        if i == len(self._out):
+            self._decode_chunk()
+            i = 0
         self._out[i] = out
         self._row[i] = row
         self._force[i, :6] = compliance_row[K.C_FD : K.C_FD + 6]
@@ -89,6 +97,16 @@ class Recorder:
     def channels(self, start: int = 0, stop: int | None = None) -> dict[str, np.ndarray]:
         """Ticks [start, stop) as the recording's channels (new arrays)."""
         stop = self.n if stop is None else stop
+        if start >= self._decoded:  # all in the raw chunk (the latest ticks, as a live view asks)
+            return self._decode(start - self._decoded, stop - self._decoded)
+        stored = self._store.read(start, stop)
+        if stop <= self._decoded:
+            return stored
+        raw = self._decode(0, stop - self._decoded)
+        return {name: np.concatenate([stored[name], raw[name]]) for name in CHANNELS}
+
+    def _decode(self, start: int, stop: int) -> dict[str, np.ndarray]:
+        """Rows [start, stop) of the raw chunk as channels (new arrays)."""
         out, row, s = self._out[start:stop], self._row[start:stop], self._scalars[start:stop]
         n, k, L = len(out), self.k, self.layout
         c = {
@@ -117,13 +135,15 @@ class Recorder:
             "obstacle_quat_wxyz": np.zeros((n, k, 4)),
         }
         for j, obstacle in enumerate(self.obstacles):  # where each was: its pose is a function of time
+            if not n:
+                continue
             if obstacle.moving:
                 poses = [obstacle.pose_at(t)[0] for t in c["time_s"]]
-            else:
-                poses = [obstacle.pose] * n
-            if n:
                 c["obstacle_position_m"][:, j] = [p.position_m for p in poses]
                 c["obstacle_quat_wxyz"][:, j] = [p.quat_wxyz for p in poses]
+            else:  # (one pose for every tick)
+                c["obstacle_position_m"][:, j] = obstacle.pose.position_m
+                c["obstacle_quat_wxyz"][:, j] = obstacle.pose.quat_wxyz
         assert set(c) == set(CHANNELS), set(c) ^ set(CHANNELS)
         return {name: array.astype(CHANNELS[name][1], copy=False) for name, array in c.items()}
 
@@ -134,4 +154,6 @@ class Recorder:
         return {name: array[0] for name, array in self.channels(self.n - 1, self.n).items()}
 
     def recording(self, expectations: list[dict], meta: RecordingMeta) -> Recording:
-        return Recording(self.channels(), list(self.events), list(expectations), meta.to_dict())
+        """The run so far as a `Recording` (its channels the store's arrays: the run is held once)."""
+        self._decode_chunk()  # (also when nothing ran: the store learns the channels' shapes)
+        return Recording(self._store.join(), list(self.events), list(expectations), meta.to_dict())
