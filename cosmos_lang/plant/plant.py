@@ -152,6 +152,10 @@ class Plant:
                                          qpos=self._qpos, qvel=self._qvel, wrench=self._wrench, ctrl=self._ctrl,
                                          warnings=self._warnings)
 
+    def arena_used(self) -> float:
+        """The largest fraction of MuJoCo's arena (its stack and contact memory) used since the reset."""
+        return self._data.maxuse_arena / max(self.model.narena, 1)
+
     def raise_step_warning(self, t0: float, tau) -> None:
         """Raise the SimulationError of a step (from `t0` [s], torque `tau`) after which MuJoCo counted a warning."""
         self._raise_warning(t0, tau)

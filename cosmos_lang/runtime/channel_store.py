@@ -30,10 +30,14 @@ class ChannelStore:
     """The channels of the ticks appended so far (each `append` a dict of arrays with the ticks first)."""
 
     def __init__(self):
-        self.ticks = 0
-        self._parts: list[_Part] = []
+        self._parts: list[_Part] = []  # in tick order; appending one is the only change a chunk makes here
         self._layouts: dict[str, tuple[tuple[int, ...], np.dtype]] = {}  # per channel: its shape after the ticks, its type
         self._file = None
+
+    @property
+    def ticks(self) -> int:
+        """Ticks stored."""
+        return self._parts[-1].start + self._parts[-1].ticks if self._parts else 0
 
     def append(self, arrays: dict[str, np.ndarray]) -> None:
         """Store the next ticks of every channel (arrays of as many ticks each, in the channels' order)."""
@@ -42,58 +46,64 @@ class ChannelStore:
         ticks = len(next(iter(arrays.values()))) if arrays else 0
         if ticks == 0:
             return
+        start = None
         try:
             if self._file is None:
                 self._file = tempfile.TemporaryFile(prefix="cosmos-recording-")
             file, offsets = self._file, {}
-            file.seek(0, 2)
+            start = file.seek(0, 2)
             for name, array in arrays.items():
                 offsets[name] = file.tell()
                 if array.nbytes:  # (a channel of no columns, as the clearances without obstacles, writes nothing)
                     file.write(memoryview(np.ascontiguousarray(array)).cast("B"))
+            file.flush()  # (a full disk says so here, not at the end of the run)
             part = _Part(self.ticks, ticks, offsets, None)
         except OSError:  # no room for it on disk (or no temporary folder): this chunk stays in memory
+            self._forget_tail(start)
             part = _Part(self.ticks, ticks, None, dict(arrays))
         self._parts.append(part)
-        self.ticks += ticks
 
-    def _read_into(self, part: _Part, name: str, out: np.ndarray) -> None:
+    def _forget_tail(self, start: int | None) -> None:
+        """After a failed write: cut what it left at the file's end (a later chunk may still fit). Should even
+        that fail, the leftover bytes are only never read: every chunk is written after the file's end."""
+        if self._file is not None and start is not None:
+            try:
+                self._file.truncate(start)
+            except OSError:
+                pass
+
+    def _rows(self, part: _Part, name: str, lo: int, hi: int) -> np.ndarray:
+        """Rows [lo, hi) of `part`'s channel `name` (a view of an in-memory part, else read from the file)."""
         if part.arrays is not None:
-            out[...] = part.arrays[name]
-            return
-        if not out.nbytes:
-            return
-        self._file.seek(part.offsets[name])
-        if self._file.readinto(memoryview(out).cast("B")) != out.nbytes:
-            raise OSError(f"the recording's temporary file lost the channel {name!r}")
-
-    def _empty(self, name: str, ticks: int) -> np.ndarray:
+            return part.arrays[name][lo:hi]
         shape, dtype = self._layouts[name]
-        return np.empty((ticks, *shape), dtype)
+        out = np.empty((hi - lo, *shape), dtype)
+        if out.nbytes:
+            row_bytes = out.nbytes // (hi - lo)
+            self._file.seek(part.offsets[name] + lo * row_bytes)
+            if self._file.readinto(memoryview(out).cast("B")) != out.nbytes:
+                raise OSError(f"the recording's temporary file lost the channel {name!r}")
+        return out
 
     def read(self, start: int, stop: int) -> dict[str, np.ndarray]:
-        """Ticks [start, stop) of every channel (new arrays)."""
-        start, stop = max(start, 0), min(stop, self.ticks)
-        channels = {name: self._empty(name, max(stop - start, 0)) for name in self._layouts}
-        for part in self._parts:
-            lo, hi = max(start, part.start), min(stop, part.start + part.ticks)
-            if lo >= hi:
-                continue
-            for name, out in channels.items():
-                whole = self._empty(name, part.ticks)
-                self._read_into(part, name, whole)
-                out[lo - start : hi - start] = whole[lo - part.start : hi - part.start]
+        """Ticks [start, stop) of every channel (new arrays), clamped to the ticks stored."""
+        start = min(max(start, 0), self.ticks)
+        stop = min(max(stop, start), self.ticks)
+        channels = {}
+        for name, (shape, dtype) in self._layouts.items():
+            channels[name] = out = np.empty((stop - start, *shape), dtype)
+            for part in self._parts:
+                lo, hi = max(start, part.start), min(stop, part.start + part.ticks)
+                if lo < hi:
+                    out[lo - start : hi - start] = self._rows(part, name, lo - part.start, hi - part.start)
         return channels
 
     def join(self) -> dict[str, np.ndarray]:
         """Every tick stored, one array per channel, read into its final size; from then on the store holds
         these arrays (the temporary file is closed and gone)."""
-        channels = {}
-        for name in self._layouts:
-            channels[name] = whole = self._empty(name, self.ticks)
-            for part in self._parts:
-                self._read_into(part, name, whole[part.start : part.start + part.ticks])
-        self._parts = [_Part(0, self.ticks, None, channels)] if self.ticks else []
+        ticks = self.ticks
+        channels = self.read(0, ticks)
+        self._parts = [_Part(0, ticks, None, channels)] if ticks else []
         if self._file is not None:
             self._file.close()
             self._file = None

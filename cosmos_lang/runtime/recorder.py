@@ -46,7 +46,7 @@ class EventKind(StrEnum):
 _T, _INSTRUCTION, _LINE, _PARAMETERS, _SATURATED, _SCALARS = 0, 1, 2, 3, 4, 5
 
 
-CHUNK_TICKS = 16_384  # raw lines kept before they are decoded into channels: 16 s at 1 kHz, about 25 MB
+CHUNK_TICKS = 16_384  # raw lines kept before they are decoded into channels: 16 s at 1 kHz, about 16 MB (PUMA)
 
 
 class Recorder:
@@ -55,8 +55,7 @@ class Recorder:
         self.layout = layout  # the servo's buffers for the arm's joints
         self.k = len(obstacles)
         self.n = 0  # ticks logged
-        self._decoded = 0  # ticks decoded into `_store`; the raw chunk holds the ticks after them
-        self._store = ChannelStore()
+        self._store = ChannelStore()  # the ticks decoded; the raw chunk holds the ticks after them
         chunk_ticks = CHUNK_TICKS if chunk_ticks is None else chunk_ticks
         self._out = np.zeros((chunk_ticks, layout.OUT_SIZE))
         self._row = np.zeros((chunk_ticks, K.ROW_SIZE))
@@ -69,7 +68,11 @@ class Recorder:
     def _decode_chunk(self) -> None:
         """Move the raw chunk's ticks into the store as channels; the chunk starts empty again."""
         self._store.append(self._decode(0, self.n - self._decoded))
-        self._decoded = self.n
+
+    @property
+    def _decoded(self) -> int:
+        # (the store's own count: an interrupt between its append and a count kept here would store a chunk twice)
+        return self._store.ticks
 
     def tick(self, t_s: float, out: np.ndarray, row: np.ndarray, compliance_row: np.ndarray, instruction: int, line: int,
              parameter_tick: bool, saturated: bool, clearance_m: np.ndarray, tau_applied_Nm: np.ndarray) -> None:
@@ -95,8 +98,9 @@ class Recorder:
         return event
 
     def channels(self, start: int = 0, stop: int | None = None) -> dict[str, np.ndarray]:
-        """Ticks [start, stop) as the recording's channels (new arrays)."""
-        stop = self.n if stop is None else stop
+        """Ticks [start, stop) as the recording's channels (new arrays), clamped to the ticks logged."""
+        start = min(max(start, 0), self.n)
+        stop = self.n if stop is None else min(max(stop, start), self.n)
         if start >= self._decoded:  # all in the raw chunk (the latest ticks, as a live view asks)
             return self._decode(start - self._decoded, stop - self._decoded)
         stored = self._store.read(start, stop)

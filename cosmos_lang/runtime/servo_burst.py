@@ -18,7 +18,6 @@ smooth friction).
 from __future__ import annotations
 
 import hashlib
-import os
 import types
 from functools import lru_cache
 from pathlib import Path
@@ -35,15 +34,18 @@ servo_tick = None  # the burst's call of the servo tick: bound per joint count i
 
 
 def _kernel_sources_stamp() -> int:
-    """The modification times and sizes of the control kernels' sources, as one number.
+    """A hash of the sources of the compiled code the burst links: the control kernels and the plant's step.
 
-    numba's cache of a function is invalidated by its own file's stamp only; the burst links the servo tick
-    compiled from control/*.py, so their stamp is one of its closure's values, which numba's cache key includes:
-    an edited servo kernel is never run from a stale burst.
+    numba's cache of a function is invalidated by its own file only; the burst links the servo tick compiled
+    from control/*.py and `step_plant` from plant/compiled_step.py, so a hash of their contents is one of its
+    closure's values, which numba's cache key includes: an edited kernel is never run from a stale burst.
     """
-    control = Path(__file__).resolve().parents[1] / "control"
-    stamps = tuple((p.name, os.stat(p).st_mtime_ns, os.stat(p).st_size) for p in sorted(control.glob("*.py")))
-    return int(hashlib.sha256(repr(stamps).encode()).hexdigest()[:15], 16)  # (not hash(): salted per process)
+    package = Path(__file__).resolve().parents[1]
+    sources = sorted((package / "control").glob("*.py")) + [package / "plant" / "compiled_step.py"]
+    digest = hashlib.sha256()
+    for path in sources:
+        digest.update(path.name.encode() + b"\0" + path.read_bytes())
+    return int(digest.hexdigest()[:15], 16)
 
 
 def _template(n_joints: int, sources_stamp: int):

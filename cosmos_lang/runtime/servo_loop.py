@@ -26,6 +26,7 @@ from cosmos_lang.setpoints.obstacles import Obstacle
 
 
 OBSERVER_MAX_W_DT = 0.3  # the observer's bandwidth times the servo period, at most
+ARENA_HEADROOM = 0.5  # the fraction of MuJoCo's arena used beyond which ticks are not run compiled (run_ticks)
 
 
 def servo_steps(plant: Plant, servo_rate_hz: float) -> int:
@@ -159,7 +160,7 @@ class ServoLoop:
         """Whether `run_ticks` applies: the ideal plant's readings and commands, nothing per tick in Python
         (no obstacles or joint-limit potentials, no moving objects, no disturbance observer)."""
         return (self.interface.exact and self.interface.actuators is None and self.avoidance is None and not self.moving
-                and self.observer is None and self._handles is not None)
+                and self.observer is None and self._handles is not None and len(self._handles.ctrl) == self._n)
 
     def run_ticks(self, t0_s: float, rows: np.ndarray, per_tick_rows: bool, compliance_row: np.ndarray, state: np.ndarray,
                   log: np.ndarray, saturated: np.ndarray, parameter_ticks: np.ndarray) -> None:
@@ -173,6 +174,13 @@ class ServoLoop:
         buffers = (controller.kernel_params, controller.kernel_work, log, saturated) + plant_operands(self._handles, self.steps)
         ticks, k = len(log), 0
         while k < ticks:
+            if self.plant.arena_used() > ARENA_HEADROOM:
+                # MuJoCo's fatal errors (an arena overflow) are exceptions only through its Python bindings:
+                # near one, the rest of the run goes tick by tick, which computes the same
+                for j in range(k, ticks):
+                    saturated[j], parameter_ticks[j] = self.tick(t0_s + j * period_s, rows[j] if per_tick_rows else rows[0],
+                                                                 compliance_row, state, log[j])
+                return
             t_s = t0_s + k * period_s
             parameter_ticks[k] = self._evaluate_if_due(self.interface.angles(), t_s)
             end, next_s = k + 1, self._next_parameters_s - 1e-9  # the ticks until the next evaluation is due

@@ -3,9 +3,12 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 
-from cosmos_lang.plant import Plant, Scene
+from cosmos_lang.plant import Plant, Scene, compiled_step
 from cosmos_lang.plant.compiled_step import step_plant
+
+pytestmark = pytest.mark.skipif(not compiled_step.AVAILABLE, reason="no compiled step here (NUMBA_DISABLE_JIT, or no MuJoCo library)")
 
 Q0 = np.radians([10, 40, -150, 20, 50, -30])
 

@@ -51,7 +51,7 @@ def test_a_disk_that_refuses_keeps_the_chunks_in_memory(monkeypatch):
     def no_room(*args, **kwargs):
         raise OSError(28, "No space left on device")
 
-    monkeypatch.setattr(channel_store.tempfile, "TemporaryFile", no_room)
+    monkeypatch.setattr(channel_store.tempfile, "TemporaryFile", no_room)  # (no temporary folder at all)
     store = ChannelStore()
     store.append(chunk(0, 7))
     store.append(chunk(7, 4))
@@ -67,3 +67,33 @@ def test_the_temporary_file_is_gone_after_the_join():
     assert file.closed and store._file is None
     with pytest.raises(ValueError):
         file.seek(0)
+
+
+class _FullDisk:
+    """A temporary file whose disk fills up after `room` bytes: the write that crosses it fails."""
+
+    def __init__(self, room: int):
+        import io
+
+        self._file, self.room = io.BytesIO(), room
+
+    def write(self, data) -> int:
+        if self._file.seek(0, 2) + len(data) > self.room:
+            raise OSError(28, "No space left on device")
+        return self._file.write(data)
+
+    def __getattr__(self, name):
+        return getattr(self._file, name)
+
+
+@pytest.mark.parametrize("room", [0, 50, 300, 10_000])
+def test_a_disk_that_fills_up_mid_run_loses_nothing(monkeypatch, room):
+    monkeypatch.setattr(channel_store.tempfile, "TemporaryFile", lambda **kwargs: _FullDisk(room))
+    store, start = ChannelStore(), 0
+    for size in (3, 4, 1, 6, 2):
+        store.append(chunk(start, size))
+        start += size
+    assert np.array_equal(store.read(2, 12)["rotation"], whole(16)["rotation"][2:12])
+    joined = store.join()
+    for name, array in whole(16).items():
+        assert np.array_equal(joined[name], array), name

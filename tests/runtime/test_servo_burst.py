@@ -13,7 +13,10 @@ from cosmos_lang.robot import Puma560
 from cosmos_lang.runtime.servo_loop import ServoLoop
 from cosmos_lang.runtime.two_rate import run_two_rate
 from cosmos_lang.setpoints import CartesianSample, ControllerConfig, MotionLimits, StraightLine
+from cosmos_lang.plant import compiled_step
 from cosmos_lang.setpoints.compliance import Compliance
+
+pytestmark = pytest.mark.skipif(not compiled_step.AVAILABLE, reason="no compiled step here (NUMBA_DISABLE_JIT, or no MuJoCo library)")
 
 Q0 = np.radians([0, 45, -160, 0, 45, 0])
 FIELDS = ("time_s", "q_rad", "qd_rad_s", "tau_Nm", "tau_unsaturated_Nm", "saturated", "position_m", "rotation", "error",
@@ -25,14 +28,17 @@ def both_loops(monkeypatch, make_plant, controller, setpoint, duration_s, q0, **
     runs = []
     for compiled in (True, False):
         with monkeypatch.context() as patch:
+            calls = []
+            run_ticks = ServoLoop.run_ticks
+            patch.setattr(ServoLoop, "run_ticks", lambda self, *a: calls.append(1) or run_ticks(self, *a))
             if not compiled:
                 patch.setattr(ServoLoop, "burst_ready", property(lambda self: False))
             plant = make_plant()
             plant.reset(q0)
-            loop_was_ready = ServoLoop(plant, controller).burst_ready
-            runs.append((run_two_rate(plant, controller, setpoint, duration_s, **kwargs), plant, loop_was_ready))
-    (compiled, plant_c, ready), (python, plant_p, _) = runs
-    assert ready, "the compiled loop was not used: the comparison would compare the Python loop with itself"
+            runs.append((run_two_rate(plant, controller, setpoint, duration_s, **kwargs), plant, len(calls)))
+    (compiled, plant_c, compiled_calls), (python, plant_p, python_calls) = runs
+    # else the comparison would compare the Python loop with itself
+    assert (compiled_calls, python_calls) == (1, 0), "the compiled loop ran in the first run only"
     return compiled, python, plant_c, plant_p
 
 
@@ -86,6 +92,47 @@ def test_a_diverging_simulation_raises_as_the_tick_loop_does(monkeypatch):
                 run_two_rate(plant, controller, hold, 0.1)
             messages.append(str(raised.value))
     assert messages[0] == messages[1]
+
+
+def test_a_bad_torque_in_the_middle_of_a_burst_raises_as_the_tick_loop_does(monkeypatch):
+    """A NaN feedforward at tick 6 (the third tick of the second burst): the same error, at the same time."""
+    arm = Puma560("peg")
+    T0 = arm.tool_pose(Q0)
+    line = StraightLine(Pose.from_matrix(T0), Pose.from_matrix(T0), MotionLimits(0.2, 1.0, 1.0, 4.0), "minimum_jerk")
+    table = line.tabulate(np.arange(0.0, 0.05, 0.001))
+    table.accelerations[6:, 0] = np.nan
+    messages = []
+    for compiled in (True, False):
+        with monkeypatch.context() as patch:
+            if not compiled:
+                patch.setattr(ServoLoop, "burst_ready", property(lambda self: False))
+            plant = Plant(Scene(tool="peg"))
+            plant.reset(Q0)
+            with pytest.raises(SimulationError, match="torque command must be 6 finite numbers") as raised:
+                run_two_rate(plant, OperationalSpaceController(arm), table, 0.05)
+            messages.append(str(raised.value))
+    assert "t = 0.0060 s" in messages[0]
+    assert messages[0] == messages[1]
+
+
+def test_near_an_arena_overflow_the_rest_runs_tick_by_tick(monkeypatch):
+    """MuJoCo's fatal errors reach Python only through its bindings: near one, no compiled ticks, the same run."""
+    arm = Puma560("peg")
+    hold = CartesianSample.at_rest(Pose.from_matrix(arm.tool_pose(Q0)))
+    reference = Plant(Scene(tool="peg"))
+    reference.reset(Q0)
+    expected = run_two_rate(reference, OperationalSpaceController(arm), hold, 0.1)
+    plant = Plant(Scene(tool="peg"))
+    plant.reset(Q0)
+    used = iter([0.1, 0.1, 0.9])  # the third chunk finds the arena nearly full
+    monkeypatch.setattr(Plant, "arena_used", lambda self: next(used, 0.9))
+    ticked = []
+    tick = ServoLoop.tick
+    monkeypatch.setattr(ServoLoop, "tick", lambda self, *a, **k: ticked.append(1) or tick(self, *a, **k))
+    trace = run_two_rate(plant, OperationalSpaceController(arm), hold, 0.1)
+    assert len(ticked) == 100 - 8  # two bursts of four ticks, then tick by tick
+    for field in FIELDS:
+        assert np.array_equal(getattr(trace, field), getattr(expected, field)), field
 
 
 def test_only_the_ideal_plant_without_per_tick_python_runs_compiled():
