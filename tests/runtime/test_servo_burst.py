@@ -75,9 +75,8 @@ def test_a_slow_servo_with_a_force_axis_and_several_plant_steps_per_tick(monkeyp
     assert_identical(a, b, pa, pb)
 
 
-def test_a_diverging_simulation_raises_as_the_tick_loop_does(monkeypatch):
-    arm = Puma560("peg")
-    hold = CartesianSample.at_rest(Pose.from_matrix(arm.tool_pose(Q0)))
+def errors_of_both_loops(monkeypatch, run, match: str) -> list[str]:
+    """The SimulationError messages of `run(plant)` (on a fresh PUMA plant at Q0), compiled and tick by tick."""
     messages = []
     for compiled in (True, False):
         with monkeypatch.context() as patch:
@@ -85,13 +84,24 @@ def test_a_diverging_simulation_raises_as_the_tick_loop_does(monkeypatch):
                 patch.setattr(ServoLoop, "burst_ready", property(lambda self: False))
             plant = Plant(Scene(tool="peg"))
             plant.reset(Q0)
-            controller = OperationalSpaceController(arm)
-            run_two_rate(plant, controller, hold, 0.013)
-            plant.set_state(Q0, np.full(6, 1e12))  # a runaway state: MuJoCo warns and resets at the next step
-            with pytest.raises(SimulationError, match="diverged after t = 0.0130 s") as raised:
-                run_two_rate(plant, controller, hold, 0.1)
+            with pytest.raises(SimulationError, match=match) as raised:
+                run(plant)
             messages.append(str(raised.value))
-    assert messages[0] == messages[1]
+    return messages
+
+
+def test_a_diverging_simulation_raises_as_the_tick_loop_does(monkeypatch):
+    arm = Puma560("peg")
+    hold = CartesianSample.at_rest(Pose.from_matrix(arm.tool_pose(Q0)))
+
+    def run(plant):
+        controller = OperationalSpaceController(arm)
+        run_two_rate(plant, controller, hold, 0.013)
+        plant.set_state(Q0, np.full(6, 1e12))  # a runaway state: MuJoCo warns and resets at the next step
+        run_two_rate(plant, controller, hold, 0.1)
+
+    compiled, python = errors_of_both_loops(monkeypatch, run, "diverged after t = 0.0130 s")
+    assert compiled == python
 
 
 def test_a_bad_torque_in_the_middle_of_a_burst_raises_as_the_tick_loop_does(monkeypatch):
@@ -101,18 +111,10 @@ def test_a_bad_torque_in_the_middle_of_a_burst_raises_as_the_tick_loop_does(monk
     line = StraightLine(Pose.from_matrix(T0), Pose.from_matrix(T0), MotionLimits(0.2, 1.0, 1.0, 4.0), "minimum_jerk")
     table = line.tabulate(np.arange(0.0, 0.05, 0.001))
     table.accelerations[6:, 0] = np.nan
-    messages = []
-    for compiled in (True, False):
-        with monkeypatch.context() as patch:
-            if not compiled:
-                patch.setattr(ServoLoop, "burst_ready", property(lambda self: False))
-            plant = Plant(Scene(tool="peg"))
-            plant.reset(Q0)
-            with pytest.raises(SimulationError, match="torque command must be 6 finite numbers") as raised:
-                run_two_rate(plant, OperationalSpaceController(arm), table, 0.05)
-            messages.append(str(raised.value))
-    assert "t = 0.0060 s" in messages[0]
-    assert messages[0] == messages[1]
+    compiled, python = errors_of_both_loops(monkeypatch, lambda plant: run_two_rate(plant, OperationalSpaceController(arm), table, 0.05),
+                                            "torque command must be 6 finite numbers")
+    assert "t = 0.0060 s" in compiled
+    assert compiled == python
 
 
 def test_near_an_arena_overflow_the_rest_runs_tick_by_tick(monkeypatch):
