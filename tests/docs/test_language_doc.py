@@ -99,6 +99,13 @@ def test_the_page_names_every_word_of_the_language():
     assert not missing, f"docs/language.md never mentions: {missing}"
 
 
+def test_the_pages_list_of_words_is_the_grammars():
+    """The sentence that lists the words no name may take lists exactly the grammar's keywords."""
+    listed = re.search(r"The language's words are `([^`]*)`", DOC).group(1).split()
+    assert listed == sorted(listed), "keep the list sorted"
+    assert set(listed) == set(keywords()), (sorted(set(keywords()) - set(listed)), sorted(set(listed) - set(keywords())))
+
+
 def test_the_page_describes_every_reading():
     for reading in READINGS:
         assert f"`{reading}" in DOC, reading
